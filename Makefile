@@ -1,0 +1,39 @@
+# Two commands for a fresh Debian machine with Python 3.11, as root:
+#   make run   -> set up and open the dashboard on the bundled sample scenario
+#   make test  -> set up and run the whole test suite
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-$(shell cksum requirements.txt | cut -d' ' -f1)
+PORT   ?= 8501
+
+.PHONY: run test lint bench screenshots system-deps clean
+
+# Debian's chromium (browser tests, kaleido image export) and venv support.
+system-deps:
+	@python3 -c "import venv, ensurepip" 2>/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv)
+	@command -v chromium >/dev/null 2>&1 || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
+
+$(STAMP): requirements.txt
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	rm -f $(VENV)/.installed-*
+	touch $(STAMP)
+
+run: system-deps $(STAMP)
+	$(VENV)/bin/streamlit run app.py --server.port $(PORT)
+
+lint: $(STAMP)
+	$(PY) -m ruff check .
+
+test: system-deps $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m pytest
+
+bench: $(STAMP)
+	$(PY) bench/run.py
+
+screenshots: system-deps $(STAMP)
+	$(PY) -m tests.browser.screenshots docs/screenshots
+
+clean:
+	rm -rf $(VENV) .pytest_cache

@@ -1,0 +1,230 @@
+"""Physical network -> the expanded place network the time-space network is built on.
+
+Paper Section 3.3, the space half: load-outs split into entry and exit, links of
+capacity d > 1 split by dummy nodes, sidings given a siding node where trains may
+wait. Every movement between places is a *space arc* with a duration in whole
+time steps; the time-space network (`timespace.py`) copies each one per time.
+Nothing here knows about trains or time instants.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .scenario import Scenario
+
+RUN, WAIT, LOAD = 0, 1, 2  # space-arc kinds
+
+
+@dataclass(frozen=True)
+class Place:
+    """A node of the expanded network (one per station/junction, two per load-out, ...)."""
+
+    id: str
+    kind: str  # station | junction | loadout_in | loadout_out | siding | dummy
+    node: str | None  # the physical node it belongs to, if any
+    link: str | None  # the physical link it lies on, if any (siding and dummy places)
+    group: int  # node-capacity group (paper: node capacity constraint)
+    can_wait: bool
+    km: float
+
+
+@dataclass(frozen=True)
+class Resource:
+    """Something a limited number of trains may occupy at once (paper: Iden(i, j))."""
+
+    id: str
+    kind: str  # segment | siding | loader
+    link: str | None
+    capacity: int
+
+
+@dataclass(frozen=True)
+class Group:
+    """Places sharing one node capacity: a station's tracks, a load-out's loop."""
+
+    id: str
+    capacity: int
+
+
+@dataclass
+class PlaceNetwork:
+    """The expanded network as arrays; space arc `a` runs arc_from[a] -> arc_to[a]."""
+
+    step_min: float
+    places: list[Place]
+    groups: list[Group]
+    resources: list[Resource]
+    arc_from: np.ndarray
+    arc_to: np.ndarray
+    arc_steps: np.ndarray
+    arc_kind: np.ndarray
+    arc_link: np.ndarray  # physical link index, -1 for waiting at stations / loading
+    arc_dir: np.ndarray  # +1 along the link's from->to, -1 against, 0 none
+    arc_resources: list[tuple[int, ...]]
+    #: physical links whose opposing directions need an explicit exclusion (capacity > 1)
+    direction_links: list[int]
+    link_ids: list[str]
+    place_index: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.place_index = {p.id: i for i, p in enumerate(self.places)}
+
+    @property
+    def n_places(self) -> int:
+        return len(self.places)
+
+    @property
+    def n_arcs(self) -> int:
+        return len(self.arc_from)
+
+    def arrival_place(self, node_id: str) -> int:
+        """Where a train that arrives at a physical node stands (a load-out's entry)."""
+        return self.place_index.get(f"{node_id}:in", self.place_index.get(node_id, -1))
+
+    def departure_place(self, node_id: str) -> int:
+        """Where a train that leaves a physical node stands (a load-out's exit)."""
+        return self.place_index.get(f"{node_id}:out", self.place_index.get(node_id, -1))
+
+
+def steps(minutes: float, step_min: float) -> int:
+    """Minutes rounded up to whole time steps (a run never gets shorter)."""
+    return max(1, math.ceil(minutes / step_min - 1e-9))
+
+
+def split_steps(total: int, parts: int) -> list[int]:
+    """Split `total` steps into `parts` near-equal whole-step pieces (paper: proportional)."""
+    base, extra = divmod(total, parts)
+    return [base + (1 if i < extra else 0) for i in range(parts)]
+
+
+class _Builder:
+    def __init__(self, step_min: float):
+        self.step = step_min
+        self.places: list[Place] = []
+        self.index: dict[str, int] = {}
+        self.groups: list[Group] = []
+        self.resources: list[Resource] = []
+        self.arcs: list[tuple[int, int, int, int, int, int, tuple[int, ...]]] = []
+
+    def group(self, gid: str, capacity: int) -> int:
+        self.groups.append(Group(gid, capacity))
+        return len(self.groups) - 1
+
+    def place(self, pid: str, kind: str, node, link, group: int, can_wait: bool, km: float):
+        self.index[pid] = len(self.places)
+        self.places.append(Place(pid, kind, node, link, group, can_wait, km))
+        return self.index[pid]
+
+    def resource(self, rid: str, kind: str, link: str | None, capacity: int) -> int:
+        self.resources.append(Resource(rid, kind, link, capacity))
+        return len(self.resources) - 1
+
+    def arc(self, u, v, n_steps, kind, link=-1, direction=0, res: tuple[int, ...] = ()):
+        self.arcs.append((u, v, n_steps, kind, link, direction, res))
+
+
+def build_place_network(s: Scenario) -> PlaceNetwork:
+    """Expand a scenario's physical network into places, space arcs and resources."""
+    b = _Builder(s.time_step_min)
+    km = {n.id: n.km for n in s.nodes}
+    for n in s.nodes:
+        if n.kind == "loadout":
+            g = b.group(n.id, n.loop_capacity)
+            pin = b.place(f"{n.id}:in", "loadout_in", n.id, None, g, True, n.km)
+            pout = b.place(f"{n.id}:out", "loadout_out", n.id, None, g, True, n.km)
+            loader = b.resource(f"{n.id}:loader", "loader", None, 1)
+            b.arc(pin, pout, steps(n.loading_min, b.step), LOAD, res=(loader,))
+        else:
+            cap = n.tracks if n.kind == "station" else 1
+            g = b.group(n.id, cap)
+            b.place(n.id, n.kind, n.id, None, g, n.kind == "station", n.km)
+    direction_links: list[int] = []
+    for li, link in enumerate(s.links):
+        a_out = b.index.get(f"{link.from_}:out", b.index.get(link.from_))
+        a_in = b.index.get(f"{link.from_}:in", b.index.get(link.from_))
+        z_out = b.index.get(f"{link.to}:out", b.index.get(link.to))
+        z_in = b.index.get(f"{link.to}:in", b.index.get(link.to))
+        fwd, back = steps(link.run_min, b.step), steps(link.back_min, b.step)
+        if link.capacity > 1:
+            direction_links.append(li)
+        if link.kind == "siding":
+            _add_siding(b, li, link, (a_out, a_in, z_out, z_in), fwd, back, km)
+        else:
+            _add_line(b, li, link, (a_out, a_in, z_out, z_in), fwd, back, km)
+    for i, p in enumerate(b.places):
+        if p.can_wait:
+            res = ()
+            if p.kind == "siding":
+                res = tuple(
+                    r for r, rr in enumerate(b.resources) if rr.link == p.link and rr.kind == "siding"
+                )
+            link_idx = [link.id for link in s.links].index(p.link) if p.link else -1
+            b.arc(i, i, 1, WAIT, link=link_idx, res=res)
+    cols = list(zip(*b.arcs, strict=True)) if b.arcs else [()] * 7
+    return PlaceNetwork(
+        step_min=s.time_step_min,
+        places=b.places,
+        groups=b.groups,
+        resources=b.resources,
+        arc_from=np.asarray(cols[0], dtype=np.int64),
+        arc_to=np.asarray(cols[1], dtype=np.int64),
+        arc_steps=np.asarray(cols[2], dtype=np.int64),
+        arc_kind=np.asarray(cols[3], dtype=np.int64),
+        arc_link=np.asarray(cols[4], dtype=np.int64),
+        arc_dir=np.asarray(cols[5], dtype=np.int64),
+        arc_resources=list(cols[6]),
+        direction_links=direction_links,
+        link_ids=[link.id for link in s.links],
+    )
+
+
+def _add_line(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
+    """A main line or crossover: `capacity` segments separated by dummy nodes.
+
+    A link shorter than `capacity` steps cannot be cut into that many whole-step
+    segments; it gets as many as fit, each holding ceil(capacity / segments) trains.
+    """
+    a_out, a_in, z_out, z_in = ends
+    n_seg = max(1, min(link.capacity, fwd, back))
+    seg_cap = math.ceil(link.capacity / n_seg)
+    chain_out = [a_out]
+    chain_in = [a_in]
+    for k in range(1, n_seg):
+        frac = k / n_seg
+        g = b.group(f"{link.id}#{k}", seg_cap)
+        pos = km[link.from_] + frac * (km[link.to] - km[link.from_])
+        p = b.place(f"{link.id}#{k}", "dummy", None, link.id, g, False, pos)
+        chain_out.append(p)
+        chain_in.append(p)
+    chain_out.append(z_out)
+    chain_in.append(z_in)
+    fwd_parts, back_parts = split_steps(fwd, n_seg), split_steps(back, n_seg)
+    for k in range(n_seg):
+        r = b.resource(f"{link.id}#seg{k + 1}", "segment", link.id, seg_cap)
+        b.arc(chain_out[k], chain_in[k + 1], fwd_parts[k], RUN, li, +1, (r,))
+        b.arc(chain_out[k + 1], chain_in[k], back_parts[k], RUN, li, -1, (r,))
+
+
+def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
+    """A passing siding: two halves around a siding node where trains may wait.
+
+    The whole siding (both halves and the waiting) is one resource of the link's
+    capacity (paper: Iden(i, i') = Iden(i', j) = their union). It takes at least
+    two steps, one per half.
+    """
+    a_out, a_in, z_out, z_in = ends
+    g = b.group(f"{link.id}~", link.capacity)
+    mid = b.place(
+        f"{link.id}~", "siding", None, link.id, g, True, (km[link.from_] + km[link.to]) / 2
+    )
+    r = b.resource(link.id, "siding", link.id, link.capacity)
+    f1, f2 = split_steps(max(2, fwd), 2)
+    b1, b2 = split_steps(max(2, back), 2)
+    b.arc(a_out, mid, f1, RUN, li, +1, (r,))
+    b.arc(mid, z_in, f2, RUN, li, +1, (r,))
+    b.arc(z_out, mid, b2, RUN, li, -1, (r,))
+    b.arc(mid, a_in, b1, RUN, li, -1, (r,))

@@ -1,0 +1,286 @@
+"""The scenario: the input file contract, validated on construction.
+
+A scenario is one JSON file with the keys documented in the README. The pydantic
+models below are the single source of truth for that format: `load_scenario`
+parses it, `scenario_json_schema` exports it as JSON Schema, and every problem
+in a file is reported as one `ScenarioError` naming each field and its problem.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import deque
+from pathlib import Path
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+NodeKind = Literal["station", "junction", "loadout"]
+LinkKind = Literal["main", "siding", "crossover"]
+NonNegative = Annotated[float, Field(ge=0)]
+
+
+class ScenarioError(ValueError):
+    """A scenario is invalid; `problems` lists every `field: problem` found."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = problems
+        super().__init__("; ".join(problems))
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
+
+
+class Node(_Frozen):
+    """A physical place: a station (waiting on `tracks`), a junction or a load-out."""
+
+    id: str = Field(min_length=1)
+    kind: NodeKind
+    tracks: int = Field(default=1, ge=1, description="Trains a station holds at once.")
+    loading_min: NonNegative = Field(default=0, description="Loading time at a load-out.")
+    loop_capacity: int = Field(default=1, ge=1, description="Trains a load-out loop holds.")
+    km: float = Field(default=0.0, description="Position along the line, for diagrams.")
+
+
+class Link(_Frozen):
+    """A track between two nodes, usable in both directions."""
+
+    id: str = Field(min_length=1)
+    from_: str = Field(alias="from", min_length=1)
+    to: str = Field(min_length=1)
+    kind: LinkKind = "main"
+    capacity: int = Field(default=1, ge=1, description="Trains at once, same direction.")
+    run_min: NonNegative = Field(gt=0)
+    run_min_back: NonNegative | None = Field(default=None, gt=0)
+
+    @property
+    def back_min(self) -> float:
+        return self.run_min if self.run_min_back is None else self.run_min_back
+
+
+class Train(_Frozen):
+    """A real train: departs `depart_node` no earlier than `depart_min`, visits `stops`."""
+
+    id: str = Field(min_length=1)
+    depart_node: str = Field(min_length=1)
+    depart_min: NonNegative = 0
+    stops: list[str] = Field(min_length=1)
+
+
+class Possession(_Frozen):
+    """A link closed for maintenance during [start_min, end_min)."""
+
+    link: str
+    start_min: NonNegative
+    end_min: NonNegative
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Possession:
+        if self.end_min <= self.start_min:
+            raise ValueError("end_min must be after start_min")
+        return self
+
+
+class Weights(_Frozen):
+    """Objective weights (paper Section 4.1), all per minute except `cancel`."""
+
+    gamma: NonNegative = Field(default=1, description="Per minute running or loading.")
+    alpha: NonNegative = Field(default=1, description="Per minute waiting en route.")
+    beta: NonNegative = Field(default=1, description="Per minute of late departure.")
+    rho: NonNegative = Field(default=1, description="Per minute still to run at horizon end.")
+    cancel: NonNegative = Field(default=10000, description="Penalty M per cancelled train.")
+
+
+class SolverSettings(_Frozen):
+    """How to solve: solver, limits, and the speed-ups of the real-time issue."""
+
+    name: Literal["highs", "pyomo-highs", "gurobi", "cplex", "xpress", "cbc", "heuristic"] = (
+        "highs"
+    )
+    time_limit_s: float = Field(default=60, gt=0)
+    mip_rel_gap: float = Field(default=0.0, ge=0)
+    method: Literal["auto", "mip", "lp_guided", "heuristic"] = Field(
+        default="auto",
+        description="auto = heuristic warm start, LP-guided improvement, then MIP.",
+    )
+    delay_band_min: float | None = Field(
+        default=None,
+        ge=0,
+        description="No train is held more than this many minutes past its earliest "
+        "possible time at any place; None keeps exact reachability pruning only.",
+    )
+    threads: int = Field(default=1, ge=1)
+    seed: int = 0
+
+
+class Scenario(_Frozen):
+    """A whole planning problem: network, trains, possessions, weights and settings."""
+
+    name: str = "scenario"
+    time_step_min: float = Field(default=5, gt=0)
+    horizon_min: float = Field(default=60, gt=0)
+    nodes: list[Node] = Field(min_length=1)
+    links: list[Link] = Field(default_factory=list)
+    trains: list[Train] = Field(default_factory=list)
+    possessions: list[Possession] = Field(default_factory=list)
+    weights: Weights = Field(default_factory=Weights)
+    solver: SolverSettings = Field(default_factory=SolverSettings)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        problems = cross_check(self)
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+    # Convenience lookups; cheap enough to recompute, and the object is frozen.
+    def node(self, node_id: str) -> Node:
+        return next(n for n in self.nodes if n.id == node_id)
+
+    def link(self, link_id: str) -> Link:
+        return next(link for link in self.links if link.id == link_id)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of time steps; instants are 0 .. n_steps (paper: |Q| - 1)."""
+        return int(self.horizon_min // self.time_step_min)
+
+    def to_json(self) -> str:
+        return self.model_dump_json(by_alias=True, indent=2, exclude_none=True)
+
+
+def _duplicates(ids: list[str]) -> set[str]:
+    seen: set[str] = set()
+    return {i for i in ids if i in seen or seen.add(i)}
+
+
+def cross_check(s: Scenario) -> list[str]:
+    """Every cross-reference problem of a scenario, each as `field: problem`."""
+    problems: list[str] = []
+    if s.horizon_min < s.time_step_min:
+        problems.append(
+            f"horizon_min: {s.horizon_min:g} is shorter than one time step ({s.time_step_min:g})"
+        )
+    node_ids = [n.id for n in s.nodes]
+    for dup in sorted(_duplicates(node_ids)):
+        problems.append(f"nodes: duplicate id {dup!r}")
+    for dup in sorted(_duplicates([link.id for link in s.links])):
+        problems.append(f"links: duplicate id {dup!r}")
+    for dup in sorted(_duplicates([t.id for t in s.trains])):
+        problems.append(f"trains: duplicate id {dup!r}")
+    kinds = {n.id: n.kind for n in s.nodes}
+    for i, link in enumerate(s.links):
+        for key, end in (("from", link.from_), ("to", link.to)):
+            if end not in kinds:
+                problems.append(f"links[{i}].{key}: unknown node {end!r} (link {link.id!r})")
+        if link.from_ == link.to:
+            problems.append(f"links[{i}]: link {link.id!r} joins node {link.from_!r} to itself")
+    for i, node in enumerate(s.nodes):
+        if node.kind == "loadout" and node.loading_min <= 0:
+            problems.append(f"nodes[{i}].loading_min: load-out {node.id!r} needs a loading time > 0")
+    link_ids = {link.id for link in s.links}
+    for i, p in enumerate(s.possessions):
+        if p.link not in link_ids:
+            problems.append(f"possessions[{i}].link: unknown link {p.link!r}")
+    adjacency: dict[str, set[str]] = {n: set() for n in kinds}
+    for link in s.links:
+        if link.from_ in kinds and link.to in kinds:
+            adjacency[link.from_].add(link.to)
+            adjacency[link.to].add(link.from_)
+    for i, t in enumerate(s.trains):
+        places = [t.depart_node, *t.stops]
+        fields = ["depart_node"] + [f"stops[{j}]" for j in range(len(t.stops))]
+        for field, place in zip(fields, places, strict=True):
+            if place not in kinds:
+                problems.append(f"trains[{i}].{field}: unknown node {place!r} (train {t.id!r})")
+            elif kinds[place] == "junction":
+                problems.append(
+                    f"trains[{i}].{field}: {place!r} is a junction; trains start and stop "
+                    "only at stations and load-outs"
+                )
+        for j, (a, b) in enumerate(zip(places, places[1:], strict=False)):
+            if a == b:
+                problems.append(f"trains[{i}].stops[{j}]: stop {b!r} repeats the previous place")
+            elif a in kinds and b in kinds and b not in _reachable(adjacency, a):
+                problems.append(
+                    f"trains[{i}].stops[{j}]: {b!r} is not reachable from {a!r} (train {t.id!r})"
+                )
+        if t.depart_min > s.horizon_min:
+            problems.append(
+                f"trains[{i}].depart_min: {t.depart_min:g} is after the horizon "
+                f"({s.horizon_min:g}) (train {t.id!r})"
+            )
+    return problems
+
+
+def _reachable(adjacency: dict[str, set[str]], start: str) -> set[str]:
+    seen, queue = {start}, deque([start])
+    while queue:
+        for nxt in adjacency[queue.popleft()]:
+            if nxt not in seen:
+                seen.add(nxt)
+                queue.append(nxt)
+    return seen
+
+
+def _field_path(loc: tuple[int | str, ...]) -> str:
+    path = ""
+    for part in loc:
+        if isinstance(part, int):
+            path += f"[{part}]"
+        elif part == "from_":
+            path += ".from"
+        else:
+            path += f".{part}" if path else str(part)
+    return path
+
+
+def problems_of(error: ValidationError) -> list[str]:
+    """Turn pydantic's errors into plain `field: problem` sentences."""
+    out: list[str] = []
+    for err in error.errors():
+        msg = str(err["msg"]).removeprefix("Value error, ")
+        path = _field_path(tuple(err["loc"]))
+        if err["type"] == "value_error" and not path:
+            out.extend(msg.split("\n"))  # cross-check problems already name their field
+        elif err["type"] == "extra_forbidden":
+            out.append(f"{path}: unknown field")
+        else:
+            out.append(f"{path}: {msg}" if path else msg)
+    return out
+
+
+def parse_scenario(data: dict | str) -> Scenario:
+    """Validate a scenario from a dict or a JSON string; raise `ScenarioError`."""
+    if isinstance(data, str):
+        try:
+            data = json.loads(data)
+        except json.JSONDecodeError as exc:
+            raise ScenarioError(
+                [f"file: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"]
+            ) from exc
+    if not isinstance(data, dict):
+        raise ScenarioError(["file: a scenario must be a JSON object"])
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(problems_of(exc)) from exc
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario JSON file."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError([f"file: cannot read {path} ({exc.strerror})"]) from exc
+    return parse_scenario(text)
+
+
+def save_scenario(scenario: Scenario, path: str | Path) -> None:
+    Path(path).write_text(scenario.to_json() + "\n", encoding="utf-8")
+
+
+def scenario_json_schema() -> dict:
+    """The JSON Schema of the scenario file, generated from the models."""
+    return Scenario.model_json_schema(by_alias=True)

@@ -1,0 +1,266 @@
+"""The time-space network: one candidate variable per leg per time-space arc.
+
+Paper Section 3.3 (arcs) with the pre-processing of Section 5.1: each leg gets
+only the arcs that (a) lie in its *corridor* — movements that can be part of a
+simple path from its origin to its destination, so a train never reverses or
+wanders into a branch it has no business in — and (b) fall inside its time window:
+no earlier than it can possibly be there (forward earliest-time reachability) and,
+with a delay band, no later than band minutes past that. Possessions remove the
+arcs that would occupy a closed link.
+
+Every candidate is a row of parallel numpy arrays (`Candidates`); constraint rows
+and solutions refer to candidates by position, never by name.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from .legs import Leg, build_legs
+from .network import WAIT, PlaceNetwork, build_place_network
+from .scenario import Scenario
+
+MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP = range(6)
+KIND_NAMES = ("move", "start", "complete", "horizon", "cancel", "skip")
+SOURCE = SINK = -1
+
+
+@dataclass
+class Candidates:
+    """Time-space arcs per leg, as parallel arrays (one entry = one binary variable)."""
+
+    leg: np.ndarray
+    kind: np.ndarray  # MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP
+    arc: np.ndarray  # space arc for MOVE, else -1
+    src: np.ndarray  # place left (SOURCE for START/SKIP)
+    dst: np.ndarray  # place entered (SINK for sink arcs)
+    t0: np.ndarray  # step the arc starts
+    t1: np.ndarray  # step the arc ends
+    cost: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.leg)
+
+
+@dataclass
+class TimeSpace:
+    """Everything the formulation and the heuristics need about one scenario."""
+
+    scenario: Scenario
+    net: PlaceNetwork
+    legs: list[Leg]
+    n_steps: int
+    cand: Candidates
+    earliest: np.ndarray  # (legs, places) earliest step, large where unreachable
+    latest: np.ndarray  # (legs, places) latest step kept
+    n_unpruned: int  # candidates the unpruned model (paper Section 3.3 as is) has
+    band_steps: int | None
+
+
+BIG = 10**9
+
+
+def build_timespace(
+    s: Scenario, band_min: float | None = None, prune: bool = True
+) -> TimeSpace:
+    """Build the candidate arcs; `band_min` caps each leg's delay, `prune=False` is the raw model."""
+    net = build_place_network(s)
+    legs = build_legs(s, net)
+    n = s.n_steps
+    g = s.time_step_min
+    w = s.weights
+    band = None if band_min is None else math.ceil(band_min / g - 1e-9)
+    closed = _closed_mask(s, net, n)
+    graph = _place_graph(net)
+    n_places = net.n_places
+    earliest = np.full((len(legs), n_places), BIG, dtype=np.int64)
+    latest = np.full((len(legs), n_places), -1, dtype=np.int64)
+    min_run = np.zeros(len(legs))
+    parts: list[tuple] = []
+    corridors: dict[tuple[int, int], np.ndarray] = {}
+    for leg in legs:
+        if not prune:
+            allowed = np.ones(net.n_arcs, dtype=bool)
+        else:
+            key = (leg.origin, leg.dest)
+            if key not in corridors:
+                corridors[key] = _corridor(graph, net, leg.origin, leg.dest)
+            allowed = corridors[key].copy()
+        is_wait = net.arc_kind == WAIT
+        # waiting at a first leg's origin duplicates a later start; at the
+        # destination it duplicates a later completion
+        if leg.is_first:
+            allowed &= ~(is_wait & (net.arc_from == leg.origin))
+        allowed &= ~(is_wait & (net.arc_from == leg.dest))
+        d_from = _distances(net, allowed, leg.origin)
+        d_to = _distances(net, allowed, leg.dest, reverse=True)
+        min_run[leg.index] = d_to[leg.origin] * g if np.isfinite(d_to[leg.origin]) else 0
+        if prune:
+            e_start = leg.start_step if leg.is_first else int(earliest[leg.pred, legs[leg.pred].dest])
+            reach = np.isfinite(d_from) & np.isfinite(d_to)
+            e = np.where(reach, e_start + np.nan_to_num(d_from, posinf=0), BIG).astype(np.int64)
+            slack = n if band is None else band * leg.number
+            lt = np.where(reach, np.minimum(e + slack, n), -1).astype(np.int64)
+        else:
+            e_start = leg.start_step if leg.is_first else 0
+            e = np.zeros(n_places, dtype=np.int64)
+            lt = np.full(n_places, n, dtype=np.int64)
+        earliest[leg.index], latest[leg.index] = e, lt
+        parts.append(_leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w))
+    # rho * remaining: this leg's rest plus every later leg of the same train
+    rest_after = np.zeros(len(legs))
+    for leg in reversed(legs):
+        nxt = leg.index + 1
+        if nxt < len(legs) and legs[nxt].pred == leg.index:
+            rest_after[leg.index] = rest_after[nxt] + min_run[nxt]
+    cand = _concat(parts)
+    horizon = cand.kind == HORIZON
+    cand.cost[horizon] += w.rho * rest_after[cand.leg[horizon]]
+    return TimeSpace(
+        scenario=s,
+        net=net,
+        legs=legs,
+        n_steps=n,
+        cand=cand,
+        earliest=earliest,
+        latest=latest,
+        n_unpruned=_unpruned_count(net, legs, n),
+        band_steps=band,
+    )
+
+
+def _leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w) -> tuple:
+    arcs = np.flatnonzero(allowed)
+    u, v, d = net.arc_from[arcs], net.arc_to[arcs], net.arc_steps[arcs]
+    lo = e[u]
+    hi = np.minimum.reduce([lt[u], n - d, lt[v] - d])
+    counts = np.clip(hi - lo + 1, 0, None)
+    arc_rep = np.repeat(arcs, counts)
+    offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    t0 = np.repeat(lo, counts) + offsets
+    keep = ~closed[arc_rep, t0]
+    arc_rep, t0 = arc_rep[keep], t0[keep]
+    t1 = t0 + net.arc_steps[arc_rep]
+    move_cost = np.where(net.arc_kind[arc_rep] == WAIT, w.alpha, w.gamma) * net.arc_steps[
+        arc_rep
+    ] * g
+    out = [(MOVE, arc_rep, net.arc_from[arc_rep], net.arc_to[arc_rep], t0, t1, move_cost)]
+
+    def window(place: int, k_lo: int) -> np.ndarray:
+        return np.arange(max(k_lo, e[place]), min(lt[place], n) + 1)
+
+    ks = window(leg.origin, e_start)
+    start_cost = (
+        w.beta * np.maximum(ks * g - leg.depart_min, 0) if leg.is_first else np.zeros(len(ks))
+    )
+    out.append((START, None, SOURCE, leg.origin, ks, ks, start_cost))
+    ks = window(leg.dest, 0)
+    out.append((COMPLETE, None, leg.dest, SINK, ks, ks, np.zeros(len(ks))))
+    # where a train can make no further move inside the horizon it leaves with
+    # rho x its remaining travel time (paper: the k = |Q| case of the sink arcs)
+    steps_out = np.full(net.n_places, 1, dtype=np.int64)
+    np.minimum.at(steps_out, net.arc_from[arcs], net.arc_steps[arcs])
+    in_corridor = (e < BIG) & (lt >= 0)
+    for p in np.flatnonzero(in_corridor):
+        if p == leg.dest:
+            continue
+        ks = window(p, n - int(steps_out[p]) + 1)
+        rem = d_to[p] * g if np.isfinite(d_to[p]) else 0.0
+        out.append((HORIZON, None, p, SINK, ks, ks, np.full(len(ks), w.rho * rem)))
+        if net.places[p].kind == "station":
+            ks = window(p, 0)
+            out.append((CANCEL, None, p, SINK, ks, ks, np.full(len(ks), w.cancel)))
+    skip = np.array([e_start])
+    out.append((SKIP, None, SOURCE, SINK, skip, skip, np.array([w.cancel if leg.is_first else 0.0])))
+    return leg.index, out
+
+
+def _concat(parts) -> Candidates:
+    cols: dict[str, list[np.ndarray]] = {k: [] for k in Candidates.__dataclass_fields__}
+    for leg_index, blocks in parts:
+        for kind, arc, src, dst, t0, t1, cost in blocks:
+            m = len(t0)
+            cols["leg"].append(np.full(m, leg_index, dtype=np.int64))
+            cols["kind"].append(np.full(m, kind, dtype=np.int64))
+            cols["arc"].append(np.full(m, -1, dtype=np.int64) if arc is None else arc)
+            cols["src"].append(np.broadcast_to(np.asarray(src, dtype=np.int64), (m,)))
+            cols["dst"].append(np.broadcast_to(np.asarray(dst, dtype=np.int64), (m,)))
+            cols["t0"].append(np.asarray(t0, dtype=np.int64))
+            cols["t1"].append(np.asarray(t1, dtype=np.int64))
+            cols["cost"].append(np.asarray(cost, dtype=np.float64))
+    return Candidates(**{k: np.concatenate(v) if v else np.zeros(0) for k, v in cols.items()})
+
+
+def _closed_mask(s: Scenario, net: PlaceNetwork, n: int) -> np.ndarray:
+    """closed[a, t0]: space arc a started at t0 would occupy a link under possession."""
+    closed = np.zeros((net.n_arcs, n + 1), dtype=bool)
+    g = s.time_step_min
+    t0 = np.arange(n + 1)
+    for p in s.possessions:
+        li = net.link_ids.index(p.link)
+        for a in np.flatnonzero(net.arc_link == li):
+            # the arc occupies (t0*g, t1*g]; it clashes when that meets [start, end)
+            t1 = t0 + net.arc_steps[a]
+            closed[a] |= (t0 * g < p.end_min) & (t1 * g > p.start_min)
+    return closed
+
+
+def _place_graph(net: PlaceNetwork) -> nx.DiGraph:
+    graph = nx.DiGraph()
+    graph.add_nodes_from(range(net.n_places))
+    for a in range(net.n_arcs):
+        if net.arc_kind[a] != WAIT:
+            graph.add_edge(int(net.arc_from[a]), int(net.arc_to[a]))
+    return graph
+
+
+def _corridor(graph: nx.DiGraph, net: PlaceNetwork, origin: int, dest: int) -> np.ndarray:
+    """Arcs u->v that can lie on a simple origin->dest path: u is reachable from the
+    origin without passing v, and the destination from v without passing u."""
+    reach_from = nx.descendants(graph, origin) | {origin}
+    reach_to = nx.ancestors(graph, dest) | {dest}
+    ok = np.zeros(net.n_arcs, dtype=bool)
+    for a in range(net.n_arcs):
+        u, v = int(net.arc_from[a]), int(net.arc_to[a])
+        if u not in reach_from or v not in reach_to:
+            continue
+        if net.arc_kind[a] == WAIT:
+            ok[a] = u in reach_to
+            continue
+        if u == dest or v == origin:
+            continue
+        without_v = nx.restricted_view(graph, [v], [])
+        without_u = nx.restricted_view(graph, [u], [])
+        ok[a] = (u == origin or nx.has_path(without_v, origin, u)) and (
+            v == dest or nx.has_path(without_u, v, dest)
+        )
+    return ok
+
+
+def _distances(net: PlaceNetwork, allowed: np.ndarray, source: int, reverse=False) -> np.ndarray:
+    """Shortest steps from `source` (to it, with reverse) over allowed non-wait arcs."""
+    mask = allowed & (net.arc_kind != WAIT)
+    u, v = net.arc_from[mask], net.arc_to[mask]
+    if reverse:
+        u, v = v, u
+    w = net.arc_steps[mask].astype(float)
+    # parallel arcs between one pair of places: keep the shortest (csr would sum them)
+    order = np.argsort(w, kind="stable")
+    _, first = np.unique((u * net.n_places + v)[order], return_index=True)
+    pick = order[first]
+    m = csr_matrix((w[pick], (u[pick], v[pick])), shape=(net.n_places, net.n_places))
+    return dijkstra(m, directed=True, indices=source)
+
+
+def _unpruned_count(net: PlaceNetwork, legs: list[Leg], n: int) -> int:
+    """Variables of the model without pre-processing: every leg on every arc at every time."""
+    moves = int(np.clip(n + 1 - net.arc_steps, 0, None).sum())
+    stations = sum(1 for p in net.places if p.kind == "station")
+    sinks = (n + 1) * (1 + net.n_places + stations)  # complete, horizon, cancel
+    return len(legs) * (moves + (n + 1) + sinks + 1)
