@@ -120,7 +120,9 @@ def add_leg_source(rows: _Rows, ts: TimeSpace) -> None:
     """
     c = ts.cand
     idx = np.flatnonzero(c.src == SOURCE)
-    rows.add("leg_source", "4.4 flow conservation (source)", c.leg[idx], idx, np.ones(len(idx)), 1, 1)
+    rows.add(
+        "leg_source", "4.4 flow conservation (source)", c.leg[idx], idx, np.ones(len(idx)), 1, 1
+    )
 
 
 def _state_key(ts: TimeSpace, leg, place, step) -> np.ndarray:
@@ -137,7 +139,10 @@ def add_flow_conservation(rows: _Rows, ts: TimeSpace) -> None:
     out = np.flatnonzero(c.src != SOURCE)
     inn = np.flatnonzero(c.dst != SINK)
     keys = np.concatenate(
-        [_state_key(ts, c.leg[out], c.src[out], c.t0[out]), _state_key(ts, c.leg[inn], c.dst[inn], c.t1[inn])]
+        [
+            _state_key(ts, c.leg[out], c.src[out], c.t0[out]),
+            _state_key(ts, c.leg[inn], c.dst[inn], c.t1[inn]),
+        ]
     )
     cols = np.concatenate([out, inn])
     vals = np.concatenate([np.ones(len(out)), -np.ones(len(inn))])
@@ -180,7 +185,9 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
     inflow = np.flatnonzero(((c.kind == MOVE) | ((c.kind == START) & first[c.leg])) & (c.dst >= 0))
     keys = [group_of[c.dst[inflow]] * n1 + c.t1[inflow]]
     cols = [inflow]
-    load = np.flatnonzero((c.kind == MOVE) & (np.where(c.arc >= 0, net.arc_kind[c.arc], -1) == LOAD))
+    load = np.flatnonzero(
+        (c.kind == MOVE) & (np.where(c.arc >= 0, net.arc_kind[c.arc], -1) == LOAD)
+    )
     inner = c.t1[load] - c.t0[load] - 1
     if inner.sum() > 0:
         rep = np.repeat(load, inner)
@@ -188,7 +195,12 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
         keys.append(group_of[c.src[rep]] * n1 + c.t0[rep] + off)
         cols.append(rep)
     _capacity_rows(
-        rows, ts, "node_capacity", "4.4 node capacity", np.concatenate(keys), np.concatenate(cols),
+        rows,
+        ts,
+        "node_capacity",
+        "4.4 node capacity",
+        np.concatenate(keys),
+        np.concatenate(cols),
         lambda k: group_cap[k // n1],
     )
 
@@ -220,7 +232,9 @@ def add_track_capacity(rows: _Rows, ts: TimeSpace) -> None:
     movers = np.flatnonzero((c.kind == MOVE) & (arc_res[np.maximum(c.arc, 0)] >= 0) & (c.arc >= 0))
     rep, q = _occupancy(ts, movers)
     keys = arc_res[c.arc[rep]] * n1 + q
-    _capacity_rows(rows, ts, "track_capacity", "4.4 arc capacity", keys, rep, lambda k: res_cap[k // n1])
+    _capacity_rows(
+        rows, ts, "track_capacity", "4.4 arc capacity", keys, rep, lambda k: res_cap[k // n1]
+    )
 
 
 def add_direction_exclusion(rows: _Rows, ts: TimeSpace) -> tuple[np.ndarray, np.ndarray]:
@@ -255,7 +269,15 @@ def add_direction_exclusion(rows: _Rows, ts: TimeSpace) -> tuple[np.ndarray, np.
     cols = np.concatenate([rep[fwd], rep[~fwd], y_col, y_col])
     vals = np.concatenate([np.ones(fwd.sum()), np.ones((~fwd).sum()), -d, d])
     hi = np.ravel(np.column_stack([np.zeros(len(both)), d]))  # keys sort as (2k, 2k+1)
-    rows.add("direction", "extension: opposing trains on links of capacity > 1", keys, cols, vals, -np.inf, hi)
+    rows.add(
+        "direction",
+        "extension: opposing trains on links of capacity > 1",
+        keys,
+        cols,
+        vals,
+        -np.inf,
+        hi,
+    )
     return y_link, y_step
 
 
@@ -274,7 +296,9 @@ def add_leg_chaining(rows: _Rows, ts: TimeSpace) -> None:
     ends = np.flatnonzero((c.kind == COMPLETE) & has_succ[c.leg])
     succ_of = np.full(len(ts.legs), -1, dtype=np.int64)
     succ_of[pred[pred >= 0]] = np.flatnonzero(pred >= 0)
-    keys = np.concatenate([c.leg[starts] * n1 + c.t1[starts], succ_of[c.leg[ends]] * n1 + c.t0[ends]])
+    keys = np.concatenate(
+        [c.leg[starts] * n1 + c.t1[starts], succ_of[c.leg[ends]] * n1 + c.t0[ends]]
+    )
     cols = np.concatenate([starts, ends])
     vals = np.concatenate([np.ones(len(starts)), -np.ones(len(ends))])
     rows.add("leg_chaining", "4.4 train departure", keys, cols, vals, 0, 0)

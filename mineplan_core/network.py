@@ -160,7 +160,9 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
             res = ()
             if p.kind == "siding":
                 res = tuple(
-                    r for r, rr in enumerate(b.resources) if rr.link == p.link and rr.kind == "siding"
+                    r
+                    for r, rr in enumerate(b.resources)
+                    if rr.link == p.link and rr.kind == "siding"
                 )
             link_idx = [link.id for link in s.links].index(p.link) if p.link else -1
             b.arc(i, i, 1, WAIT, link=link_idx, res=res)

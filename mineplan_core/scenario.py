@@ -95,9 +95,7 @@ class Weights(_Frozen):
 class SolverSettings(_Frozen):
     """How to solve: solver, limits, and the speed-ups of the real-time issue."""
 
-    name: Literal["highs", "pyomo-highs", "gurobi", "cplex", "xpress", "cbc", "heuristic"] = (
-        "highs"
-    )
+    name: Literal["highs", "pyomo-highs", "gurobi", "cplex", "xpress", "cbc", "heuristic"] = "highs"
     time_limit_s: float = Field(default=60, gt=0)
     mip_rel_gap: float = Field(default=0.0, ge=0)
     method: Literal["auto", "mip", "lp_guided", "heuristic"] = Field(
@@ -178,7 +176,9 @@ def cross_check(s: Scenario) -> list[str]:
             problems.append(f"links[{i}]: link {link.id!r} joins node {link.from_!r} to itself")
     for i, node in enumerate(s.nodes):
         if node.kind == "loadout" and node.loading_min <= 0:
-            problems.append(f"nodes[{i}].loading_min: load-out {node.id!r} needs a loading time > 0")
+            problems.append(
+                f"nodes[{i}].loading_min: load-out {node.id!r} needs a loading time > 0"
+            )
     link_ids = {link.id for link in s.links}
     for i, p in enumerate(s.possessions):
         if p.link not in link_ids:

@@ -66,9 +66,7 @@ class TimeSpace:
 BIG = 10**9
 
 
-def build_timespace(
-    s: Scenario, band_min: float | None = None, prune: bool = True
-) -> TimeSpace:
+def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = True) -> TimeSpace:
     """Build the candidate arcs; `band_min` caps each leg's delay, `prune=False` is the raw model."""
     net = build_place_network(s)
     legs = build_legs(s, net)
@@ -102,7 +100,9 @@ def build_timespace(
         d_to = _distances(net, allowed, leg.dest, reverse=True)
         min_run[leg.index] = d_to[leg.origin] * g if np.isfinite(d_to[leg.origin]) else 0
         if prune:
-            e_start = leg.start_step if leg.is_first else int(earliest[leg.pred, legs[leg.pred].dest])
+            e_start = (
+                leg.start_step if leg.is_first else int(earliest[leg.pred, legs[leg.pred].dest])
+            )
             reach = np.isfinite(d_from) & np.isfinite(d_to)
             e = np.where(reach, e_start + np.nan_to_num(d_from, posinf=0), BIG).astype(np.int64)
             slack = n if band is None else band * leg.number
@@ -147,9 +147,9 @@ def _leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w) ->
     keep = ~closed[arc_rep, t0]
     arc_rep, t0 = arc_rep[keep], t0[keep]
     t1 = t0 + net.arc_steps[arc_rep]
-    move_cost = np.where(net.arc_kind[arc_rep] == WAIT, w.alpha, w.gamma) * net.arc_steps[
-        arc_rep
-    ] * g
+    move_cost = (
+        np.where(net.arc_kind[arc_rep] == WAIT, w.alpha, w.gamma) * net.arc_steps[arc_rep] * g
+    )
     out = [(MOVE, arc_rep, net.arc_from[arc_rep], net.arc_to[arc_rep], t0, t1, move_cost)]
 
     def window(place: int, k_lo: int) -> np.ndarray:
@@ -177,7 +177,9 @@ def _leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w) ->
             ks = window(p, 0)
             out.append((CANCEL, None, p, SINK, ks, ks, np.full(len(ks), w.cancel)))
     skip = np.array([e_start])
-    out.append((SKIP, None, SOURCE, SINK, skip, skip, np.array([w.cancel if leg.is_first else 0.0])))
+    out.append(
+        (SKIP, None, SOURCE, SINK, skip, skip, np.array([w.cancel if leg.is_first else 0.0]))
+    )
     return leg.index, out
 
 

@@ -69,6 +69,7 @@ def solve_highs(
         idx = np.arange(n, dtype=np.int32)
         h.setSolution(n, idx, np.asarray(warm_start, dtype=np.float64))
     if on_progress is not None and not relax:
+
         def _improved(event) -> None:
             d = event.data_out
             on_progress("mip", d.objective_function_value, d.mip_dual_bound, d.mip_gap)
