@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from collections import deque
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -51,8 +52,8 @@ class Link(_Frozen):
     to: str = Field(min_length=1)
     kind: LinkKind = "main"
     capacity: int = Field(default=1, ge=1, description="Trains at once, same direction.")
-    run_min: NonNegative = Field(gt=0)
-    run_min_back: NonNegative | None = Field(default=None, gt=0)
+    run_min: float = Field(gt=0)
+    run_min_back: float | None = Field(default=None, gt=0)
 
     @property
     def back_min(self) -> float:
@@ -153,64 +154,78 @@ def _duplicates(ids: list[str]) -> set[str]:
     return {i for i in ids if i in seen or seen.add(i)}
 
 
-def cross_check(s: Scenario) -> list[str]:
-    """Every cross-reference problem of a scenario, each as `field: problem`."""
+def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
+    """Every cross-reference problem of a scenario, each as `field: problem`.
+
+    Items that failed their own validation may be None: they are skipped, so the
+    positions in messages stay those of the file.
+    """
     problems: list[str] = []
-    if s.horizon_min < s.time_step_min:
-        problems.append(
-            f"horizon_min: {s.horizon_min:g} is shorter than one time step ({s.time_step_min:g})"
-        )
-    node_ids = [n.id for n in s.nodes]
-    for dup in sorted(_duplicates(node_ids)):
+    if s.horizon_min is not None and s.time_step_min is not None:
+        if s.horizon_min < s.time_step_min:
+            problems.append(
+                f"horizon_min: {s.horizon_min:g} is shorter than one time step "
+                f"({s.time_step_min:g})"
+            )
+    nodes = [(i, n) for i, n in enumerate(s.nodes) if n is not None]
+    links = [(i, x) for i, x in enumerate(s.links) if x is not None]
+    trains = [(i, t) for i, t in enumerate(s.trains) if t is not None]
+    for dup in sorted(_duplicates([n.id for _, n in nodes])):
         problems.append(f"nodes: duplicate id {dup!r}")
-    for dup in sorted(_duplicates([link.id for link in s.links])):
+    for dup in sorted(_duplicates([x.id for _, x in links])):
         problems.append(f"links: duplicate id {dup!r}")
-    for dup in sorted(_duplicates([t.id for t in s.trains])):
+    for dup in sorted(_duplicates([t.id for _, t in trains])):
         problems.append(f"trains: duplicate id {dup!r}")
-    kinds = {n.id: n.kind for n in s.nodes}
-    for i, link in enumerate(s.links):
+    kinds = {n.id: n.kind for _, n in nodes}
+    for i, link in links:
         for key, end in (("from", link.from_), ("to", link.to)):
             if end not in kinds:
                 problems.append(f"links[{i}].{key}: unknown node {end!r} (link {link.id!r})")
         if link.from_ == link.to:
             problems.append(f"links[{i}]: link {link.id!r} joins node {link.from_!r} to itself")
-    for i, node in enumerate(s.nodes):
+    for i, node in nodes:
         if node.kind == "loadout" and node.loading_min <= 0:
             problems.append(
                 f"nodes[{i}].loading_min: load-out {node.id!r} needs a loading time > 0"
             )
-    link_ids = {link.id for link in s.links}
+    link_ids = {x.id for _, x in links}
     for i, p in enumerate(s.possessions):
-        if p.link not in link_ids:
+        if p is not None and p.link not in link_ids:
             problems.append(f"possessions[{i}].link: unknown link {p.link!r}")
     adjacency: dict[str, set[str]] = {n: set() for n in kinds}
-    for link in s.links:
+    for _, link in links:
         if link.from_ in kinds and link.to in kinds:
             adjacency[link.from_].add(link.to)
             adjacency[link.to].add(link.from_)
-    for i, t in enumerate(s.trains):
-        places = [t.depart_node, *t.stops]
-        fields = ["depart_node"] + [f"stops[{j}]" for j in range(len(t.stops))]
-        for field, place in zip(fields, places, strict=True):
-            if place not in kinds:
-                problems.append(f"trains[{i}].{field}: unknown node {place!r} (train {t.id!r})")
-            elif kinds[place] == "junction":
-                problems.append(
-                    f"trains[{i}].{field}: {place!r} is a junction; trains start and stop "
-                    "only at stations and load-outs"
-                )
-        for j, (a, b) in enumerate(zip(places, places[1:], strict=False)):
-            if a == b:
-                problems.append(f"trains[{i}].stops[{j}]: stop {b!r} repeats the previous place")
-            elif a in kinds and b in kinds and b not in _reachable(adjacency, a):
-                problems.append(
-                    f"trains[{i}].stops[{j}]: {b!r} is not reachable from {a!r} (train {t.id!r})"
-                )
-        if t.depart_min > s.horizon_min:
+    for i, t in trains:
+        problems.extend(_train_problems(i, t, kinds, adjacency, s.horizon_min))
+    return problems
+
+
+def _train_problems(i: int, t: Train, kinds, adjacency, horizon) -> list[str]:
+    problems = []
+    places = [t.depart_node, *t.stops]
+    fields = ["depart_node"] + [f"stops[{j}]" for j in range(len(t.stops))]
+    for fld, place in zip(fields, places, strict=True):
+        if place not in kinds:
+            problems.append(f"trains[{i}].{fld}: unknown node {place!r} (train {t.id!r})")
+        elif kinds[place] == "junction":
             problems.append(
-                f"trains[{i}].depart_min: {t.depart_min:g} is after the horizon "
-                f"({s.horizon_min:g}) (train {t.id!r})"
+                f"trains[{i}].{fld}: {place!r} is a junction; trains start and stop "
+                "only at stations and load-outs"
             )
+    for j, (a, b) in enumerate(zip(places, places[1:], strict=False)):
+        if a == b:
+            problems.append(f"trains[{i}].stops[{j}]: stop {b!r} repeats the previous place")
+        elif a in kinds and b in kinds and b not in _reachable(adjacency, a):
+            problems.append(
+                f"trains[{i}].stops[{j}]: {b!r} is not reachable from {a!r} (train {t.id!r})"
+            )
+    if horizon is not None and t.depart_min > horizon:
+        problems.append(
+            f"trains[{i}].depart_min: {t.depart_min:g} is after the horizon "
+            f"({horizon:g}) (train {t.id!r})"
+        )
     return problems
 
 
@@ -265,7 +280,39 @@ def parse_scenario(data: dict | str) -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(problems_of(exc)) from exc
+        problems = problems_of(exc)
+        # field errors stop pydantic before the cross-checks: run those on what parsed
+        for extra in cross_check(_lenient(data)):
+            if extra not in problems:
+                problems.append(extra)
+        raise ScenarioError(problems) from exc
+
+
+def _lenient(data: dict) -> SimpleNamespace:
+    """The parts of a raw scenario that validate on their own (None where not)."""
+
+    def each(model, key):
+        items = data.get(key, [])
+        out = []
+        for item in items if isinstance(items, list) else []:
+            try:
+                out.append(model.model_validate(item))
+            except (ValidationError, TypeError):
+                out.append(None)
+        return out
+
+    def number(key):
+        value = data.get(key, Scenario.model_fields[key].default)
+        return value if isinstance(value, int | float) and value > 0 else None
+
+    return SimpleNamespace(
+        horizon_min=number("horizon_min"),
+        time_step_min=number("time_step_min"),
+        nodes=each(Node, "nodes"),
+        links=each(Link, "links"),
+        trains=each(Train, "trains"),
+        possessions=each(Possession, "possessions"),
+    )
 
 
 def load_scenario(path: str | Path) -> Scenario:

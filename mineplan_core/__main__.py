@@ -1,0 +1,5 @@
+"""`python -m mineplan_core` runs the command line."""
+
+from .cli import main
+
+raise SystemExit(main())

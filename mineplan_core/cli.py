@@ -1,0 +1,92 @@
+"""The command line: solve, validate, generate (a contract other tools script against)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .scenario import ScenarioError, load_scenario
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m mineplan_core", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("solve", help="plan a scenario and write schedule, trains and summary")
+    s.add_argument("scenario")
+    s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--time-limit", type=float, default=None, help="seconds (default: scenario)")
+    s.add_argument(
+        "--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None
+    )
+    s.add_argument("--band", type=float, default=None, help="delay band in minutes")
+    v = sub.add_parser("validate", help="check a schedule.csv against a scenario")
+    v.add_argument("scenario")
+    v.add_argument("schedule")
+    g = sub.add_parser("generate", help="print a generated scenario as JSON")
+    g.add_argument("--trains", type=int, default=5)
+    g.add_argument("--hours", type=float, default=4)
+    g.add_argument("--step", type=float, default=1)
+    g.add_argument("--loops", type=int, default=3)
+    g.add_argument("--loadouts", type=int, default=2)
+    g.add_argument("--cycles", type=int, default=1)
+    g.add_argument("--interval", type=float, default=None, help="minutes between departures")
+    g.add_argument("--seed", type=int, default=0)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "solve":
+            return _solve(args)
+        if args.command == "validate":
+            return _validate(args)
+        return _generate(args)
+    except ScenarioError as exc:
+        print(f"error: invalid scenario: {exc}", file=sys.stderr)
+        return 2
+    except (OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _solve(args) -> int:
+    from .io import write_outputs
+    from .solve import plan_scenario
+
+    scenario = load_scenario(args.scenario)
+    band = -1.0 if args.band is None else args.band
+    result = plan_scenario(
+        scenario, time_limit_s=args.time_limit, method=args.method, band_min=band
+    )
+    out = write_outputs(result, args.out)
+    print(result.summary_text())
+    print(f"wrote {out / 'schedule.csv'}, {out / 'trains.csv'}, {out / 'summary.json'}")
+    return 0
+
+
+def _validate(args) -> int:
+    from .validate import validate_file
+
+    report = validate_file(load_scenario(args.scenario), args.schedule)
+    for v in report.violations:
+        print(f"{v.kind}: {v.message}")
+    print(report.summary())
+    return 0 if report.ok else 1
+
+
+def _generate(args) -> int:
+    from .generate import generate_scenario
+
+    scenario = generate_scenario(
+        trains=args.trains,
+        hours=args.hours,
+        step_min=args.step,
+        loops=args.loops,
+        loadouts=args.loadouts,
+        seed=args.seed,
+        cycles=args.cycles,
+        interval_min=args.interval,
+    )
+    print(scenario.to_json())
+    return 0

@@ -1,0 +1,185 @@
+"""The pipeline: scenario -> time-space -> formulation -> solver(s) -> plan -> validation.
+
+`plan_scenario` is the one entry point the CLI, the dashboard, the online loop
+and the experiments call. Whatever method runs, every plan goes through the
+independent validator and the summary says which method produced it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .backends import SolveResult, relative_gap
+from .formulation import Formulation, build_formulation
+from .heuristics.greedy import greedy_plan
+from .heuristics.improve import improve
+from .plan import Plan, extract_plan
+from .scenario import Scenario
+from .timespace import TimeSpace, build_timespace
+from .validate import ValidationReport, validate
+
+#: progress callback: (phase, message, objective, bound, gap); values may be nan
+Progress = Callable[[str, str, float, float, float], None]
+
+
+@dataclass
+class PlanResult:
+    """A solved scenario: the plan, its validation and the solver summary."""
+
+    scenario: Scenario
+    plan: Plan
+    validation: ValidationReport
+    summary: dict
+    x: np.ndarray = field(repr=False)
+    timespace: TimeSpace = field(repr=False)
+
+    @property
+    def schedule(self):
+        return self.plan.schedule
+
+    @property
+    def trains(self):
+        return self.plan.trains
+
+    def summary_text(self) -> str:
+        s = self.summary
+        return (
+            f"{s['status']} by {s['method']}: objective {s['objective']:.1f}, bound "
+            f"{s['bound']:.1f}, gap {100 * s['gap']:.2f} %, {s['trains_completed']} completed, "
+            f"{s['trains_cancelled']} cancelled, {s['trains_en_route']} en route, "
+            f"{s['total_s']:.2f} s; {self.validation.summary()}"
+        )
+
+
+def _noop(*_args) -> None:
+    return None
+
+
+def plan_scenario(
+    scenario: Scenario,
+    *,
+    time_limit_s: float | None = None,
+    method: str | None = None,
+    band_min: float | None = -1.0,
+    warm_start: np.ndarray | None = None,
+    on_progress: Progress | None = None,
+) -> PlanResult:
+    """Solve a scenario with its solver settings (arguments override them)."""
+    t_start = time.perf_counter()
+    settings = scenario.solver
+    limit = settings.time_limit_s if time_limit_s is None else time_limit_s
+    method = settings.method if method is None else method
+    band = settings.delay_band_min if band_min == -1.0 else band_min
+    say = on_progress or _noop
+    say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
+    ts = build_timespace(scenario, band_min=band)
+    form = build_formulation(ts)
+    build_s = time.perf_counter() - t_start
+    deadline = t_start + limit
+    result, used, timings = _run(form, method, settings, deadline, warm_start, say)
+    t_extract = time.perf_counter()
+    plan = extract_plan(ts, result.x)
+    extract_s = time.perf_counter() - t_extract
+    t_val = time.perf_counter()
+    report = validate(scenario, plan.schedule)
+    validate_s = time.perf_counter() - t_val
+    summary = _summary(scenario, ts, form, result, used, plan, report)
+    summary.update(
+        build_s=build_s,
+        extract_s=extract_s,
+        validate_s=validate_s,
+        total_s=time.perf_counter() - t_start,
+        **timings,
+    )
+    say("done", result.status, result.objective, result.bound, result.gap)
+    return PlanResult(scenario, plan, report, summary, result.x, ts)
+
+
+def _run(form: Formulation, method: str, settings, deadline: float, warm, say):
+    """Run the chosen method; returns (best SolveResult, method name, timings)."""
+    timings = {"heuristic_s": 0.0, "lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
+    gap_target = settings.mip_rel_gap
+    if settings.name not in ("highs", "heuristic"):
+        from .backends.pyomo import solve_pyomo
+
+        say("mip", f"solving with {settings.name} through Pyomo", np.nan, np.nan, np.nan)
+        res = solve_pyomo(
+            form,
+            solver=settings.name,
+            time_limit_s=max(deadline - time.perf_counter(), 0.1),
+            mip_rel_gap=gap_target,
+            warm_start=warm,
+        )
+        timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
+        return _or_cancel_all(form, res), f"mip ({settings.name})", timings
+    if method == "mip":
+        from .backends.highs import solve_highs
+
+        say("mip", "solving the MIP with HiGHS", np.nan, np.nan, np.nan)
+        res = solve_highs(
+            form,
+            time_limit_s=max(deadline - time.perf_counter(), 0.1),
+            mip_rel_gap=gap_target,
+            threads=settings.threads,
+            seed=settings.seed,
+            warm_start=warm,
+            on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, b, g),
+        )
+        timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
+        return _or_cancel_all(form, res), "mip", timings
+    t0 = time.perf_counter()
+    say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
+    x0 = greedy_plan(form)
+    if warm is not None and form.cost @ warm < form.cost @ x0:
+        x0 = warm
+    timings["heuristic_s"] = time.perf_counter() - t0
+    obj0 = float(form.cost @ x0)
+    base = SolveResult("feasible", x0, obj0, -np.inf, np.inf, timings["heuristic_s"], 0.0, "greedy")
+    say("heuristic", "first plan found", obj0, np.nan, np.nan)
+    if method == "heuristic" or settings.name == "heuristic":
+        return base, "heuristic (prioritised planning)", timings
+    res, used, t_more = improve(form, x0, deadline, settings, say, full_mip=(method == "auto"))
+    for key, value in t_more.items():
+        timings[key] += value
+    return res, used, timings
+
+
+def _or_cancel_all(form: Formulation, res: SolveResult) -> SolveResult:
+    """A solver that found nothing still yields a plan: everyone cancelled (skip arcs)."""
+    if res.has_solution:
+        return res
+    from .timespace import SKIP
+
+    c = form.ts.cand
+    x = np.zeros(form.n_vars)
+    x[np.flatnonzero(c.kind == SKIP)] = 1.0
+    obj = float(form.cost @ x)
+    return SolveResult(
+        res.status, x, obj, res.bound, relative_gap(obj, res.bound), res.solve_s, res.handoff_s
+    )
+
+
+def _summary(scenario, ts, form, result: SolveResult, used, plan: Plan, report) -> dict:
+    counts = plan.trains["status"].value_counts()
+    return {
+        "scenario": scenario.name,
+        "status": result.status,
+        "method": used,
+        "objective": float(result.objective),
+        "bound": float(result.bound),
+        "gap": float(result.gap),
+        "n_vars": int(form.n_vars),
+        "n_constraints": int(form.n_rows),
+        "n_nonzeros": int(form.nnz),
+        "n_vars_unpruned": int(ts.n_unpruned),
+        "vars_removed_by_pruning": int(ts.n_unpruned - form.n_x),
+        "delay_band_min": None if ts.band_steps is None else ts.band_steps * ts.scenario.time_step_min,
+        "trains_completed": int(counts.get("completed", 0)),
+        "trains_cancelled": int(counts.get("cancelled", 0)),
+        "trains_en_route": int(counts.get("en_route", 0)),
+        "validation": report.to_dict(),
+    }
