@@ -1,0 +1,161 @@
+"""Resource occupation chart: one row per station, load-out and link, bars per occupation.
+
+Bars are coloured by train (one trace per train, `meta="train"`) and patterned by
+activity (run plain, wait dotted, load crossed); trains sharing a resource at the
+same time are drawn side by side within its row. Possessions are red hatched bars.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+import pandas as pd
+import plotly.graph_objects as go
+
+from ..kpis import fmt_time
+from ..scenario import Scenario
+from .style import POSSESSION_COLOR, apply_layout, to_x, train_colors
+
+PATTERN = {"run": "", "wait": ".", "load": "x"}
+
+
+def resource_order(scenario: Scenario) -> list[str]:
+    """Stations, load-outs and links bottom to top by km (a link at its middle)."""
+    km = {n.id: n.km for n in scenario.nodes}
+    items = [(n.km, 0, n.id) for n in scenario.nodes if n.kind != "junction"]
+    items += [((km[lk.from_] + km[lk.to]) / 2, 1, lk.id) for lk in scenario.links]
+    return [rid for *_, rid in sorted(items)]
+
+
+def _lanes(schedule: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
+    """Lane of each row within its resource (overlaps side by side) and lanes per resource."""
+    lane = pd.Series(0, index=schedule.index)
+    count = pd.Series(1, index=schedule.index)
+    for _, rows in schedule.groupby("resource"):
+        ends: list[float] = []
+        for i, row in rows.sort_values(["start_min", "end_min"]).iterrows():
+            free = next((j for j, e in enumerate(ends) if e <= row["start_min"]), len(ends))
+            if free == len(ends):
+                ends.append(0.0)
+            ends[free] = row["end_min"]
+            lane[i] = free
+        count[rows.index] = len(ends)
+    return lane, count
+
+
+def gantt_figure(
+    scenario: Scenario, schedule: pd.DataFrame, shift_start: datetime | None = None
+) -> go.Figure:
+    """Per-resource occupation over time (x: minutes, or clock time with shift_start)."""
+    order = resource_order(scenario)
+    order += [r for r in dict.fromkeys(schedule["resource"]) if r not in order]
+    kinds = {n.id: n.kind for n in scenario.nodes} | {lk.id: lk.kind for lk in scenario.links}
+    ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
+    colors = train_colors(ids)
+    lane, count = _lanes(schedule)
+    width = 0.8 / count
+    offset = -0.4 + lane * width
+
+    def span(start, end):
+        """Bar base and length in the x axis' units (ms for a date axis)."""
+        if shift_start is None:
+            return list(start), list(end - start)
+        return [to_x(s, shift_start) for s in start], list((end - start) * 60_000)
+
+    fig = go.Figure()
+    if scenario.possessions:
+        poss = pd.DataFrame([p.model_dump() for p in scenario.possessions])
+        base, length = span(poss["start_min"], poss["end_min"])
+        fig.add_trace(
+            go.Bar(
+                y=poss["link"],
+                base=base,
+                x=length,
+                orientation="h",
+                width=0.9,
+                marker=dict(
+                    color="rgba(178,34,34,0.12)",
+                    line=dict(color=POSSESSION_COLOR, width=1),
+                    pattern=dict(shape="/", fgcolor=POSSESSION_COLOR, solidity=0.2),
+                ),
+                name="Possession",
+                meta="possession",
+                legendrank=2000,
+                hovertext=[
+                    f"Possession {r.link}<br>{fmt_time(r.start_min, shift_start)}–"
+                    f"{fmt_time(r.end_min, shift_start)}"
+                    for r in poss.itertuples()
+                ],
+                hoverinfo="text",
+            )
+        )
+    for tid in ids:
+        mine = schedule["train"] == tid
+        rows = schedule[mine]
+        if rows.empty:
+            continue
+        base, length = span(rows["start_min"], rows["end_min"])
+        fig.add_trace(
+            go.Bar(
+                y=rows["resource"],
+                base=base,
+                x=length,
+                orientation="h",
+                width=list(width[mine]),
+                offset=list(offset[mine]),
+                marker=dict(
+                    color=colors[tid],
+                    line=dict(color="white", width=1),
+                    pattern=dict(
+                        shape=[PATTERN.get(a, "") for a in rows["activity"]],
+                        fgcolor="white",
+                        fgopacity=0.45,
+                        solidity=0.25,
+                    ),
+                ),
+                text=list(rows["activity"]),
+                textposition="inside",
+                insidetextanchor="middle",
+                textfont=dict(color="white"),
+                name=tid,
+                legendgroup=tid,
+                meta="train",
+                hovertext=[
+                    f"<b>{tid}</b> · {r.activity} on {r.resource}<br>"
+                    f"{fmt_time(r.start_min, shift_start)}–{fmt_time(r.end_min, shift_start)}"
+                    f" ({r.end_min - r.start_min:g} min)"
+                    for r in rows.itertuples()
+                ],
+                hoverinfo="text",
+            )
+        )
+    fig.add_trace(  # keeps idle resources on the axis
+        go.Scatter(
+            y=order,
+            x=[to_x(0, shift_start)] * len(order),
+            mode="markers",
+            marker=dict(opacity=0),
+            showlegend=False,
+            hoverinfo="skip",
+            meta="axis",
+        )
+    )
+    apply_layout(fig, f"{scenario.name} — resource occupation")
+    fig.update_layout(barmode="overlay", bargap=0.2)
+    fig.update_yaxes(
+        title="Resource",
+        type="category",
+        categoryorder="array",
+        categoryarray=order,
+        tickvals=order,
+        ticktext=[f"{r} · {kinds.get(r, '')}" for r in order],
+        showgrid=True,
+    )
+    end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
+    fig.update_xaxes(
+        title="Time" if shift_start else "Time from horizon start (min)",
+        type="date" if shift_start else "linear",
+        range=[to_x(0, shift_start), to_x(end, shift_start)],
+        tickformat="%H:%M" if shift_start else None,
+    )
+    return fig

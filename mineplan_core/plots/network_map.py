@@ -1,0 +1,188 @@
+"""A schematic map of the physical network: x is km, branches stacked above and below.
+
+The main line (the longest km path through the non-siding links) lies on y = 0;
+each branch leaving it gets its own lane (+1, -1, +2, ...). Sidings are drawn as
+a loop beside their main link, load-outs as squares, stations with their track
+count, and links closed by possessions in red dashes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import networkx as nx
+import plotly.graph_objects as go
+
+from ..scenario import Scenario
+from .style import INK, POSSESSION_COLOR, apply_layout
+
+LINK_STYLE = {
+    "main": dict(color="#3c4652", width=4),
+    "siding": dict(color="#6f8fb0", width=3),
+    "crossover": dict(color="#9aa3ad", width=2, dash="dot"),
+}
+NODE_STYLE = {
+    "station": dict(symbol="circle", size=18, color="white", line=dict(color=INK, width=3)),
+    "junction": dict(symbol="circle", size=9, color="#6b7580", line=dict(color="white", width=1)),
+    "loadout": dict(symbol="square", size=22, color="#c47a2c", line=dict(color=INK, width=2)),
+}
+
+
+def _track_graph(scenario: Scenario) -> nx.Graph:
+    graph = nx.Graph()
+    graph.add_nodes_from(n.id for n in scenario.nodes)
+    km = {n.id: n.km for n in scenario.nodes}
+    for link in scenario.links:
+        if link.kind != "siding":
+            weight = abs(km[link.from_] - km[link.to]) or 1e-3
+            graph.add_edge(link.from_, link.to, weight=weight)
+    for link in scenario.links:  # a siding with no main beside it still connects
+        if not graph.has_edge(link.from_, link.to):
+            graph.add_edge(link.from_, link.to, weight=abs(km[link.from_] - km[link.to]) or 1e-3)
+    return graph
+
+
+def layout_positions(scenario: Scenario) -> dict[str, tuple[float, float]]:
+    """(x, y) per node: x = km, y = 0 on the main line, a lane per branch elsewhere."""
+    graph = _track_graph(scenario)
+    km = {n.id: n.km for n in scenario.nodes}
+    lane: dict[str, float] = {}
+    next_lane = 0
+    for comp in sorted(nx.connected_components(graph), key=lambda c: -len(c)):
+        sub = graph.subgraph(comp)
+        lengths = dict(nx.all_pairs_dijkstra_path_length(sub))
+        a, b = max(((u, v) for u in comp for v in comp), key=lambda p: (lengths[p[0]][p[1]], p))
+        main = nx.dijkstra_path(sub, a, b)
+        base = next_lane
+        lane.update({n: base for n in main})
+        branches = 0
+        for root in main:
+            for nbr in sorted(sub.neighbors(root), key=lambda n: km[n]):
+                if nbr in lane:
+                    continue
+                branches += 1
+                offset = (branches + 1) // 2 * (1 if branches % 2 else -1)
+                for node in nx.bfs_tree(nx.restricted_view(sub, main, []), nbr):
+                    lane.setdefault(node, base + offset)
+        next_lane = max(lane.values()) + 2
+    return {n.id: (n.km, float(lane.get(n.id, 0))) for n in scenario.nodes}
+
+
+def _loop(p, q, h: float, n: int = 24) -> tuple[list[float], list[float]]:
+    """A smooth bulge of height h beside the straight segment p-q."""
+    xs, ys = [], []
+    for i in range(n + 1):
+        s = i / n
+        bump = min(1.0, s / 0.2, (1 - s) / 0.2)
+        bump = bump * bump * (3 - 2 * bump)  # smoothstep ramps at both ends
+        xs.append(p[0] + s * (q[0] - p[0]))
+        ys.append(p[1] + s * (q[1] - p[1]) + h * bump)
+    return xs, ys
+
+
+def network_map_figure(
+    scenario: Scenario, *, closed_links: Iterable[str] | None = None
+) -> go.Figure:
+    """Schematic track map; `closed_links` default: every link with a possession."""
+    closed = {p.link for p in scenario.possessions} if closed_links is None else set(closed_links)
+    pos = layout_positions(scenario)
+    groups: dict[str, tuple[list, list]] = {k: ([], []) for k in [*LINK_STYLE, "closed"]}
+    labels: tuple[list, list, list, list] = ([], [], [], [])
+    seen: dict[frozenset, int] = {}
+    for link in sorted(scenario.links, key=lambda lk: lk.kind == "siding"):
+        pair = frozenset((link.from_, link.to))
+        nth = seen.get(pair, 0)
+        seen[pair] = nth + 1
+        p, q = pos[link.from_], pos[link.to]
+        if nth == 0:
+            xs, ys = [p[0], q[0]], [p[1], q[1]]
+        else:
+            xs, ys = _loop(p, q, 0.3 * ((nth + 1) // 2) * (1 if nth % 2 else -1))
+        key = "closed" if link.id in closed else link.kind
+        groups[key][0].extend([*xs, None])
+        groups[key][1].extend([*ys, None])
+        mid = len(xs) // 2
+        cap = f" · ×{link.capacity}" if link.capacity > 1 else ""
+        back = f"/{link.back_min:g}" if link.back_min != link.run_min else ""
+        labels[0].append((xs[0] + xs[-1]) / 2 if nth == 0 else xs[mid])
+        labels[1].append((ys[0] + ys[-1]) / 2 if nth == 0 else ys[mid])
+        shut = " · closed" if link.id in closed else ""
+        labels[2].append(f"{link.id}<br>{link.run_min:g}{back} min{cap}{shut}")
+        labels[3].append(
+            f"<b>{link.id}</b> ({link.kind}{', CLOSED' if link.id in closed else ''})<br>"
+            f"{link.from_} → {link.to}: {link.run_min:g} min, back {link.back_min:g} min<br>"
+            f"capacity {link.capacity}"
+        )
+    fig = go.Figure()
+    names = {"main": "Main line", "siding": "Siding", "crossover": "Crossover"}
+    for key, (xs, ys) in groups.items():
+        if not xs:
+            continue
+        style = LINK_STYLE.get(key, dict(color=POSSESSION_COLOR, width=4, dash="dash"))
+        fig.add_trace(
+            go.Scatter(
+                x=xs,
+                y=ys,
+                mode="lines",
+                line=style,
+                name=names.get(key, "Closed by possession"),
+                meta=key,
+                hoverinfo="skip",
+            )
+        )
+    fig.add_trace(
+        go.Scatter(
+            x=labels[0],
+            y=labels[1],
+            mode="text",
+            text=labels[2],
+            textposition="top center",
+            textfont=dict(size=11, color="#55606b"),
+            hovertext=labels[3],
+            hoverinfo="text",
+            showlegend=False,
+            meta="link_labels",
+        )
+    )
+    names = {"station": "Station", "junction": "Junction", "loadout": "Load-out"}
+    for kind, style in NODE_STYLE.items():
+        nodes = [n for n in scenario.nodes if n.kind == kind]
+        if not nodes:
+            continue
+        fig.add_trace(
+            go.Scatter(
+                x=[pos[n.id][0] for n in nodes],
+                y=[pos[n.id][1] for n in nodes],
+                mode="markers+text",
+                marker=style,
+                text=[_node_label(n) for n in nodes],
+                textposition="bottom center",
+                textfont=dict(size=13, color=INK),
+                hovertext=[_node_hover(n) for n in nodes],
+                hoverinfo="text",
+                name=names[kind],
+                meta=kind,
+            )
+        )
+    apply_layout(fig, f"{scenario.name} — network", False)
+    ys = [y for _, y in pos.values()]
+    fig.update_xaxes(title="km", showgrid=True, zeroline=False, mirror=False)
+    fig.update_yaxes(visible=False, range=[min(ys) - 0.9, max(ys) + 0.8])
+    return fig
+
+
+def _node_label(n) -> str:
+    if n.kind == "station":
+        return f"<b>{n.id}</b><br>{n.tracks} track{'s' if n.tracks > 1 else ''}"
+    if n.kind == "loadout":
+        return f"<b>{n.id}</b><br>load {n.loading_min:g} min · loop {n.loop_capacity}"
+    return n.id
+
+
+def _node_hover(n) -> str:
+    details = {
+        "station": f"station, {n.tracks} track(s)",
+        "junction": "junction",
+        "loadout": f"load-out, loading {n.loading_min:g} min, loop holds {n.loop_capacity}",
+    }
+    return f"<b>{n.id}</b> · km {n.km:g}<br>{details[n.kind]}"

@@ -1,0 +1,303 @@
+"""The time-distance (string-line, Marey) chart of a plan: x time, y km along the line.
+
+Each train is one polyline (trace `meta="train"`); loading is a thick bar at the
+load-out (`meta="load"`), waiting is highlighted (`meta="wait"`), possessions are
+hatched rectangles over the closed link's km span (`meta="possession"`) and
+validator findings are red crosses (`meta="violation"`).
+"""
+
+from __future__ import annotations
+
+import math
+from datetime import datetime
+
+import pandas as pd
+import plotly.graph_objects as go
+
+from ..kpis import fmt_time, run_time_min
+from ..scenario import Scenario
+from .style import POSSESSION_COLOR, VIOLATION_COLOR, apply_layout, scale, to_x, train_colors
+
+
+def km_positions(scenario: Scenario, route: list[str] | None = None) -> dict[str, float]:
+    """y of each drawn node: its km; with a route only the route's nodes, at their km if
+    km runs one way along the route, else at the distance travelled along it."""
+    if route is None:
+        return {n.id: n.km for n in scenario.nodes}
+    km = [scenario.node(n).km for n in route]
+    steps = [b - a for a, b in zip(km, km[1:], strict=False)]
+    if all(d >= 0 for d in steps) or all(d <= 0 for d in steps):
+        return dict(zip(route, km, strict=True))
+    pos = [km[0]]
+    for d in steps:
+        pos.append(pos[-1] + abs(d))
+    return dict(zip(route, pos, strict=True))
+
+
+def _node(value) -> str | None:
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else value
+
+
+class _Line:
+    """A polyline with one hover text per point; None y breaks the line."""
+
+    def __init__(self) -> None:
+        self.t: list[float | None] = []
+        self.y: list[float | None] = []
+        self.text: list[str | None] = []
+
+    def add(self, t: float, y: float | None, text: str) -> None:
+        if y is None:
+            if self.y and self.y[-1] is not None:
+                self.t.append(None), self.y.append(None), self.text.append(None)
+            return
+        if self.t and self.t[-1] == t and self.y[-1] == y:
+            return
+        self.t.append(t), self.y.append(y), self.text.append(text)
+
+    def segment(self, t0: float, t1: float, y: float | None, text: str) -> None:
+        """A separate flat piece (bars for loading and waiting)."""
+        if y is not None:
+            self.t += [t0, t1, None]
+            self.y += [y, y, None]
+            self.text += [text, text, None]
+
+
+def _run_points(scenario, row, pos, line: _Line, waits: _Line, text: str) -> None:
+    """Points of one run row; a siding run longer than its run time waits at mid-siding."""
+    link = scenario.link(row.resource)
+    a, z = _node(row.from_node), _node(row.to_node)
+    t0, t1 = float(row.start_min), float(row.end_min)
+    ya = pos.get(a)
+    other = link.to if a == link.from_ else link.from_
+    y_other = pos.get(z or other)
+    nominal = run_time_min(scenario, link.id, a)
+    line.add(t0, ya, text)
+    if ya is None or y_other is None:
+        line.add(t1, None, text)
+        return
+    mid, dur = (ya + y_other) / 2, t1 - t0
+    is_siding = link.kind == "siding"
+    if is_siding and z is not None and dur > nominal + 1e-9:  # waited on the siding
+        line.add(t0 + nominal / 2, mid, text)
+        line.add(t1 - nominal / 2, mid, text)
+        waits.segment(t0 + nominal / 2, t1 - nominal / 2, mid, text)
+        line.add(t1, y_other, text)
+    elif (
+        is_siding
+        and z is None
+        and dur >= (half := run_time_min(scenario, link.id, a, to_middle=True))
+    ):
+        line.add(t0 + half, mid, text)  # stands on the siding at the horizon
+        line.add(t1, mid, text)
+        waits.segment(t0 + half, t1, mid, text)
+    elif z is None:  # cut off by the horizon part-way along the link
+        line.add(t1, ya + min(1.0, dur / nominal) * (y_other - ya), text)
+    else:
+        line.add(t1, y_other, text)
+
+
+def _possession_traces(scenario, pos, shift_start, k) -> list[go.Scatter]:
+    out = []
+    for i, p in enumerate(scenario.possessions):
+        link = scenario.link(p.link)
+        ya, yb = pos.get(link.from_), pos.get(link.to)
+        if ya is None or yb is None:
+            continue
+        lo, hi = min(ya, yb), max(ya, yb)
+        x0, x1 = to_x(p.start_min, shift_start), to_x(p.end_min, shift_start)
+        text = (
+            f"Possession on {p.link}<br>{link.from_}–{link.to} closed "
+            f"{fmt_time(p.start_min, shift_start)}–{fmt_time(p.end_min, shift_start)}"
+        )
+        out.append(
+            go.Scatter(
+                x=[x0, x1, x1, x0, x0],
+                y=[lo, lo, hi, hi, lo],
+                fill="toself",
+                mode="lines",
+                line=dict(color=POSSESSION_COLOR, width=1.2 * k),
+                fillcolor="rgba(178,34,34,0.08)",
+                fillpattern=dict(shape="/", fgcolor=POSSESSION_COLOR, size=10, solidity=0.15),
+                name="Possession",
+                legendgroup="possession",
+                legendrank=2000,
+                showlegend=i == 0,
+                meta="possession",
+                hoveron="fills+points",
+                text=text,
+                hoverinfo="text",
+            )
+        )
+    return out
+
+
+def _violation_place(scenario, schedule, pos, v: dict) -> float | None:
+    """km of a violation: its node, the middle of its link, else where its train was."""
+    res = str(v.get("resource") or "")
+    for name in (res, res.split(":")[0], res.split("#")[0]):
+        if name in pos:
+            return pos[name]
+        if name in {link.id for link in scenario.links}:
+            link = scenario.link(name)
+            if link.from_ in pos and link.to in pos:
+                return (pos[link.from_] + pos[link.to]) / 2
+    rows = schedule[schedule["train"] == v.get("train")]
+    t = float(v.get("start_min") or 0)
+    for row in rows.itertuples():
+        if row.start_min <= t <= row.end_min:
+            a, z = pos.get(_node(row.from_node)), pos.get(_node(row.to_node))
+            if a is not None and z is not None:
+                f = (t - row.start_min) / max(row.end_min - row.start_min, 1e-9)
+                return a + f * (z - a)
+    return None
+
+
+def _violation_trace(scenario, schedule, pos, violations, shift_start, k) -> go.Scatter:
+    xs, ys, texts = [], [], []
+    span = [min(pos.values()), max(pos.values())]
+    for v in violations:
+        t0 = float(v.get("start_min") or 0)
+        t1 = float(v.get("end_min") if v.get("end_min") is not None else t0)
+        y = _violation_place(scenario, schedule, pos, v)
+        xs.append(to_x((t0 + t1) / 2, shift_start))
+        ys.append(y if y is not None else sum(span) / 2)
+        texts.append(
+            f"<b>{v.get('kind', 'violation')}</b> {v.get('train') or ''} "
+            f"{v.get('resource') or ''}<br>{fmt_time(t0, shift_start)}–"
+            f"{fmt_time(t1, shift_start)}<br>{v.get('message', '')}"
+        )
+    return go.Scatter(
+        x=xs,
+        y=ys,
+        mode="markers",
+        marker=dict(
+            symbol="x", size=16 * k, color=VIOLATION_COLOR, line=dict(width=1, color="white")
+        ),
+        name="Violation",
+        meta="violation",
+        legendrank=2001,
+        text=texts,
+        hoverinfo="text",
+    )
+
+
+def time_distance_figure(
+    scenario: Scenario,
+    schedule: pd.DataFrame,
+    *,
+    violations: list[dict] | None = None,
+    shift_start: datetime | None = None,
+    route: list[str] | None = None,
+    presentation: bool = False,
+) -> go.Figure:
+    """String-line chart: one polyline per train over time (x) and km (y)."""
+    k = scale(presentation)
+    pos = km_positions(scenario, route)
+    ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
+    colors = train_colors(ids)
+    fig = go.Figure()
+    for trace in _possession_traces(scenario, pos, shift_start, k):
+        fig.add_trace(trace)
+    for tid in ids:
+        rows = schedule[schedule["train"] == tid].sort_values(["start_min", "leg", "seq"])
+        if rows.empty:
+            continue
+        line, waits, loads = _Line(), _Line(), _Line()
+        for row in rows.itertuples():
+            t0, t1 = float(row.start_min), float(row.end_min)
+            a, z = _node(row.from_node), _node(row.to_node)
+            place = f"{a} → {z or '…'} on {row.resource}" if row.activity == "run" else a
+            text = (
+                f"<b>{tid}</b> · {row.activity}<br>{place}<br>"
+                f"{fmt_time(t0, shift_start)}–{fmt_time(t1, shift_start)} ({t1 - t0:g} min)"
+            )
+            if row.activity == "run":
+                _run_points(scenario, row, pos, line, waits, text)
+            else:
+                line.add(t0, pos.get(a), text)
+                line.add(t1, pos.get(a), text)
+                (loads if row.activity == "load" else waits).segment(t0, t1, pos.get(a), text)
+        color = colors[tid]
+        common = dict(legendgroup=tid, hoverinfo="text", line_shape="linear")
+        x = [to_x(t, shift_start) for t in line.t]
+        fig.add_trace(
+            go.Scatter(
+                x=x,
+                y=line.y,
+                text=line.text,
+                mode="lines+markers",
+                line=dict(color=color, width=3 * k),
+                marker=dict(size=6 * k, color=color),
+                name=tid,
+                meta="train",
+                **common,
+            )
+        )
+        for kind, part, width, opacity in (("wait", waits, 9, 0.35), ("load", loads, 16, 0.8)):
+            if part.t:
+                fig.add_trace(
+                    go.Scatter(
+                        x=[to_x(t, shift_start) for t in part.t],
+                        y=part.y,
+                        text=part.text,
+                        mode="lines",
+                        line=dict(color=color, width=width * k),
+                        opacity=opacity,
+                        name=f"{tid} {kind}",
+                        showlegend=False,
+                        meta=kind,
+                        **common,
+                    )
+                )
+    if violations:
+        fig.add_trace(_violation_trace(scenario, schedule, pos, violations, shift_start, k))
+    _axes(fig, scenario, schedule, pos, shift_start, presentation)
+    return fig
+
+
+def _axes(fig, scenario, schedule, pos, shift_start, presentation) -> None:
+    kinds = {n.id: n.kind for n in scenario.nodes}
+    marks = {"station": "", "junction": " (junction)", "loadout": " ◆ load-out"}
+    order = sorted(pos, key=pos.get)
+    end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
+    step = scenario.time_step_min
+    apply_layout(fig, f"{scenario.name} — time-distance chart", presentation)
+    fig.update_yaxes(
+        title="Distance along the line (km)",
+        tickvals=[pos[n] for n in order],
+        ticktext=[f"<b>{n}</b>{marks[kinds[n]]} · {pos[n]:g} km" for n in order],
+        gridcolor="#c9ced6",
+        zeroline=False,
+        range=[pos[order[0]] - 0.4, pos[order[-1]] + 0.4] if order else None,
+    )
+    for link in scenario.links:
+        if link.kind == "siding" and link.from_ in pos and link.to in pos:
+            mid = (pos[link.from_] + pos[link.to]) / 2
+            fig.add_hline(y=mid, line=dict(color="#9aa3ad", width=1, dash="dot"), layer="below")
+            fig.add_annotation(
+                x=0.005,
+                xref="paper",
+                y=mid,
+                text=f"{link.id} (siding)",
+                showarrow=False,
+                xanchor="left",
+                yanchor="bottom",
+                font=dict(size=11 * scale(presentation), color="#6b7580"),
+            )
+    if end > scenario.horizon_min:
+        x = to_x(scenario.horizon_min, shift_start)
+        fig.add_shape(
+            type="line", x0=x, x1=x, y0=0, y1=1, yref="paper",
+            line=dict(color="#6b7580", width=1.5, dash="dash"),
+        )  # fmt: skip
+        fig.add_annotation(
+            x=x, y=1, yref="paper", text="horizon end", showarrow=False,
+            xanchor="right", yanchor="top", font=dict(color="#6b7580"),
+        )  # fmt: skip
+    fig.update_xaxes(
+        title="Time" if shift_start else "Time from horizon start (min)",
+        range=[to_x(0, shift_start), to_x(end, shift_start)],
+        dtick=None if shift_start or end > 24 * step else step,
+        tickformat="%H:%M" if shift_start else None,
+    )

@@ -1,0 +1,267 @@
+"""The plan figures: traces by type, count and data on hand-written schedules."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from pathlib import Path
+
+import pandas as pd
+import plotly.graph_objects as go
+
+from mineplan_core.network import build_place_network
+from mineplan_core.plots import (
+    gantt_figure,
+    network_map_figure,
+    time_distance_figure,
+    time_space_figure,
+    train_colors,
+)
+from mineplan_core.plots.timedistance import km_positions
+from mineplan_core.scenario import Possession, load_scenario, parse_scenario
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
+COLS += ["activity"]
+
+
+def case2():
+    """Paper case 2: Mtest01 A->B->G on the main line, Mtest02 G->B on the siding."""
+    s = load_scenario(DATA / "paper_case2.json")
+    rows = [
+        ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
+        ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
+        ("Mtest02", 1, 1, "B-G-loop", "G", "B", 0, 10, "run"),
+    ]
+    return s, pd.DataFrame(rows, columns=COLS)
+
+
+def case3_loaded():
+    """Paper case 3: Mtest01 loads at G, Mtest02 waits 10 on the siding, Mtest03 cut off."""
+    s = load_scenario(DATA / "paper_case3.json")
+    rows = [
+        ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
+        ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
+        ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
+        ("Mtest02", 1, 1, "G", "G", "G", 0, 5, "wait"),
+        ("Mtest02", 1, 2, "B-G-loop", "G", "B", 5, 25, "run"),
+        ("Mtest03", 1, 1, "B-G-loop", "B", None, 5, 20, "run"),
+    ]
+    return s, pd.DataFrame(rows, columns=COLS)
+
+
+def with_possession(s, link="A-B", start=10, end=20):
+    return s.model_copy(
+        update={"possessions": [Possession(link=link, start_min=start, end_min=end)]}
+    )
+
+
+def traces(fig: go.Figure, meta: str) -> list:
+    return [t for t in fig.data if t.meta == meta]
+
+
+def points(trace) -> list[tuple]:
+    return [(x, y) for x, y in zip(trace.x, trace.y, strict=True) if x is not None]
+
+
+def test_train_colors_start_with_the_papers_green_blue_orange():
+    """Mtest01..03 get green, blue, orange; further trains get distinct colours."""
+    c = train_colors([f"T{i}" for i in range(12)])
+    assert [c["T0"], c["T1"], c["T2"]] == ["#2ca02c", "#1f77b4", "#ff7f0e"]
+    assert len(set(c.values())) == 12
+
+
+def test_time_distance_has_one_main_trace_per_train_in_its_colour():
+    """Exactly one meta='train' trace per train, named and grouped by train, in its colour."""
+    s, sch = case3_loaded()
+    fig = time_distance_figure(s, sch)
+    main = traces(fig, "train")
+    assert [t.name for t in main] == ["Mtest01", "Mtest02", "Mtest03"]
+    colors = train_colors(["Mtest01", "Mtest02", "Mtest03"])
+    assert all(t.line.color == colors[t.name] and t.legendgroup == t.name for t in main)
+    others = [t for t in fig.data if t.meta in ("load", "wait")]
+    assert others and all(not t.showlegend and t.legendgroup in colors for t in others)
+
+
+def test_time_distance_main_trace_follows_schedule_times_and_km():
+    """Main polylines go through (start, km(from)) and (end, km(to)) of every run row."""
+    s, sch = case2()
+    main = {t.name: t for t in traces(time_distance_figure(s, sch), "train")}
+    assert points(main["Mtest01"]) == [(0, 0.0), (5, 3.0), (15, 9.0)]
+    assert points(main["Mtest02"]) == [(0, 9.0), (10, 3.0)]
+
+
+def test_time_distance_siding_wait_is_drawn_flat_at_mid_siding():
+    """A siding run longer than its run time waits flat at mid-siding (km 6)."""
+    s, sch = case3_loaded()
+    fig = time_distance_figure(s, sch)
+    main = {t.name: t for t in traces(fig, "train")}
+    assert points(main["Mtest02"]) == [(0, 9.0), (5, 9.0), (10, 6.0), (20, 6.0), (25, 3.0)]
+    assert points(main["Mtest03"]) == [(5, 3.0), (10, 6.0), (20, 6.0)]
+    waits = {t.legendgroup: points(t) for t in traces(fig, "wait")}
+    assert (10, 6.0) in waits["Mtest02"] and (20, 6.0) in waits["Mtest02"]
+
+
+def test_time_distance_loading_bar_at_the_loadout_km():
+    """Loading is a thick meta='load' bar at G's km (9) over the load row's times."""
+    s, sch = case3_loaded()
+    fig = time_distance_figure(s, sch)
+    (load,) = traces(fig, "load")
+    assert load.legendgroup == "Mtest01" and load.name == "Mtest01 load"
+    assert points(load) == [(15, 9.0), (20, 9.0)]
+    main = next(t for t in traces(fig, "train") if t.name == "Mtest01")
+    assert load.line.width > 2 * main.line.width
+
+
+def test_time_distance_possession_is_a_hatched_rectangle_over_the_link():
+    """A possession on A-B 10-20 is a filled, patterned rectangle over km 0-3."""
+    s, sch = case2()
+    fig = time_distance_figure(with_possession(s), sch)
+    (poss,) = traces(fig, "possession")
+    assert poss.fill == "toself" and poss.fillpattern.shape == "/"
+    assert set(poss.x) == {10, 20} and set(poss.y) == {0.0, 3.0}
+
+
+def test_time_distance_violation_marker_only_when_given():
+    """A violation becomes a red X at its resource's place; none without violations."""
+    s, sch = case2()
+    assert not traces(time_distance_figure(s, sch), "violation")
+    v = dict(kind="capacity", train="Mtest02", resource="B", start_min=10, end_min=10, message="m")
+    (mark,) = traces(time_distance_figure(s, sch, violations=[v]), "violation")
+    assert mark.marker.symbol == "x" and mark.marker.color.lower() in ("red", "#e00000")
+    assert points(mark) == [(10, 3.0)]
+    link_v = dict(v, resource="B-G-loop", start_min=0, end_min=10)
+    (mark,) = traces(time_distance_figure(s, sch, violations=[link_v]), "violation")
+    assert points(mark) == [(5, 6.0)]
+
+
+def test_time_distance_clock_axis_and_route():
+    """shift_start turns x into clock times; a route lays nodes out along it."""
+    s, sch = case2()
+    start = datetime(2024, 5, 1, 6, 0)
+    fig = time_distance_figure(s, sch, shift_start=start, route=["G", "B"])
+    main = {t.name: t for t in traces(fig, "train")}
+    assert main["Mtest02"].x[0] == start
+    assert points(main["Mtest02"])[-1] == (datetime(2024, 5, 1, 6, 10), 3.0)
+    at = datetime(2024, 5, 1, 6, 5), datetime(2024, 5, 1, 6, 15)
+    assert points(main["Mtest01"]) == [(at[0], 3.0), (at[1], 9.0)]  # A is off the route
+    fig = time_distance_figure(s, sch, route=["A", "B", "G"])
+    assert list(fig.layout.yaxis.tickvals) == [0.0, 3.0, 9.0]
+
+
+def test_route_with_a_turn_back_lays_out_travelled_distance():
+    """A route whose km turns back (A, G, B) gets cumulative distance: 0, 9, 15."""
+    s, _ = case2()
+    assert km_positions(s, ["A", "G", "B"]) == {"A": 0.0, "G": 9.0, "B": 15.0}
+
+
+def test_presentation_mode_is_bigger():
+    """presentation=True draws thicker lines and a larger font."""
+    s, sch = case2()
+    normal, big = time_distance_figure(s, sch), time_distance_figure(s, sch, presentation=True)
+    assert traces(big, "train")[0].line.width > traces(normal, "train")[0].line.width
+    assert big.layout.font.size > normal.layout.font.size
+
+
+def test_time_space_grid_has_every_place_at_every_instant():
+    """The grid trace has places x (steps + 1) nodes, the arc trace ends inside the horizon."""
+    s, sch = case2()
+    fig = time_space_figure(s, sch)
+    net = build_place_network(s)
+    (grid,) = traces(fig, "grid")
+    assert len(grid.x) == net.n_places * (s.n_steps + 1)
+    (arcs,) = traces(fig, "arcs")
+    ends = [x for i, x in enumerate(arcs.x) if i % 3 == 1]
+    expected = sum(max(0, s.n_steps - int(d) + 1) for d in net.arc_steps)
+    assert len(ends) == expected and max(ends) <= s.horizon_min
+
+
+def test_time_space_train_paths_pass_the_expanded_places():
+    """Mtest01 goes A, B, the B-G dummy node, G's entry; one meta='train' trace per train."""
+    s, sch = case2()
+    fig = time_space_figure(s, sch)
+    labels = list(fig.layout.yaxis.ticktext)
+    main = {t.name: t for t in traces(fig, "train")}
+    assert set(main) == {"Mtest01", "Mtest02"}
+    path = [(x, labels[y]) for x, y in points(main["Mtest01"])]
+    assert path == [(0, "A"), (5, "B"), (10, "B-G#1"), (15, "G:in")]
+    path = [(x, labels[y]) for x, y in points(main["Mtest02"])]
+    assert path == [(0, "G:out"), (5, "B-G-loop~"), (10, "B")]
+
+
+def test_time_space_siding_wait_stays_on_the_siding_node():
+    """A long siding run waits on the siding place; a cut-off run ends there."""
+    s, sch = case3_loaded()
+    fig = time_space_figure(s, sch)
+    labels = list(fig.layout.yaxis.ticktext)
+    main = {t.name: [(x, labels[y]) for x, y in points(t)] for t in traces(fig, "train")}
+    assert main["Mtest02"] == [(0, "G:out"), (5, "G:out"), (10, "B-G-loop~"), (20, "B-G-loop~")] + [
+        (25, "B")
+    ]
+    assert main["Mtest03"][-1] == (20, "B-G-loop~")
+    assert main["Mtest01"][-2:] == [(15, "G:in"), (20, "G:out")]
+
+
+def test_network_map_marks_kinds_and_closed_links():
+    """Stations show tracks, the load-out is a square, the possessed link is red dashed."""
+    s, _ = case2()
+    fig = network_map_figure(with_possession(s, link="B-G-loop"))
+    (station,) = traces(fig, "station")
+    assert any("3 tracks" in t for t in station.text)
+    (loadout,) = traces(fig, "loadout")
+    assert loadout.marker.symbol == "square" and list(loadout.x) == [9.0]
+    (closed,) = traces(fig, "closed")
+    assert closed.line.dash == "dash"
+    assert max(y for y in closed.y if y is not None) > 0  # the siding bulges beside B-G
+    (main,) = traces(fig, "main")
+    assert {y for y in main.y if y is not None} == {0.0}
+    assert not traces(network_map_figure(s, closed_links=[]), "closed")
+
+
+def test_network_map_puts_branches_in_their_own_lane():
+    """The longest km path lies on y=0, a branch off a junction gets another lane."""
+    s = parse_scenario(
+        {
+            "nodes": [
+                {"id": "P", "kind": "station", "km": 0},
+                {"id": "J", "kind": "junction", "km": 5},
+                {"id": "G", "kind": "loadout", "loading_min": 5, "km": 12},
+                {"id": "H", "kind": "loadout", "loading_min": 5, "km": 8},
+            ],
+            "links": [
+                {"id": "P-J", "from": "P", "to": "J", "run_min": 5},
+                {"id": "J-G", "from": "J", "to": "G", "run_min": 5},
+                {"id": "J-H", "from": "J", "to": "H", "run_min": 5},
+            ],
+        }
+    )
+    fig = network_map_figure(s)
+    (loadout,) = traces(fig, "loadout")
+    y = dict(zip(loadout.x, loadout.y, strict=True))
+    assert y[12.0] == 0 and y[8.0] != 0
+    (junction,) = traces(fig, "junction")
+    assert list(junction.y) == [0.0]
+
+
+def test_gantt_bars_per_train_on_their_resources():
+    """One bar trace per train; bars sit on the row's resource over its start..end."""
+    s, sch = case3_loaded()
+    fig = gantt_figure(with_possession(s), sch)
+    bars = {t.name: t for t in traces(fig, "train")}
+    assert set(bars) == {"Mtest01", "Mtest02", "Mtest03"}
+    t1 = bars["Mtest01"]
+    assert list(t1.y) == ["A-B", "B-G", "G"]
+    assert list(t1.base) == [0, 5, 15] and list(t1.x) == [5, 10, 5]
+    assert t1.marker.color == train_colors(["Mtest01"])["Mtest01"]
+    assert list(t1.marker.pattern.shape) == ["", "", "x"]
+    (poss,) = traces(fig, "possession")
+    assert list(poss.y) == ["A-B"]
+    assert "A" in fig.layout.yaxis.categoryarray  # idle resources stay on the axis
+
+
+def test_gantt_clock_axis():
+    """With a shift start the bars start at clock times and last milliseconds."""
+    s, sch = case2()
+    fig = gantt_figure(s, sch, shift_start=datetime(2024, 5, 1, 6))
+    bar = next(t for t in traces(fig, "train") if t.name == "Mtest01")
+    assert bar.base[1] == datetime(2024, 5, 1, 6, 5) and bar.x[1] == 10 * 60_000
+    assert fig.layout.xaxis.type == "date"
