@@ -8,6 +8,7 @@ from pathlib import Path
 import pandas as pd
 import plotly.graph_objects as go
 
+from mineplan_core.kpis import plan_kpis
 from mineplan_core.network import build_place_network
 from mineplan_core.plots import (
     gantt_figure,
@@ -18,6 +19,7 @@ from mineplan_core.plots import (
 )
 from mineplan_core.plots.timedistance import km_positions
 from mineplan_core.scenario import Possession, load_scenario, parse_scenario
+from mineplan_core.solve import plan_scenario
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
@@ -132,6 +134,16 @@ def test_time_distance_violation_marker_only_when_given():
     link_v = dict(v, resource="B-G-loop", start_min=0, end_min=10)
     (mark,) = traces(time_distance_figure(s, sch, violations=[link_v]), "violation")
     assert points(mark) == [(5, 6.0)]
+
+
+def test_time_distance_opposing_violation_sits_where_the_trains_meet():
+    """An opposing-trains violation on B-G is marked where the two lines cross (7.5, 4.5)."""
+    s, sch = case2()
+    sch.loc[2, "resource"] = "B-G"  # Mtest02 now runs the main line against Mtest01
+    v = dict(kind="opposing_trains", train="Mtest01,Mtest02", resource="B-G")
+    v |= dict(start_min=5, end_min=10, message="opposite directions")
+    (mark,) = traces(time_distance_figure(s, sch, violations=[v]), "violation")
+    assert points(mark) == [(7.5, 4.5)]
 
 
 def test_time_distance_clock_axis_and_route():
@@ -265,3 +277,22 @@ def test_gantt_clock_axis():
     bar = next(t for t in traces(fig, "train") if t.name == "Mtest01")
     assert bar.base[1] == datetime(2024, 5, 1, 6, 5) and bar.x[1] == 10 * 60_000
     assert fig.layout.xaxis.type == "date"
+
+
+def test_figures_and_kpis_of_a_solved_plan():
+    """A solved paper case 3 draws one main trace per scheduled train in every figure,
+    and the KPIs' status counts agree with the solver's summary."""
+    s = load_scenario(DATA / "paper_case3.json")
+    result = plan_scenario(s)
+    scheduled = set(result.schedule["train"])
+    violations = result.validation.to_dict()["violations"]
+    for fig in (
+        time_distance_figure(s, result.schedule, violations=violations),
+        time_space_figure(s, result.schedule),
+        gantt_figure(s, result.schedule),
+    ):
+        assert sorted(t.name for t in traces(fig, "train")) == sorted(scheduled)
+    assert traces(network_map_figure(s), "main")
+    k = plan_kpis(s, result.schedule, result.trains)
+    for key in ("trains_completed", "trains_cancelled", "trains_en_route"):
+        assert k[key] == result.summary[key]

@@ -132,34 +132,41 @@ def _possession_traces(scenario, pos, shift_start, k) -> list[go.Scatter]:
     return out
 
 
-def _violation_place(scenario, schedule, pos, v: dict) -> float | None:
-    """km of a violation: its node, the middle of its link, else where its train was."""
-    res = str(v.get("resource") or "")
-    for name in (res, res.split(":")[0], res.split("#")[0]):
-        if name in pos:
-            return pos[name]
-        if name in {link.id for link in scenario.links}:
-            link = scenario.link(name)
-            if link.from_ in pos and link.to in pos:
-                return (pos[link.from_] + pos[link.to]) / 2
-    rows = schedule[schedule["train"] == v.get("train")]
-    t = float(v.get("start_min") or 0)
-    for row in rows.itertuples():
-        if row.start_min <= t <= row.end_min:
-            a, z = pos.get(_node(row.from_node)), pos.get(_node(row.to_node))
-            if a is not None and z is not None:
-                f = (t - row.start_min) / max(row.end_min - row.start_min, 1e-9)
-                return a + f * (z - a)
+def _where(line: _Line, t: float) -> float | None:
+    """km of a polyline at minute t, None where it does not run."""
+    pts = list(zip(line.t, line.y, strict=True))
+    for (ta, ya), (tb, yb) in zip(pts, pts[1:], strict=False):
+        if None not in (ta, ya, tb, yb) and ta <= t <= tb:
+            return ya if tb == ta else ya + (t - ta) / (tb - ta) * (yb - ya)
     return None
 
 
-def _violation_trace(scenario, schedule, pos, violations, shift_start, k) -> go.Scatter:
+def _violation_place(scenario, pos, lines: dict[str, _Line], v: dict, t: float) -> float | None:
+    """km of a violation at minute t: its node; on a link, where its trains were on it
+    (their crossing, say), else the link's middle; else where its trains were."""
+    named = [n.strip() for n in str(v.get("train") or "").split(",") if n.strip()]
+    at = [y for n in named if n in lines and (y := _where(lines[n], t)) is not None]
+    res = str(v.get("resource") or "")
+    link_ids = {link.id for link in scenario.links}
+    for name in (res, res.split(":")[0], res.split("#")[0]):
+        if name in pos:
+            return pos[name]
+        if name in link_ids:
+            link = scenario.link(name)
+            if link.from_ in pos and link.to in pos:
+                lo, hi = sorted((pos[link.from_], pos[link.to]))
+                on = [y for y in at if lo - 1e-9 <= y <= hi + 1e-9]
+                return sum(on) / len(on) if on else (lo + hi) / 2
+    return sum(at) / len(at) if at else None
+
+
+def _violation_trace(scenario, pos, lines, violations, shift_start, k) -> go.Scatter:
     xs, ys, texts = [], [], []
     span = [min(pos.values()), max(pos.values())]
     for v in violations:
         t0 = float(v.get("start_min") or 0)
         t1 = float(v.get("end_min") if v.get("end_min") is not None else t0)
-        y = _violation_place(scenario, schedule, pos, v)
+        y = _violation_place(scenario, pos, lines, v, (t0 + t1) / 2)
         xs.append(to_x((t0 + t1) / 2, shift_start))
         ys.append(y if y is not None else sum(span) / 2)
         texts.append(
@@ -199,11 +206,13 @@ def time_distance_figure(
     fig = go.Figure()
     for trace in _possession_traces(scenario, pos, shift_start, k):
         fig.add_trace(trace)
+    lines: dict[str, _Line] = {}
     for tid in ids:
         rows = schedule[schedule["train"] == tid].sort_values(["start_min", "leg", "seq"])
         if rows.empty:
             continue
         line, waits, loads = _Line(), _Line(), _Line()
+        lines[tid] = line
         for row in rows.itertuples():
             t0, t1 = float(row.start_min), float(row.end_min)
             a, z = _node(row.from_node), _node(row.to_node)
@@ -251,7 +260,7 @@ def time_distance_figure(
                     )
                 )
     if violations:
-        fig.add_trace(_violation_trace(scenario, schedule, pos, violations, shift_start, k))
+        fig.add_trace(_violation_trace(scenario, pos, lines, violations, shift_start, k))
     _axes(fig, scenario, schedule, pos, shift_start, presentation)
     return fig
 
