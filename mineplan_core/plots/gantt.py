@@ -17,6 +17,8 @@ from ..scenario import Scenario
 from .style import POSSESSION_COLOR, apply_layout, to_x, train_colors
 
 PATTERN = {"run": "", "wait": ".", "load": "x"}
+KIND_LABEL = {"loadout": "load-out", "station": "station", "main": "main"}
+KIND_LABEL |= {"siding": "siding", "crossover": "crossover"}
 
 
 def resource_order(scenario: Scenario) -> list[str]:
@@ -113,7 +115,7 @@ def gantt_figure(
                         solidity=0.25,
                     ),
                 ),
-                text=list(rows["activity"]),
+                text=[tid if a == "run" else f"{tid} {a}" for a in rows["activity"]],
                 textposition="inside",
                 insidetextanchor="middle",
                 textfont=dict(color="white"),
@@ -148,7 +150,7 @@ def gantt_figure(
         categoryorder="array",
         categoryarray=order,
         tickvals=order,
-        ticktext=[f"{r} · {kinds.get(r, '')}" for r in order],
+        ticktext=[f"{r} · {KIND_LABEL.get(kinds.get(r), '')}" for r in order],
         showgrid=True,
     )
     end = max([scenario.horizon_min, *schedule["end_min"].tolist()])

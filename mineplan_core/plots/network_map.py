@@ -87,8 +87,9 @@ def network_map_figure(
     closed = {p.link for p in scenario.possessions} if closed_links is None else set(closed_links)
     pos = layout_positions(scenario)
     groups: dict[str, tuple[list, list]] = {k: ([], []) for k in [*LINK_STYLE, "closed"]}
-    labels: tuple[list, list, list, list] = ([], [], [], [])
+    labels: tuple[list, list, list, list, list] = ([], [], [], [], [])
     seen: dict[frozenset, int] = {}
+    span = max(x for x, _ in pos.values()) - min(x for x, _ in pos.values()) or 1.0
     for link in sorted(scenario.links, key=lambda lk: lk.kind == "siding"):
         pair = frozenset((link.from_, link.to))
         nth = seen.get(pair, 0)
@@ -104,10 +105,12 @@ def network_map_figure(
         mid = len(xs) // 2
         cap = f" · ×{link.capacity}" if link.capacity > 1 else ""
         back = f"/{link.back_min:g}" if link.back_min != link.run_min else ""
-        labels[0].append((xs[0] + xs[-1]) / 2 if nth == 0 else xs[mid])
+        nudge = 0 if p[1] == q[1] else 0.015 * span  # beside a slanted spur, not on it
+        labels[0].append(((xs[0] + xs[-1]) / 2 if nth == 0 else xs[mid]) + nudge)
         labels[1].append((ys[0] + ys[-1]) / 2 if nth == 0 else ys[mid])
         shut = " · closed" if link.id in closed else ""
         labels[2].append(f"{link.id}<br>{link.run_min:g}{back} min{cap}{shut}")
+        labels[4].append("top center" if p[1] == q[1] else "middle right")
         labels[3].append(
             f"<b>{link.id}</b> ({link.kind}{', CLOSED' if link.id in closed else ''})<br>"
             f"{link.from_} → {link.to}: {link.run_min:g} min, back {link.back_min:g} min<br>"
@@ -136,7 +139,7 @@ def network_map_figure(
             y=labels[1],
             mode="text",
             text=labels[2],
-            textposition="top center",
+            textposition=labels[4],
             textfont=dict(size=11, color="#55606b"),
             hovertext=labels[3],
             hoverinfo="text",
@@ -156,7 +159,7 @@ def network_map_figure(
                 mode="markers+text",
                 marker=style,
                 text=[_node_label(n) for n in nodes],
-                textposition="bottom center",
+                textposition=[_label_side(scenario, pos, n.id) for n in nodes],
                 textfont=dict(size=13, color=INK),
                 hovertext=[_node_hover(n) for n in nodes],
                 hoverinfo="text",
@@ -169,6 +172,17 @@ def network_map_figure(
     fig.update_xaxes(title="km", showgrid=True, zeroline=False, mirror=False)
     fig.update_yaxes(visible=False, range=[min(ys) - 0.9, max(ys) + 0.8])
     return fig
+
+
+def _label_side(scenario: Scenario, pos: dict, node: str) -> str:
+    """Label below a node, unless a link leaves it downwards or it sits above the line."""
+    y = pos[node][1]
+    down = any(
+        pos[lk.to if lk.from_ == node else lk.from_][1] < y
+        for lk in scenario.links
+        if node in (lk.from_, lk.to)
+    )
+    return "top center" if down or y > 0 else "bottom center"
 
 
 def _node_label(n) -> str:

@@ -112,6 +112,7 @@ def time_space_figure(
     y_of = {p: row for row, p in enumerate(order)}
     g, n = scenario.time_step_min, scenario.n_steps
     times = np.arange(n + 1) * g
+    dense = n > 30  # thinner grid and fewer ticks on long horizons
     fig = go.Figure()
     ax: list[float | None] = []
     ay: list[float | None] = []
@@ -126,7 +127,7 @@ def time_space_figure(
             x=ax,
             y=ay,
             mode="lines",
-            line=dict(color=ARC_GREY, width=1 * k),
+            line=dict(color=ARC_GREY, width=(0.5 if dense else 1) * k),
             name="Network arcs",
             meta="arcs",
             hoverinfo="skip",
@@ -140,7 +141,11 @@ def time_space_figure(
             x=gx,
             y=gy,
             mode="markers",
-            marker=dict(size=7 * k, color="white", line=dict(color=GRID_GREY, width=1.5)),
+            marker=dict(
+                size=(3 if dense else 7) * k,
+                color="white",
+                line=dict(color=GRID_GREY, width=1 if dense else 1.5),
+            ),
             name="Places × instants",
             meta="grid",
             text=[f"{net.places[order[r]].id} at {t:g} min" for r, t in zip(gy, gx, strict=True)],
@@ -161,7 +166,7 @@ def time_space_figure(
                 y=[y_of[p] for _, p in pts],
                 mode="lines+markers",
                 line=dict(color=colors[tid], width=4 * k),
-                marker=dict(size=9 * k, color=colors[tid]),
+                marker=dict(size=(6 if dense else 9) * k, color=colors[tid]),
                 name=tid,
                 legendgroup=tid,
                 meta="train",
@@ -170,8 +175,12 @@ def time_space_figure(
             )
         )
     apply_layout(fig, f"{scenario.name} — time-space network", presentation)
+    every = max(1, math.ceil(n / 24))  # at most ~24 labelled instants
     fig.update_xaxes(
-        title="Time (min)", tickvals=times, range=[-g * 0.3, n * g + g * 0.3], showgrid=False
+        title="Time (min)",
+        tickvals=times[::every],
+        range=[-g * 0.3, n * g + g * 0.3],
+        showgrid=False,
     )
     fig.update_yaxes(
         title="Place (by km)",
