@@ -87,6 +87,10 @@ def timetable_excel_bytes(
                 pairs += [[f"{key}.{k}", v] for k, v in value.items() if _scalar(v)]
             elif _scalar(value):
                 pairs.append([key, value])
+    first: dict = {}
+    for item, v in pairs:
+        first.setdefault(item, v)  # the solver summary's value wins over a recomputed KPI
+    pairs = [[item, v] for item, v in first.items()]
     _write_table(ws, ["Item", "Value"], pairs, start_row=3)
     row = len(pairs) + 6
     waits = kpis["wait_by_train"].set_index("train")["wait_min"]

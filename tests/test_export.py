@@ -61,6 +61,7 @@ def test_excel_has_summary_and_one_sheet_per_train():
     """The workbook has a Summary sheet then one sheet per train with its rows."""
     s, schedule, trains = plan()
     summary = {"status": "optimal", "objective": 35.0, "validation": {"ok": True, "violations": []}}
+    summary["trains_completed"] = 2
     data = timetable_excel_bytes(s, schedule, trains, summary, shift_start=datetime(2024, 5, 1, 6))
     wb = load_workbook(io.BytesIO(data))
     assert wb.sheetnames == ["Summary", "Mtest01", "Mtest02", "Mtest03"]
@@ -68,6 +69,8 @@ def test_excel_has_summary_and_one_sheet_per_train():
     assert items["status"] == "optimal" and items["objective"] == 35.0
     assert items["validation.ok"] is True
     assert items["trains_completed"] == 2 and items["loads_total"] == 1
+    names = [r[0] for r in wb["Summary"].iter_rows(min_row=4, values_only=True)]
+    assert names.count("trains_completed") == 1  # summary and KPIs are not listed twice
     rows = list(wb["Mtest01"].iter_rows(min_row=3, values_only=True))
     header, body = rows[0], rows[1:]
     assert header[:3] == ("leg", "seq", "activity")
