@@ -181,6 +181,7 @@ def time_space_figure(
         tickvals=times[::every],
         range=[-g * 0.3, n * g + g * 0.3],
         showgrid=False,
+        zeroline=False,
     )
     fig.update_yaxes(
         title="Place (by km)",
