@@ -15,9 +15,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("scenario")
     s.add_argument("--out", required=True, help="output folder")
     s.add_argument("--time-limit", type=float, default=None, help="seconds (default: scenario)")
-    s.add_argument(
-        "--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None
-    )
+    s.add_argument("--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None)
     s.add_argument("--band", type=float, default=None, help="delay band in minutes")
     v = sub.add_parser("validate", help="check a schedule.csv against a scenario")
     v.add_argument("scenario")

@@ -51,8 +51,35 @@ class Formulation:
     def nnz(self) -> int:
         return self.matrix.nnz
 
+    def restricted(self, keep: np.ndarray, values: np.ndarray) -> _Restricted:
+        """The same rows over only the columns `keep`, the others fixed at `values`."""
+        fixed = np.ones(self.n_vars, dtype=bool)
+        fixed[keep] = False
+        shift = self.matrix[:, fixed] @ values[fixed]
+        return _Restricted(
+            self.matrix[:, keep], self.cost[keep], self.row_lo - shift, self.row_hi - shift
+        )
+
     def family_sizes(self) -> dict[str, int]:
         return {f.name: f.rows.stop - f.rows.start for f in self.families}
+
+
+@dataclass
+class _Restricted:
+    """A formulation with some columns removed: just what a backend needs."""
+
+    matrix: csr_matrix
+    cost: np.ndarray
+    row_lo: np.ndarray
+    row_hi: np.ndarray
+
+    @property
+    def n_vars(self) -> int:
+        return self.matrix.shape[1]
+
+    @property
+    def n_rows(self) -> int:
+        return self.matrix.shape[0]
 
 
 class _Rows:

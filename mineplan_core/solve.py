@@ -177,7 +177,9 @@ def _summary(scenario, ts, form, result: SolveResult, used, plan: Plan, report) 
         "n_nonzeros": int(form.nnz),
         "n_vars_unpruned": int(ts.n_unpruned),
         "vars_removed_by_pruning": int(ts.n_unpruned - form.n_x),
-        "delay_band_min": None if ts.band_steps is None else ts.band_steps * ts.scenario.time_step_min,
+        "delay_band_min": None
+        if ts.band_steps is None
+        else ts.band_steps * ts.scenario.time_step_min,
         "trains_completed": int(counts.get("completed", 0)),
         "trains_cancelled": int(counts.get("cancelled", 0)),
         "trains_en_route": int(counts.get("en_route", 0)),

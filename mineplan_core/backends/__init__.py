@@ -23,6 +23,7 @@ class SolveResult:
     solve_s: float
     handoff_s: float = 0.0
     backend: str = "highs"
+    reduced_costs: np.ndarray | None = None  # LP relaxations only
 
     @property
     def has_solution(self) -> bool:

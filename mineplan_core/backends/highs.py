@@ -29,14 +29,41 @@ def solve_highs(
     relax: bool = False,
     warm_start: np.ndarray | None = None,
     fix_zero: np.ndarray | None = None,
+    fix_values: np.ndarray | None = None,
     options: dict | None = None,
     on_progress: Progress | None = None,
 ) -> SolveResult:
     """Solve the MIP (or its LP relaxation with `relax`) with HiGHS.
 
     `warm_start` is a full 0/1 vector handed over with setSolution; `fix_zero`
-    is a boolean mask of variables fixed to 0 (used by LP-guided improvement).
+    is a boolean mask of variables fixed (to 0, or to `fix_values` where given:
+    LP-guided improvement and window re-optimisation).
+    Fixed variables are left out of the model handed over rather than bounded at
+    0: smaller, and HiGHS 1.16 mis-maps a warm start through presolve when
+    fixed columns are present (it reported an objective below the LP bound).
     """
+    if fix_zero is not None and fix_zero.any():
+        keep = np.flatnonzero(~fix_zero)
+        values = np.zeros(form.n_vars) if fix_values is None else fix_values
+        sub = solve_highs(
+            form.restricted(keep, values),
+            time_limit_s=time_limit_s,
+            mip_rel_gap=mip_rel_gap,
+            threads=threads,
+            seed=seed,
+            relax=relax,
+            warm_start=None if warm_start is None else warm_start[keep],
+            options=options,
+            on_progress=on_progress,
+        )
+        if sub.x is not None:
+            full = values.astype(float).copy()
+            full[keep] = sub.x
+            sub.x = full
+            sub.objective = float(form.cost @ full)
+            sub.bound = sub.bound + float(form.cost[fix_zero] @ values[fix_zero])
+            sub.gap = relative_gap(sub.objective, sub.bound)
+        return sub
     t0 = time.perf_counter()
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
@@ -52,10 +79,7 @@ def solve_highs(
     lp.num_col_, lp.num_row_ = n, form.n_rows
     lp.col_cost_ = form.cost
     lp.col_lower_ = np.zeros(n)
-    upper = np.ones(n)
-    if fix_zero is not None:
-        upper[fix_zero] = 0.0
-    lp.col_upper_ = upper
+    lp.col_upper_ = np.ones(n)
     lp.row_lower_ = form.row_lo
     lp.row_upper_ = form.row_hi
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
@@ -83,8 +107,11 @@ def solve_highs(
     info = h.getInfo()
     status = _STATUS.get(model_status, "error")
     has_x = info.primal_solution_status == 2  # kSolutionStatusFeasible
-    x = np.asarray(h.getSolution().col_value) if has_x else None
-    objective = float(info.objective_function_value) if has_x else float("inf")
+    solution = h.getSolution()
+    x = np.asarray(solution.col_value) if has_x else None
+    reduced = np.asarray(solution.col_dual) if relax and solution.dual_valid else None
+    # the objective of the point actually returned, not the solver's own report
+    objective = float(form.cost @ x) if has_x else float("inf")
     if relax:
         bound = objective if status == "optimal" else -float("inf")
     else:
@@ -100,4 +127,5 @@ def solve_highs(
         solve_s=solve_s,
         handoff_s=handoff,
         backend="highs-lp" if relax else "highs",
+        reduced_costs=reduced,
     )

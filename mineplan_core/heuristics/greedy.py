@@ -94,7 +94,9 @@ def plan_train(form: Formulation, legs: list[int], res: Reservations) -> np.ndar
     idx = idx[np.lexsort((rank, leg_no, c.t0[idx]))]
     first_leg = legs[0]
     start_of = {
-        (int(c.leg[i]), int(c.t1[i])): int(i) for i in idx if c.kind[i] == START and c.leg[i] != first_leg
+        (int(c.leg[i]), int(c.t1[i])): int(i)
+        for i in idx
+        if c.kind[i] == START and c.leg[i] != first_leg
     }
     succ = {leg: nxt for leg, nxt in zip(legs, legs[1:], strict=False)}
     best: dict[tuple[int, int, int], tuple[float, int]] = {}
@@ -132,7 +134,11 @@ def plan_train(form: Formulation, legs: list[int], res: Reservations) -> np.ndar
     path = _backtrack(form, best, end_at, start_of)
     # legs the train never reached leave by their skip arc (source row = 1)
     reached = set(c.leg[path].tolist())
-    skips = [int(np.flatnonzero((c.leg == leg) & (c.kind == SKIP))[0]) for leg in legs if leg not in reached]
+    skips = [
+        int(np.flatnonzero((c.leg == leg) & (c.kind == SKIP))[0])
+        for leg in legs
+        if leg not in reached
+    ]
     return np.concatenate([path, np.array(skips, dtype=np.int64)])
 
 
@@ -160,7 +166,9 @@ def train_order(form: Formulation, seed: int | None = None) -> list[list[int]]:
         by_train.setdefault(leg.train, []).append(leg.index)
     trains = list(by_train.values())
     rng = np.random.default_rng(seed)
-    keys = [(form.ts.legs[t[0]].start_step, rng.random() if seed is not None else 0.0) for t in trains]
+    keys = [
+        (form.ts.legs[t[0]].start_step, rng.random() if seed is not None else 0.0) for t in trains
+    ]
     return [trains[i] for i in sorted(range(len(trains)), key=keys.__getitem__)]
 
 

@@ -1,24 +1,46 @@
-"""LP-guided improvement of a warm start, then the full MIP if time and gap call for it.
+"""From the heuristic's first plan to a proven-good one, within the time limit.
 
-The LP relaxation of this model is tight (its bound sits within about 1 % of the
-optimum) and nearly all of a plain MIP's time goes into finding good plans. So:
-solve the LP, fix to zero every arc that both the LP and the warm start leave
-unused, and solve the much smaller MIP that remains, warm-started. The warm start
-stays feasible in the restricted MIP, so the result is never worse than it. The
-LP's bound is valid for the full model, so the gap reported is an honest one.
+The LP relaxation of this model is tight (its bound within about 1-5 % of the
+optimum) while nearly all of a plain MIP's time goes into finding good plans. So
+the strategy, every step warm-started from the best plan so far (never worse):
+
+1. the LP relaxation, for an honest bound (in a second process on large models,
+   using the second core while step 2 runs);
+2. large models: time-window decomposition (`windows.py`);
+   small and medium ones: LP-guided improvement, a MIP over the LP's support,
+   the warm start and the lowest-reduced-cost arcs, everything else fixed at 0;
+3. the full MIP, with reduced-cost fixing (an arc whose reduced cost exceeds
+   incumbent - bound cannot be in a better plan), while the gap is above target.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from ..backends import SolveResult, relative_gap
 from ..backends.highs import solve_highs
 from ..formulation import Formulation
+from .windows import improve_by_windows
 
 LP_ZERO = 1e-6
+#: above this many variables the windows replace LP-guided improvement
+LARGE_MODEL = 60_000
+
+
+def _lp(form: Formulation, limit: float, threads: int) -> SolveResult:
+    return solve_highs(form, time_limit_s=limit, relax=True, threads=threads)
+
+
+def _lp_job(matrix, cost, lo, hi, limit: float) -> tuple:
+    """The LP in a worker process: only plain arrays cross the process boundary."""
+    from ..formulation import _Restricted
+
+    res = solve_highs(_Restricted(matrix, cost, lo, hi), time_limit_s=limit, relax=True)
+    return res.status, res.x, res.bound, res.reduced_costs, res.solve_s
 
 
 def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, full_mip=True):
@@ -33,8 +55,15 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
 
     if left() <= 0.05:
         return _finish(best, target, timed_out=True), method, timings
-    say("lp", "solving the LP relaxation", best.objective, np.nan, np.nan)
-    lp = solve_highs(form, time_limit_s=left(), relax=True, threads=settings.threads)
+    large = form.n_vars > LARGE_MODEL
+    say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
+    if large:
+        lp, x, windows = _windows_beside_lp(form, x0, deadline, settings, say)
+        if form.cost @ x < best.objective - 1e-9:
+            best.x, best.objective = x, float(form.cost @ x)
+            method = f"time windows ({windows} improved) from the heuristic plan"
+    else:
+        lp = _lp(form, left(), settings.threads)
     timings["lp_s"] = lp.solve_s
     timings["handoff_s"] += lp.handoff_s
     bound = lp.bound if lp.status == "optimal" else -np.inf
@@ -42,29 +71,39 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
     say("lp", "LP bound found", best.objective, bound, relative_gap(best.objective, bound))
     if relative_gap(best.objective, bound) <= target or lp.x is None or left() <= 0.05:
         return _finish(best, target, timed_out=left() <= 0.05), method, timings
-    fix_zero = (lp.x < LP_ZERO) & (x0 < 0.5)
-    fix_zero[form.n_x :] = False
-    say("mip", f"LP-guided MIP on {int((~fix_zero).sum())} free variables", best.objective, bound, np.nan)
-    sub = solve_highs(
-        form,
-        time_limit_s=left(),
-        mip_rel_gap=target,
-        threads=settings.threads,
-        seed=settings.seed,
-        warm_start=x0,
-        fix_zero=fix_zero,
-        on_progress=lambda p, o, b, g: say(p, "LP-guided incumbent improved", o, bound, relative_gap(o, bound)),
-    )
-    timings["handoff_s"] += sub.handoff_s
-    timings["solve_s"] += sub.solve_s
-    if sub.has_solution and sub.objective < best.objective - 1e-9:
-        best = SolveResult("feasible", sub.x, sub.objective, bound, np.inf, sub.solve_s)
-        method = "lp_guided (LP-fixed MIP from the heuristic warm start)"
-    best.bound = bound
+    rc = lp.reduced_costs if lp.reduced_costs is not None else np.zeros(form.n_vars)
+    if not large:
+        fix_zero = _neighbourhood(form, lp.x, rc, best.x)
+        say("mip", f"LP-guided MIP on {int((~fix_zero).sum())} arcs", best.objective, bound, np.nan)
+        sub = solve_highs(
+            form,
+            time_limit_s=left(),
+            mip_rel_gap=target,
+            threads=settings.threads,
+            seed=settings.seed,
+            warm_start=best.x,
+            fix_zero=fix_zero,
+            options={"presolve": "off"},  # see windows.py
+        )
+        timings["handoff_s"] += sub.handoff_s
+        timings["solve_s"] += sub.solve_s
+        if sub.has_solution and sub.objective < best.objective - 1e-9:
+            best.x, best.objective = sub.x, sub.objective
+            method = "lp_guided (MIP over the LP's support, from the heuristic plan)"
+            say("mip", "LP-guided plan", best.objective, bound, relative_gap(best.objective, bound))
     if full_mip and relative_gap(best.objective, bound) > target and left() > 0.5:
-        say("mip", "full MIP from the best plan so far", best.objective, bound, np.nan)
+        exact = (rc > best.objective - bound + 1e-6) & (best.x < 0.5)
+        exact[form.n_x :] = False
+        say(
+            "mip",
+            f"full MIP from the best plan ({int(exact.sum())} arcs fixed by reduced cost)",
+            best.objective,
+            bound,
+            np.nan,
+        )
         full = solve_highs(
             form,
+            fix_zero=exact,
             time_limit_s=left(),
             mip_rel_gap=target,
             threads=settings.threads,
@@ -74,12 +113,42 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
         )
         timings["handoff_s"] += full.handoff_s
         timings["solve_s"] += full.solve_s
-        if np.isfinite(full.bound):
-            best.bound = max(bound, full.bound)
+        if full.status == "optimal" or np.isfinite(full.bound):
+            # the restricted model's bound holds for the full one: fixed arcs cannot help
+            best.bound = max(
+                bound, min(full.bound, full.objective if full.has_solution else np.inf)
+            )
         if full.has_solution and full.objective < best.objective - 1e-9:
             best.x, best.objective = full.x, full.objective
-            method = "mip (warm-started from the LP-guided plan)"
+            method = "mip (warm-started from the best plan)"
     return _finish(best, target, timed_out=left() <= 0.05), method, timings
+
+
+def _windows_beside_lp(form: Formulation, x0, deadline, settings, say):
+    """Run the LP in a second process while the windows improve the plan here."""
+    budget = max(0.1, deadline - time.perf_counter())
+    ctx = multiprocessing.get_context("forkserver")
+    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        job = pool.submit(_lp_job, form.matrix, form.cost, form.row_lo, form.row_hi, budget)
+        # leave the last fifth of the time for the full MIP
+        stop = time.perf_counter() + 0.8 * budget
+        x, windows = improve_by_windows(form, x0, stop, settings, say)
+        status, lp_x, bound, rc, lp_s = job.result()
+    lp = SolveResult(status, lp_x, bound, bound, 0.0, lp_s, 0.0, "highs-lp", rc)
+    return lp, x, windows
+
+
+def _neighbourhood(form: Formulation, x_lp, rc, x0, factor: float = 30.0) -> np.ndarray:
+    """Mask of arcs to fix to 0: all but the LP's support, the warm start and the
+    lowest-reduced-cost arcs (about `factor` times the support in all)."""
+    keep = (x_lp > LP_ZERO) | (x0 > 0.5)
+    budget = int(factor * keep.sum())
+    rest = np.flatnonzero(~keep[: form.n_x])
+    if budget > keep.sum() and len(rest):
+        extra = rest[np.argsort(rc[rest], kind="stable")[: budget - int(keep.sum())]]
+        keep[extra] = True
+    keep[form.n_x :] = True
+    return ~keep
 
 
 def _finish(best: SolveResult, target: float, timed_out: bool) -> SolveResult:

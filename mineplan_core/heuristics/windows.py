@@ -1,0 +1,87 @@
+"""Time-window decomposition: re-optimise the plan one overlapping window at a time.
+
+For long horizons (24 h and more) the full MIP is too big to improve quickly. The
+plan is improved window by window instead: inside [T, T + W) every arc of every
+leg is free, outside it everything is fixed to the current plan, and the small MIP
+that remains (warm-started from the plan, so never worse) is solved. Windows
+overlap by half, so a meet or a queue that straddles one boundary lies inside
+the next window. The stitched plan is simply the current vector: it satisfies
+every row of the full model by construction, and the validator checks it again.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..backends.highs import solve_highs
+from ..formulation import Formulation
+
+
+def window_masks(form: Formulation, start: int, width: int) -> np.ndarray:
+    """Variables free in the window [start, start + width): arcs wholly inside it."""
+    c = form.ts.cand
+    free = np.zeros(form.n_vars, dtype=bool)
+    free[: form.n_x] = (c.t0 >= start) & (c.t1 < start + width)
+    free[form.n_x :] = (form.y_step > start) & (form.y_step < start + width)
+    return free
+
+
+def improve_by_windows(
+    form: Formulation,
+    x: np.ndarray,
+    deadline: float,
+    settings,
+    say,
+    window_min: float = 120.0,
+    sub_limit_s: float = 5.0,
+    max_passes: int = 2,
+) -> tuple[np.ndarray, int]:
+    """Sweep overlapping windows until no window improves or time runs out.
+
+    Returns the improved vector and the number of windows whose MIP improved it.
+    """
+    n = form.ts.n_steps
+    g = form.ts.scenario.time_step_min
+    width = max(2, int(round(window_min / g)))
+    stride = max(1, width // 2)
+    best = np.asarray(x, dtype=float).copy()
+    objective = float(form.cost @ best)
+    improved = 0
+    for _ in range(max_passes):
+        gained = False
+        for start in range(0, max(1, n - stride + 1), stride):
+            left = deadline - time.perf_counter()
+            if left < 0.2:
+                return best, improved
+            free = window_masks(form, start, width)
+            if not free.any():
+                continue
+            sub = solve_highs(
+                form,
+                time_limit_s=min(sub_limit_s, left),
+                mip_rel_gap=settings.mip_rel_gap,
+                threads=settings.threads,
+                seed=settings.seed,
+                warm_start=best,
+                fix_zero=~free,
+                fix_values=best,
+                # presolve off: with a warm start and fixed columns HiGHS 1.16's
+                # presolve loses better points (measured: 1778 vs 1827 at 60 legs)
+                options={"presolve": "off"},
+            )
+            if sub.has_solution and sub.objective < objective - 1e-9:
+                best, objective = sub.x, sub.objective
+                improved += 1
+                gained = True
+                say(
+                    "windows",
+                    f"window {start * g:g}-{(start + width) * g:g} min improved the plan",
+                    objective,
+                    np.nan,
+                    np.nan,
+                )
+        if not gained:
+            break
+    return best, improved
