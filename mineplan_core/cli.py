@@ -29,12 +29,31 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--cycles", type=int, default=1)
     g.add_argument("--interval", type=float, default=None, help="minutes between departures")
     g.add_argument("--seed", type=int, default=0)
+    _register_optional(sub)
     return p
+
+
+def _register_optional(sub) -> None:
+    """Commands that live with their feature: `replay` (online/), `sweep` (experiments/).
+
+    Each such module has `register(subparsers)` adding its parser with
+    `set_defaults(func=handler)`, handler(args) -> exit code.
+    """
+    import importlib
+
+    for module in ("mineplan_core.online.cli", "mineplan_core.experiments.cli"):
+        try:
+            importlib.import_module(module).register(sub)
+        except ModuleNotFoundError as exc:
+            if exc.name is None or not module.startswith(exc.name):
+                raise
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        if hasattr(args, "func"):
+            return args.func(args)
         if args.command == "solve":
             return _solve(args)
         if args.command == "validate":

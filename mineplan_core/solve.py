@@ -19,7 +19,7 @@ from .heuristics.greedy import greedy_plan
 from .heuristics.improve import improve
 from .plan import Plan, extract_plan
 from .scenario import Scenario
-from .timespace import TimeSpace, build_timespace
+from .timespace import Adjustment, TimeSpace, build_timespace
 from .validate import ValidationReport, validate
 
 #: progress callback: (phase, message, objective, bound, gap); values may be nan
@@ -65,10 +65,16 @@ def plan_scenario(
     time_limit_s: float | None = None,
     method: str | None = None,
     band_min: float | None = -1.0,
-    warm_start: np.ndarray | None = None,
+    warm_start: np.ndarray | Callable[[Formulation], np.ndarray] | None = None,
+    adjust: Callable[[TimeSpace], Adjustment] | None = None,
     on_progress: Progress | None = None,
 ) -> PlanResult:
-    """Solve a scenario with its solver settings (arguments override them)."""
+    """Solve a scenario with its solver settings (arguments override them).
+
+    `warm_start` is a 0/1 vector over the formulation's variables, or a function
+    building one from the formulation (online re-planning maps the last plan);
+    `adjust` may add costs to or forbid candidates before the model is built.
+    """
     t_start = time.perf_counter()
     settings = scenario.solver
     limit = settings.time_limit_s if time_limit_s is None else time_limit_s
@@ -77,7 +83,11 @@ def plan_scenario(
     say = on_progress or _noop
     say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
     ts = build_timespace(scenario, band_min=band)
+    if adjust is not None:
+        ts = adjust(ts).apply(ts)
     form = build_formulation(ts)
+    if callable(warm_start):
+        warm_start = warm_start(form)
     build_s = time.perf_counter() - t_start
     deadline = t_start + limit
     result, used, timings = _run(form, method, settings, deadline, warm_start, say)
@@ -134,7 +144,7 @@ def _run(form: Formulation, method: str, settings, deadline: float, warm, say):
     t0 = time.perf_counter()
     say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
     x0 = greedy_plan(form)
-    if warm is not None and form.cost @ warm < form.cost @ x0:
+    if warm is not None and _feasible(form, warm) and form.cost @ warm < form.cost @ x0:
         x0 = warm
     timings["heuristic_s"] = time.perf_counter() - t0
     obj0 = float(form.cost @ x0)
@@ -146,6 +156,14 @@ def _run(form: Formulation, method: str, settings, deadline: float, warm, say):
     for key, value in t_more.items():
         timings[key] += value
     return res, used, timings
+
+
+def _feasible(form: Formulation, x: np.ndarray, tol: float = 1e-6) -> bool:
+    """Does 0/1 vector x satisfy every row? (A caller's warm start may not.)"""
+    if len(x) != form.n_vars:
+        return False
+    ax = form.matrix @ x
+    return bool(np.all(ax <= form.row_hi + tol) and np.all(ax >= form.row_lo - tol))
 
 
 def _or_cancel_all(form: Formulation, res: SolveResult) -> SolveResult:

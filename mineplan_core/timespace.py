@@ -47,6 +47,10 @@ class Candidates:
     def __len__(self) -> int:
         return len(self.leg)
 
+    def take(self, keep: np.ndarray) -> Candidates:
+        """The candidates where `keep` is true, in the same order."""
+        return Candidates(**{k: getattr(self, k)[keep] for k in Candidates.__dataclass_fields__})
+
 
 @dataclass
 class TimeSpace:
@@ -64,6 +68,28 @@ class TimeSpace:
 
 
 BIG = 10**9
+
+
+@dataclass
+class Adjustment:
+    """Changes a caller (online re-planning, pins) makes to the candidates before the model.
+
+    `extra_cost` is added per candidate (plan stability: a cost for deviating
+    from the published plan); `forbid` removes candidates (pins, a frozen
+    window). Skip arcs are never removed, so a plan always exists.
+    """
+
+    extra_cost: np.ndarray | None = None
+    forbid: np.ndarray | None = None
+
+    def apply(self, ts: TimeSpace) -> TimeSpace:
+        cand = ts.cand
+        if self.extra_cost is not None:
+            cand.cost = cand.cost + self.extra_cost
+        if self.forbid is not None:
+            cand = cand.take(~(self.forbid & (cand.kind != SKIP)))
+        ts.cand = cand
+        return ts
 
 
 def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = True) -> TimeSpace:

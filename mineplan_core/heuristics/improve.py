@@ -4,8 +4,8 @@ The LP relaxation of this model is tight (its bound within about 1-5 % of the
 optimum) while nearly all of a plain MIP's time goes into finding good plans. So
 the strategy, every step warm-started from the best plan so far (never worse):
 
-1. the LP relaxation, for an honest bound (in a second process on large models,
-   using the second core while step 2 runs);
+1. the LP relaxation, for an honest bound (on large models in a second thread,
+   using the second core while step 2 runs: highspy releases the GIL in run());
 2. large models: time-window decomposition (`windows.py`);
    small and medium ones: LP-guided improvement, a MIP over the LP's support,
    the warm start and the lowest-reduced-cost arcs, everything else fixed at 0;
@@ -15,9 +15,8 @@ the strategy, every step warm-started from the best plan so far (never worse):
 
 from __future__ import annotations
 
-import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -33,14 +32,6 @@ LARGE_MODEL = 60_000
 
 def _lp(form: Formulation, limit: float, threads: int) -> SolveResult:
     return solve_highs(form, time_limit_s=limit, relax=True, threads=threads)
-
-
-def _lp_job(matrix, cost, lo, hi, limit: float) -> tuple:
-    """The LP in a worker process: only plain arrays cross the process boundary."""
-    from ..formulation import _Restricted
-
-    res = solve_highs(_Restricted(matrix, cost, lo, hi), time_limit_s=limit, relax=True)
-    return res.status, res.x, res.bound, res.reduced_costs, res.solve_s
 
 
 def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, full_mip=True):
@@ -125,16 +116,13 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
 
 
 def _windows_beside_lp(form: Formulation, x0, deadline, settings, say):
-    """Run the LP in a second process while the windows improve the plan here."""
+    """Solve the LP in a second thread while the windows improve the plan in this one."""
     budget = max(0.1, deadline - time.perf_counter())
-    ctx = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
-        job = pool.submit(_lp_job, form.matrix, form.cost, form.row_lo, form.row_hi, budget)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        job = pool.submit(_lp, form, budget, 1)
         # leave the last fifth of the time for the full MIP
-        stop = time.perf_counter() + 0.8 * budget
-        x, windows = improve_by_windows(form, x0, stop, settings, say)
-        status, lp_x, bound, rc, lp_s = job.result()
-    lp = SolveResult(status, lp_x, bound, bound, 0.0, lp_s, 0.0, "highs-lp", rc)
+        x, windows = improve_by_windows(form, x0, time.perf_counter() + 0.8 * budget, settings, say)
+        lp = job.result()
     return lp, x, windows
 
 
