@@ -16,8 +16,8 @@ system-deps:
 
 $(STAMP): requirements.txt
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt 2>&1 | grep -v 'is ignored' || true
-	$(PY) -c 'import highspy, streamlit, pyomo'
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt 2> $(VENV)/pip.log \
+	  || (cat $(VENV)/pip.log; exit 1)
 	rm -f $(VENV)/.installed-*
 	touch $(STAMP)
 
