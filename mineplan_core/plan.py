@@ -56,7 +56,7 @@ def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
 def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
     """Turn a 0/1 solution vector into schedule, legs and trains tables."""
     g = ts.scenario.time_step_min
-    c, net = ts.cand, ts.net
+    c = ts.cand
     rows: list[tuple] = []
     leg_rows: list[tuple] = []
     for leg, path in zip(ts.legs, leg_paths(ts, x), strict=True):
@@ -66,9 +66,7 @@ def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
         start = float(c.t1[path[0]] * g) if len(path) and c.kind[path[0]] == START else None
         end = float(c.t0[sinks[0]] * g) if len(sinks) and end_kind != SKIP else None
         leg_rows.append((leg.train, leg.number, LEG_END[end_kind], start, end))
-        seq = 0
-        for block in _blocks(ts, moves):
-            seq += 1
+        for seq, block in enumerate(_blocks(ts, moves), start=1):
             rows.append((leg.train, leg.number, seq, *block))
     schedule = pd.DataFrame(rows, columns=SCHEDULE_COLUMNS)
     schedule["start_min"] = schedule["start_min"] * g
@@ -108,7 +106,7 @@ def _continues(current: list, block: list, kind: int) -> bool:
     if block[5] == "run":
         # a new run of the same link starts only where the previous one reached a node
         return current[2] is None
-    return kind == WAIT or kind == RUN
+    return kind in (WAIT, RUN)
 
 
 def _train_status(ts: TimeSpace, legs: pd.DataFrame) -> pd.DataFrame:

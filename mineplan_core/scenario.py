@@ -161,12 +161,11 @@ def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
     positions in messages stay those of the file.
     """
     problems: list[str] = []
-    if s.horizon_min is not None and s.time_step_min is not None:
-        if s.horizon_min < s.time_step_min:
-            problems.append(
-                f"horizon_min: {s.horizon_min:g} is shorter than one time step "
-                f"({s.time_step_min:g})"
-            )
+    known = s.horizon_min is not None and s.time_step_min is not None
+    if known and s.horizon_min < s.time_step_min:
+        problems.append(
+            f"horizon_min: {s.horizon_min:g} is shorter than one time step ({s.time_step_min:g})"
+        )
     nodes = [(i, n) for i, n in enumerate(s.nodes) if n is not None]
     links = [(i, x) for i, x in enumerate(s.links) if x is not None]
     trains = [(i, t) for i, t in enumerate(s.trains) if t is not None]

@@ -93,7 +93,7 @@ class Adjustment:
 
 
 def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = True) -> TimeSpace:
-    """Build the candidate arcs; `band_min` caps each leg's delay, `prune=False` is the raw model."""
+    """Candidate arcs per leg; `band_min` caps each leg's delay, `prune=False` is the raw model."""
     net = build_place_network(s)
     legs = build_legs(s, net)
     n = s.n_steps

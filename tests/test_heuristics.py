@@ -1,0 +1,123 @@
+"""The real-time methods: each on networks where the optimum or a sure bound is known."""
+
+import time
+
+import numpy as np
+import pytest
+
+from mineplan_core.backends.highs import solve_highs
+from mineplan_core.formulation import build_formulation
+from mineplan_core.generate import generate_scenario
+from mineplan_core.heuristics.greedy import greedy_plan
+from mineplan_core.heuristics.improve import improve
+from mineplan_core.heuristics.windows import improve_by_windows
+from mineplan_core.plan import extract_plan
+from mineplan_core.scenario import SolverSettings
+from mineplan_core.solve import plan_scenario
+from mineplan_core.timespace import build_timespace
+from mineplan_core.validate import validate
+from tests.helpers import paper_case, tiny
+
+
+def _quiet(*_args):
+    return None
+
+
+def _rows_ok(form, x) -> bool:
+    ax = form.matrix @ x
+    return bool(np.all(ax <= form.row_hi + 1e-6) and np.all(ax >= form.row_lo - 1e-6))
+
+
+@pytest.fixture(scope="module")
+def shift():
+    """A congested 10-leg, 4-hour, 1-minute shift and its model."""
+    s = generate_scenario(trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1)
+    ts = build_timespace(s, band_min=60)
+    return s, ts, build_formulation(ts)
+
+
+@pytest.mark.parametrize(
+    "name", ["single_track_opposing", "capacity2_link", "possession", "loadout_queue"]
+)
+def test_greedy_plan_is_valid_on_tiny_networks(name):
+    """Prioritised planning satisfies every model row and the validator, and cancels no one."""
+    s = tiny(name)
+    ts = build_timespace(s)
+    form = build_formulation(ts)
+    x = greedy_plan(form)
+    assert _rows_ok(form, x)
+    plan = extract_plan(ts, x)
+    assert validate(s, plan.schedule).ok
+    assert set(plan.trains["status"]) == {"completed"}
+
+
+def test_greedy_matches_the_optimum_on_the_paper_cases():
+    """On cases 1-4 the heuristic alone is optimal (the MIP proves it)."""
+    for k in (1, 2, 3, 4):
+        form = build_formulation(build_timespace(paper_case(k)))
+        x = greedy_plan(form)
+        assert form.cost @ x == pytest.approx(solve_highs(form).objective)
+
+
+def test_greedy_valid_on_a_congested_shift(shift):
+    """On a congested shift the heuristic's plan is feasible for the model and validates."""
+    s, ts, form = shift
+    x = greedy_plan(form)
+    assert _rows_ok(form, x)
+    assert validate(s, extract_plan(ts, x).schedule).ok
+
+
+def test_lp_guided_never_worse_than_its_warm_start(shift):
+    """LP-guided improvement returns a plan at most as costly as the warm start, bound below."""
+    s, ts, form = shift
+    x0 = greedy_plan(form)
+    settings = SolverSettings(mip_rel_gap=0.0)
+    res, method, _ = improve(form, x0, time.perf_counter() + 120, settings, _quiet, full_mip=False)
+    assert res.objective <= form.cost @ x0 + 1e-9
+    assert res.bound <= res.objective + 1e-6
+    assert _rows_ok(form, res.x)
+    assert validate(s, extract_plan(ts, res.x).schedule).ok
+
+
+def test_auto_reaches_the_proven_optimum_on_the_shift(shift):
+    """With time enough, auto proves optimality and matches a plain MIP's optimum."""
+    s, ts, form = shift
+    result = plan_scenario(s, time_limit_s=300, method="auto", band_min=60)
+    plain = solve_highs(form, time_limit_s=300)
+    assert result.summary["status"] == "optimal" and plain.status == "optimal"
+    assert result.summary["objective"] == pytest.approx(plain.objective)
+    assert result.validation.ok
+
+
+def test_window_decomposition_stitched_plan_validates(shift):
+    """Window-by-window re-optimisation keeps every row satisfied and never gets worse."""
+    s, ts, form = shift
+    x0 = greedy_plan(form)
+    x, _ = improve_by_windows(
+        form, x0, time.perf_counter() + 120, SolverSettings(), _quiet, window_min=60
+    )
+    assert form.cost @ x <= form.cost @ x0 + 1e-9
+    assert _rows_ok(form, x)
+    assert validate(s, extract_plan(ts, x).schedule).ok
+
+
+def test_a_bad_warm_start_is_ignored():
+    """A caller's infeasible warm start is not used: the plan still validates."""
+    s = paper_case(4)
+
+    def everyone_everywhere(form):
+        return np.ones(form.n_vars)
+
+    result = plan_scenario(s, warm_start=everyone_everywhere)
+    assert result.validation.ok and result.summary["trains_cancelled"] == 0
+
+
+def test_time_limit_returns_best_plan_with_bound_and_gap(shift):
+    """A tiny time limit still returns a valid plan, says so, and reports bound and gap."""
+    s, _, _ = shift
+    result = plan_scenario(s, time_limit_s=0.3, method="auto", band_min=60)
+    assert result.validation.ok
+    assert result.summary["status"] in {"time_limit", "optimal", "feasible"}
+    assert result.summary["objective"] >= result.summary["bound"] - 1e-6 or not np.isfinite(
+        result.summary["bound"]
+    )
