@@ -83,8 +83,13 @@ def _csr(form: Formulation):
     return _CACHE[id(form)][2]
 
 
-def plan_train(form: Formulation, legs: list[int], res: Reservations) -> np.ndarray:
-    """Cheapest chained path for one train's legs that fits the reservations."""
+def plan_train(
+    form: Formulation, legs: list[int], res: Reservations, cost: np.ndarray | None = None
+) -> np.ndarray:
+    """Cheapest chained path for one train's legs that fits the reservations.
+
+    `cost` replaces the candidates' own costs for the path search (LP guidance).
+    """
     ts, c = form.ts, form.ts.cand
     idx = np.flatnonzero(np.isin(c.leg, legs))
     idx = idx[~res.blocked[idx]]
@@ -101,7 +106,8 @@ def plan_train(form: Formulation, legs: list[int], res: Reservations) -> np.ndar
     succ = {leg: nxt for leg, nxt in zip(legs, legs[1:], strict=False)}
     best: dict[tuple[int, int, int], tuple[float, int]] = {}
     end_cost, end_at = np.inf, -1
-    cost, kinds, legs_of = c.cost, c.kind, c.leg
+    cost = c.cost if cost is None else cost
+    kinds, legs_of = c.kind, c.leg
     srcs, dsts, t0s, t1s = c.src, c.dst, c.t0, c.t1
     for i in idx.tolist():
         k, leg = kinds[i], legs_of[i]
@@ -176,11 +182,13 @@ def greedy_plan(
     form: Formulation,
     order: list[list[int]] | None = None,
     fixed: dict[int, np.ndarray] | None = None,
+    cost: np.ndarray | None = None,
 ) -> np.ndarray:
     """Prioritised planning; returns a full 0/1 vector (arcs and direction variables).
 
     `fixed` maps leg index -> candidate indices already decided (kept as they are,
-    reserved first): the repair step of online re-planning.
+    reserved first): the repair step of online re-planning. `cost` is the cost
+    the path search uses instead of the model's (see `lp_guided_greedy`).
     """
     res = Reservations.empty(form)
     x = np.zeros(form.n_vars)
@@ -191,8 +199,24 @@ def greedy_plan(
     for legs in order or train_order(form):
         if all(leg in fixed for leg in legs):
             continue
-        path = plan_train(form, legs, res)
+        path = plan_train(form, legs, res, cost)
         x[path] = 1.0
         res.reserve(path)
     x[form.n_x :] = res.y_values()
     return x
+
+
+def lp_guided_greedy(form: Formulation, x_lp: np.ndarray, weight: float) -> np.ndarray:
+    """Prioritised planning that prefers the arcs the LP relaxation uses.
+
+    Each candidate's search cost is its cost minus `weight` x its LP value, so a
+    train follows its LP path wherever the trains before it left room; trains
+    whose LP path is most fractional go last.
+    """
+    c = form.ts.cand
+    guided = c.cost - weight * x_lp[: form.n_x]
+    frac = np.minimum(x_lp[: form.n_x], 1 - x_lp[: form.n_x]).clip(0)
+    per_leg = np.bincount(c.leg, weights=frac, minlength=len(form.ts.legs))
+    order = train_order(form)
+    order.sort(key=lambda legs: float(per_leg[legs].sum()))
+    return greedy_plan(form, order=order, cost=guided)

@@ -1,15 +1,17 @@
 """From the heuristic's first plan to a proven-good one, within the time limit.
 
-The LP relaxation of this model is tight (its bound within about 1-5 % of the
+The LP relaxation of this model is tight (its bound within a few per cent of the
 optimum) while nearly all of a plain MIP's time goes into finding good plans. So
-the strategy, every step warm-started from the best plan so far (never worse):
+the strategy, every step starting from the best plan so far (so never worse):
 
-1. the LP relaxation, for an honest bound (on large models in a second thread,
-   using the second core while step 2 runs: highspy releases the GIL in run());
-2. large models: time-window decomposition (`windows.py`);
-   small and medium ones: LP-guided improvement, a MIP over the LP's support,
-   the warm start and the lowest-reduced-cost arcs, everything else fixed at 0;
-3. the full MIP, with reduced-cost fixing (an arc whose reduced cost exceeds
+1. the LP relaxation, for an honest bound, in a second thread (highspy releases
+   the GIL in run(), so this uses the second core) while this thread re-plans
+   small groups of trains on the heuristic plan (`windows.improve_by_trains`);
+2. prioritised planning guided by the LP values (`greedy.lp_guided_greedy`);
+3. train-group re-planning again, then on large models time-window
+   decomposition (`windows.improve_by_windows`), on smaller ones a MIP over the
+   LP's support, the plan and the lowest-reduced-cost arcs;
+4. the full MIP with reduced-cost fixing (an arc whose reduced cost exceeds
    incumbent - bound cannot be in a better plan), while the gap is above target.
 """
 
@@ -23,107 +25,146 @@ import numpy as np
 from ..backends import SolveResult, relative_gap
 from ..backends.highs import solve_highs
 from ..formulation import Formulation
-from .windows import improve_by_windows
+from .greedy import lp_guided_greedy
+from .windows import improve_by_trains, improve_by_windows
 
 LP_ZERO = 1e-6
-#: above this many variables the windows replace LP-guided improvement
+#: above this many variables time windows replace the LP-support MIP
 LARGE_MODEL = 60_000
+#: weights of the LP guidance tried (minutes of cost per unit of LP value)
+GUIDE_WEIGHTS = (5.0, 20.0, 100.0)
 
 
 def _lp(form: Formulation, limit: float, threads: int) -> SolveResult:
     return solve_highs(form, time_limit_s=limit, relax=True, threads=threads)
 
 
+class _Best:
+    """The incumbent: the cheapest plan offered so far and the method that found it."""
+
+    def __init__(self, form: Formulation, x0: np.ndarray, say):
+        self.form, self.say = form, say
+        self.x = x0
+        self.objective = float(form.cost @ x0)
+        self.bound = -np.inf
+        self.method = "heuristic (prioritised planning)"
+
+    def offer(self, x: np.ndarray, method: str) -> None:
+        objective = float(self.form.cost @ x)
+        if objective < self.objective - 1e-9:
+            self.x, self.objective, self.method = x, objective, method
+            gap = relative_gap(objective, self.bound)
+            self.say("improve", f"{method}: better plan", objective, self.bound, gap)
+
+    def gap(self) -> float:
+        return relative_gap(self.objective, self.bound)
+
+    def result(self, target: float, timed_out: bool) -> SolveResult:
+        gap = self.gap()
+        if gap <= target + 1e-9:
+            status = "optimal"
+        else:
+            status = "time_limit" if timed_out else "feasible"
+        return SolveResult(status, self.x, self.objective, self.bound, gap, 0.0)
+
+
 def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, full_mip=True):
     """Improve warm start `x0` until `deadline`; returns (result, method, timings)."""
     timings = {"lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
     target = settings.mip_rel_gap
-    best = SolveResult("feasible", x0, float(form.cost @ x0), -np.inf, np.inf, 0.0)
-    method = "heuristic (prioritised planning)"
+    best = _Best(form, x0, say)
 
     def left() -> float:
         return deadline - time.perf_counter()
 
+    def done() -> tuple[SolveResult, str, dict]:
+        return best.result(target, timed_out=left() <= 0.05), best.method, timings
+
     if left() <= 0.05:
-        return _finish(best, target, timed_out=True), method, timings
-    large = form.n_vars > LARGE_MODEL
+        return done()
     say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
-    if large:
-        lp, x, windows = _windows_beside_lp(form, x0, deadline, settings, say)
-        if form.cost @ x < best.objective - 1e-9:
-            best.x, best.objective = x, float(form.cost @ x)
-            method = f"time windows ({windows} improved) from the heuristic plan"
-    else:
-        lp = _lp(form, left(), settings.threads)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        job = pool.submit(_lp, form, left(), 1)
+        x, k = improve_by_trains(
+            form, best.x, time.perf_counter() + 0.4 * left(), settings, say, should_stop=job.done
+        )
+        best.offer(x, f"train groups ({k} improved)")
+        lp = job.result()
     timings["lp_s"] = lp.solve_s
     timings["handoff_s"] += lp.handoff_s
     bound = lp.bound if lp.status == "optimal" else -np.inf
     best.bound = bound
-    say("lp", "LP bound found", best.objective, bound, relative_gap(best.objective, bound))
-    if relative_gap(best.objective, bound) <= target or lp.x is None or left() <= 0.05:
-        return _finish(best, target, timed_out=left() <= 0.05), method, timings
+    say("lp", "LP bound found", best.objective, bound, best.gap())
+    if lp.x is None:
+        return done()
+    for weight in GUIDE_WEIGHTS:
+        guided = lp_guided_greedy(form, lp.x, weight)
+        best.offer(guided, f"LP-guided prioritised planning (w={weight:g})")
+    if best.gap() <= target or left() <= 0.05:
+        return done()
+    x, k = improve_by_trains(form, best.x, time.perf_counter() + 0.4 * left(), settings, say)
+    best.offer(x, f"train groups ({k} improved)")
     rc = lp.reduced_costs if lp.reduced_costs is not None else np.zeros(form.n_vars)
-    if not large:
-        fix_zero = _neighbourhood(form, lp.x, rc, best.x)
-        say("mip", f"LP-guided MIP on {int((~fix_zero).sum())} arcs", best.objective, bound, np.nan)
-        sub = solve_highs(
-            form,
-            time_limit_s=left(),
-            mip_rel_gap=target,
-            threads=settings.threads,
-            seed=settings.seed,
-            warm_start=best.x,
-            fix_zero=fix_zero,
-            options={"presolve": "off"},  # see windows.py
-        )
-        timings["handoff_s"] += sub.handoff_s
-        timings["solve_s"] += sub.solve_s
-        if sub.has_solution and sub.objective < best.objective - 1e-9:
-            best.x, best.objective = sub.x, sub.objective
-            method = "lp_guided (MIP over the LP's support, from the heuristic plan)"
-            say("mip", "LP-guided plan", best.objective, bound, relative_gap(best.objective, bound))
-    if full_mip and relative_gap(best.objective, bound) > target and left() > 0.5:
-        exact = (rc > best.objective - bound + 1e-6) & (best.x < 0.5)
-        exact[form.n_x :] = False
-        say(
-            "mip",
-            f"full MIP from the best plan ({int(exact.sum())} arcs fixed by reduced cost)",
-            best.objective,
-            bound,
-            np.nan,
-        )
-        full = solve_highs(
-            form,
-            fix_zero=exact,
-            time_limit_s=left(),
-            mip_rel_gap=target,
-            threads=settings.threads,
-            seed=settings.seed,
-            warm_start=best.x,
-            on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, max(b, bound), g),
-        )
-        timings["handoff_s"] += full.handoff_s
-        timings["solve_s"] += full.solve_s
-        if full.status == "optimal" or np.isfinite(full.bound):
-            # the restricted model's bound holds for the full one: fixed arcs cannot help
-            best.bound = max(
-                bound, min(full.bound, full.objective if full.has_solution else np.inf)
+    if best.gap() > target and left() > 0.2:
+        if form.n_vars > LARGE_MODEL:
+            stop = time.perf_counter() + 0.6 * left()
+            x, k = improve_by_windows(form, best.x, stop, settings, say)
+            best.offer(x, f"time windows ({k} improved)")
+        else:
+            fix_zero = _neighbourhood(form, lp.x, rc, best.x)
+            say(
+                "mip",
+                f"LP-guided MIP on {int((~fix_zero).sum())} arcs",
+                best.objective,
+                bound,
+                np.nan,
             )
-        if full.has_solution and full.objective < best.objective - 1e-9:
-            best.x, best.objective = full.x, full.objective
-            method = "mip (warm-started from the best plan)"
-    return _finish(best, target, timed_out=left() <= 0.05), method, timings
+            sub = solve_highs(
+                form,
+                time_limit_s=0.6 * left(),
+                mip_rel_gap=target,
+                threads=settings.threads,
+                seed=settings.seed,
+                warm_start=best.x,
+                fix_zero=fix_zero,
+                options={"presolve": "off"},  # see windows.py
+            )
+            timings["handoff_s"] += sub.handoff_s
+            timings["solve_s"] += sub.solve_s
+            if sub.has_solution:
+                best.offer(sub.x, "lp_guided (MIP over the LP's support)")
+    if full_mip and best.gap() > target and left() > 0.5:
+        _full_mip(form, best, rc, bound, left(), settings, say, timings)
+    return done()
 
 
-def _windows_beside_lp(form: Formulation, x0, deadline, settings, say):
-    """Solve the LP in a second thread while the windows improve the plan in this one."""
-    budget = max(0.1, deadline - time.perf_counter())
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        job = pool.submit(_lp, form, budget, 1)
-        # leave the last fifth of the time for the full MIP
-        x, windows = improve_by_windows(form, x0, time.perf_counter() + 0.8 * budget, settings, say)
-        lp = job.result()
-    return lp, x, windows
+def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> None:
+    exact = (rc > best.objective - bound + 1e-6) & (best.x < 0.5)
+    exact[form.n_x :] = False
+    say(
+        "mip",
+        f"full MIP from the best plan ({int(exact.sum())} arcs fixed by reduced cost)",
+        best.objective,
+        bound,
+        np.nan,
+    )
+    full = solve_highs(
+        form,
+        fix_zero=exact,
+        time_limit_s=limit,
+        mip_rel_gap=settings.mip_rel_gap,
+        threads=settings.threads,
+        seed=settings.seed,
+        warm_start=best.x,
+        on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, max(b, bound), g),
+    )
+    timings["handoff_s"] += full.handoff_s
+    timings["solve_s"] += full.solve_s
+    if full.has_solution:
+        best.offer(full.x, "mip (warm-started from the best plan)")
+    if np.isfinite(full.bound):
+        # the restricted model's bound holds for the full one: fixed arcs cannot help
+        best.bound = max(bound, min(full.bound, best.objective))
 
 
 def _neighbourhood(form: Formulation, x_lp, rc, x0, factor: float = 30.0) -> np.ndarray:
@@ -137,12 +178,3 @@ def _neighbourhood(form: Formulation, x_lp, rc, x0, factor: float = 30.0) -> np.
         keep[extra] = True
     keep[form.n_x :] = True
     return ~keep
-
-
-def _finish(best: SolveResult, target: float, timed_out: bool) -> SolveResult:
-    best.gap = relative_gap(best.objective, best.bound)
-    if best.gap <= target + 1e-9:
-        best.status = "optimal"
-    else:
-        best.status = "time_limit" if timed_out else "feasible"
-    return best
