@@ -61,10 +61,9 @@ class _Best:
 
     def result(self, target: float, timed_out: bool) -> SolveResult:
         gap = self.gap()
+        status = "time_limit" if timed_out else "feasible"
         if gap <= target + 1e-9:
             status = "optimal"
-        else:
-            status = "time_limit" if timed_out else "feasible"
         return SolveResult(status, self.x, self.objective, self.bound, gap, 0.0)
 
 
