@@ -1,0 +1,168 @@
+"""The experiment and replay-run half of the store API (mixed into `Store`)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import pandas as pd
+from sqlalchemy import delete, select
+
+from .models import ExperimentRow, RunRow, ScenarioRow, VariantRow, VersionRow
+from .records import NotFound, SavedExperiment, ScenarioRef, to_json_safe
+from .store import StoreBase, scenario_data
+
+
+class SweepStore(StoreBase):
+    """Experiments (with their variant scenarios and plans) and replay runs."""
+
+    def save_experiment(
+        self,
+        name: str,
+        *,
+        base_version_id: int,
+        params: list[dict],
+        settings: dict,
+        variants: Iterable,
+    ) -> int:
+        """Save an experiment and every variant in one transaction; the experiment id.
+
+        Each variant has `index`, `status`, `reason`, `row` (its results-table row) and,
+        when it produced a plan, `scenario`, `schedule`, `trains` and `summary`; such a
+        variant's scenario is stored as a version owned by the experiment, and its plan
+        refers to that version.
+        """
+        with self._tx(write=True) as s:
+            if s.get(VersionRow, base_version_id) is None:
+                raise NotFound(f"scenario version {base_version_id} does not exist (deleted?)")
+            exp = ExperimentRow(
+                name=name,
+                base_version_id=base_version_id,
+                params=to_json_safe(params),
+                settings=to_json_safe(settings),
+            )
+            s.add(exp)
+            s.flush()
+            for v in variants:
+                plan_id = None
+                if getattr(v, "schedule", None) is not None and v.scenario is not None:
+                    label = f"{name} #{v.index}"
+                    sc = ScenarioRow(name=label, head=1, experiment_id=exp.id)
+                    s.add(sc)
+                    s.flush()
+                    ref = self._add_version(s, sc.id, label, 1, scenario_data(v.scenario), "")
+                    plan_id = self._add_plan(s, v, ref.version_id, label, settings)
+                s.add(
+                    VariantRow(
+                        experiment_id=exp.id,
+                        idx=v.index,
+                        status=v.status,
+                        reason=v.reason,
+                        row=to_json_safe(v.row),
+                        plan_id=plan_id,
+                    )
+                )
+            return exp.id
+
+    def list_experiments(self) -> list[tuple[int, str, ScenarioRef, int]]:
+        """(id, name, base scenario version, number of variants), newest first."""
+        q = (
+            select(ExperimentRow, VersionRow, ScenarioRow)
+            .join(VersionRow, ExperimentRow.base_version_id == VersionRow.id)
+            .join(ScenarioRow, VersionRow.scenario_id == ScenarioRow.id)
+            .order_by(ExperimentRow.created_at.desc(), ExperimentRow.id.desc())
+        )
+        with self._tx() as s:
+            out = []
+            for e, v, sc in s.execute(q):
+                n = len(s.scalars(select(VariantRow.id).where(VariantRow.experiment_id == e.id)))
+                out.append((e.id, e.name, ScenarioRef(sc.id, sc.name, v.number, v.id), n))
+            return out
+
+    def load_experiment(self, experiment_id: int) -> SavedExperiment:
+        """An experiment with its results table (one row per variant, with `plan_id`)."""
+        with self._tx() as s:
+            e = s.get(ExperimentRow, experiment_id)
+            if e is None:
+                raise NotFound(f"experiment {experiment_id} does not exist (deleted?)")
+            v = s.get(VersionRow, e.base_version_id)
+            sc = s.get(ScenarioRow, v.scenario_id)
+            rows = s.scalars(
+                select(VariantRow)
+                .where(VariantRow.experiment_id == experiment_id)
+                .order_by(VariantRow.idx)
+            ).all()
+            table = pd.DataFrame([{**r.row, "plan_id": r.plan_id} for r in rows])
+            return SavedExperiment(
+                id=e.id,
+                name=e.name,
+                base=ScenarioRef(sc.id, sc.name, v.number, v.id),
+                params=e.params,
+                settings=e.settings,
+                results=table,
+                created_at=e.created_at,
+                plan_ids={r.idx: r.plan_id for r in rows},
+            )
+
+    def rename_experiment(self, experiment_id: int, name: str) -> None:
+        self._rename(ExperimentRow, experiment_id, name)
+
+    def delete_experiment(self, experiment_id: int) -> None:
+        """Delete an experiment with its variants, their scenarios and plans."""
+        with self._tx(write=True) as s:
+            self._drop_variants(s, [experiment_id])
+            if (
+                s.execute(delete(ExperimentRow).where(ExperimentRow.id == experiment_id)).rowcount
+                != 1
+            ):
+                raise NotFound(f"experiment {experiment_id} does not exist (deleted?)")
+
+    # ---- replay runs -------------------------------------------------------------
+
+    def save_run(
+        self, *, version_id: int, name: str, settings: dict, summary: dict, tables: dict
+    ) -> int:
+        """Save a replay run of a scenario version; `tables` maps names to DataFrames."""
+        from .records import table_to_json
+
+        with self._tx(write=True) as s:
+            if s.get(VersionRow, version_id) is None:
+                raise NotFound(f"scenario version {version_id} does not exist (deleted?)")
+            row = RunRow(
+                version_id=version_id,
+                name=name,
+                settings=to_json_safe(settings),
+                summary=to_json_safe(summary),
+                tables={k: table_to_json(df) for k, df in tables.items()},
+            )
+            s.add(row)
+            s.flush()
+            return row.id
+
+    def load_run(self, run_id: int) -> dict:
+        """A replay run: name, scenario ref, settings, summary and its tables."""
+        from .records import table_from_json
+
+        with self._tx() as s:
+            r = s.get(RunRow, run_id)
+            if r is None:
+                raise NotFound(f"replay run {run_id} does not exist (deleted?)")
+            v = s.get(VersionRow, r.version_id)
+            sc = s.get(ScenarioRow, v.scenario_id)
+            return {
+                "id": r.id,
+                "name": r.name,
+                "scenario": ScenarioRef(sc.id, sc.name, v.number, v.id),
+                "settings": r.settings,
+                "summary": r.summary,
+                "tables": {k: table_from_json(t) for k, t in r.tables.items()},
+                "created_at": r.created_at,
+            }
+
+    def list_runs(self) -> list[tuple[int, str, int]]:
+        """(id, name, version id) of every replay run, newest first."""
+        with self._tx() as s:
+            q = select(RunRow.id, RunRow.name, RunRow.version_id).order_by(RunRow.id.desc())
+            return [tuple(r) for r in s.execute(q)]
+
+    def delete_run(self, run_id: int) -> None:
+        self._delete(RunRow, run_id)
