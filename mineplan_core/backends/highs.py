@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import highspy
 import numpy as np
@@ -32,6 +34,7 @@ def solve_highs(
     fix_values: np.ndarray | None = None,
     options: dict | None = None,
     on_progress: Progress | None = None,
+    on_start=None,
 ) -> SolveResult:
     """Solve the MIP (or its LP relaxation with `relax`) with HiGHS.
 
@@ -55,6 +58,7 @@ def solve_highs(
             warm_start=None if warm_start is None else warm_start[keep],
             options=options,
             on_progress=on_progress,
+            on_start=on_start,
         )
         if sub.x is not None:
             full = values.astype(float).copy()
@@ -100,6 +104,9 @@ def solve_highs(
 
         h.cbMipImprovingSolution.subscribe(_improved)
     handoff = time.perf_counter() - t0
+    if on_start is not None:  # a racer may cancel this run from another thread
+        h.HandleUserInterrupt = True
+        on_start(h)
     t1 = time.perf_counter()
     h.run()
     solve_s = time.perf_counter() - t1
@@ -129,3 +136,43 @@ def solve_highs(
         backend="highs-lp" if relax else "highs",
         reduced_costs=reduced,
     )
+
+
+def race_highs(form: Formulation, seeds: tuple[int, ...] = (0, 1), **kwargs) -> SolveResult:
+    """Differently seeded MIP runs in parallel threads; the first to finish stops the rest.
+
+    HiGHS' run-to-run spread on this model is large (+-25 %), and highspy releases
+    the GIL while it solves, so a race on two cores often halves the time to an
+    optimal plan. Every bound found is valid, so the best one is kept.
+    """
+    finished = threading.Event()
+    handles: list = []
+    lock = threading.Lock()
+
+    def register(h) -> None:
+        with lock:
+            handles.append(h)
+            if finished.is_set():
+                h.cancelSolve()
+
+    def run(seed: int) -> SolveResult:
+        res = solve_highs(form, seed=seed, on_start=register, **kwargs)
+        if res.status == "optimal":
+            with lock:
+                finished.set()
+                for h in handles:
+                    h.cancelSolve()
+        return res
+
+    with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
+        results = list(pool.map(run, seeds))
+    found = [r for r in results if r.has_solution]
+    best = min(found, key=lambda r: r.objective) if found else results[0]
+    bound = max(r.bound for r in results)
+    best.bound = min(bound, best.objective) if best.has_solution else bound
+    best.gap = relative_gap(best.objective, best.bound) if best.has_solution else float("inf")
+    if best.has_solution and best.gap <= kwargs.get("mip_rel_gap", 0.0) + 1e-9:
+        best.status = "optimal"
+    best.solve_s = max(r.solve_s for r in results)
+    best.backend = f"highs x{len(seeds)} seeds"
+    return best

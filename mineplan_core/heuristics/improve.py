@@ -12,7 +12,8 @@ the strategy, every step starting from the best plan so far (so never worse):
    decomposition (`windows.improve_by_windows`), on smaller ones a MIP over the
    LP's support, the plan and the lowest-reduced-cost arcs;
 4. the full MIP with reduced-cost fixing (an arc whose reduced cost exceeds
-   incumbent - bound cannot be in a better plan), while the gap is above target.
+   incumbent - bound cannot be in a better plan), two seeds raced on the two
+   cores, while the gap is above target.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from ..backends import SolveResult, relative_gap
-from ..backends.highs import solve_highs
+from ..backends.highs import race_highs, solve_highs
 from ..formulation import Formulation
 from .greedy import lp_guided_greedy
 from .windows import improve_by_trains, improve_by_windows
@@ -147,13 +148,14 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
         bound,
         np.nan,
     )
-    full = solve_highs(
+    # two differently seeded runs raced on the two cores
+    full = race_highs(
         form,
+        seeds=(settings.seed, settings.seed + 1),
         fix_zero=exact,
         time_limit_s=limit,
         mip_rel_gap=settings.mip_rel_gap,
         threads=settings.threads,
-        seed=settings.seed,
         warm_start=best.x,
         on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, max(b, bound), g),
     )
