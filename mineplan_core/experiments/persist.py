@@ -1,0 +1,31 @@
+"""Saving a sweep in the store, and reading a saved one back for display."""
+
+from __future__ import annotations
+
+from ..store import SavedExperiment, Store
+from .params import Parameter
+from .sweep import SweepResult
+
+
+def save_sweep(
+    store: Store, result: SweepResult, *, name: str, base_version_id: int | None = None
+) -> int:
+    """Save a sweep as an experiment (one transaction); returns its id.
+
+    `base_version_id` is the stored version the base scenario is (when it was opened
+    from the store unchanged); otherwise the base is saved as a new scenario first.
+    """
+    if base_version_id is None:
+        base_version_id = store.save_scenario(result.base, name=f"{name} (base)").version_id
+    return store.save_experiment(
+        name,
+        base_version_id=base_version_id,
+        params=[p.to_dict() for p in result.params],
+        settings={**result.settings, "wall_s": result.wall_s},
+        variants=result.outcomes,
+    )
+
+
+def saved_params(experiment: SavedExperiment) -> list[Parameter]:
+    """The varied parameters of a saved experiment."""
+    return [Parameter.from_dict(d) for d in experiment.params]
