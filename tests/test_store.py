@@ -183,6 +183,8 @@ def test_experiment_save_is_one_transaction(store, solved):
     )
     saved = store.load_experiment(exp_id)
     assert saved.results["variant"].tolist() == [1] and saved.plan_ids[1] is not None
+    [info] = store.list_experiments()
+    assert (info.id, info.name, info.n_variants, info.base) == (exp_id, "x", 1, base)
     assert store.load_plan(saved.plan_ids[1]).scenario == solved.scenario
     assert len(store.list_scenarios()) == 1  # the variant's scenario is not listed
     store.delete_experiment(exp_id)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .db import resolve_url
 from .records import (
+    ExperimentInfo,
     NotFound,
     PlanInfo,
     SavedExperiment,
@@ -47,6 +48,7 @@ def load_plan(plan_id: int) -> SavedPlan:
 
 
 __all__ = [
+    "ExperimentInfo",
     "NotFound",
     "PlanInfo",
     "SavedExperiment",

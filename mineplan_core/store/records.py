@@ -93,6 +93,17 @@ class SavedPlan:
     created_at: datetime
 
 
+@dataclass(frozen=True)
+class ExperimentInfo:
+    """A saved experiment in the list."""
+
+    id: int
+    name: str
+    base: ScenarioRef
+    n_variants: int
+    created_at: datetime
+
+
 @dataclass
 class SavedExperiment:
     """A saved experiment: base version, parameters, settings and the results table."""

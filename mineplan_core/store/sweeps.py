@@ -5,10 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import pandas as pd
-from sqlalchemy import delete, select
+from sqlalchemy import delete, func, select
 
 from .models import ExperimentRow, RunRow, ScenarioRow, VariantRow, VersionRow
-from .records import NotFound, SavedExperiment, ScenarioRef, to_json_safe
+from .records import ExperimentInfo, NotFound, SavedExperiment, ScenarioRef, to_json_safe
 from .store import StoreBase, scenario_data
 
 
@@ -63,20 +63,26 @@ class SweepStore(StoreBase):
                 )
             return exp.id
 
-    def list_experiments(self) -> list[tuple[int, str, ScenarioRef, int]]:
-        """(id, name, base scenario version, number of variants), newest first."""
+    def list_experiments(self) -> list[ExperimentInfo]:
+        """Saved experiments with their base version and number of variants, newest first."""
+        n_variants = (
+            select(func.count(VariantRow.id))
+            .where(VariantRow.experiment_id == ExperimentRow.id)
+            .scalar_subquery()
+        )
         q = (
-            select(ExperimentRow, VersionRow, ScenarioRow)
+            select(ExperimentRow, VersionRow, ScenarioRow, n_variants)
             .join(VersionRow, ExperimentRow.base_version_id == VersionRow.id)
             .join(ScenarioRow, VersionRow.scenario_id == ScenarioRow.id)
             .order_by(ExperimentRow.created_at.desc(), ExperimentRow.id.desc())
         )
         with self._tx() as s:
-            out = []
-            for e, v, sc in s.execute(q):
-                n = len(s.scalars(select(VariantRow.id).where(VariantRow.experiment_id == e.id)))
-                out.append((e.id, e.name, ScenarioRef(sc.id, sc.name, v.number, v.id), n))
-            return out
+            return [
+                ExperimentInfo(
+                    e.id, e.name, ScenarioRef(sc.id, sc.name, v.number, v.id), int(n), e.created_at
+                )
+                for e, v, sc, n in s.execute(q)
+            ]
 
     def load_experiment(self, experiment_id: int) -> SavedExperiment:
         """An experiment with its results table (one row per variant, with `plan_id`)."""
