@@ -21,6 +21,7 @@ from .plan import Plan, extract_plan
 from .scenario import Scenario
 from .timespace import Adjustment, TimeSpace, build_timespace
 from .validate import ValidationReport, validate
+from .warmstart import map_solution
 
 #: progress callback: (phase, message, objective, bound, gap); values may be nan
 Progress = Callable[[str, str, float, float, float], None]
@@ -82,15 +83,39 @@ def plan_scenario(
     band = settings.delay_band_min if band_min == -1.0 else band_min
     say = on_progress or _noop
     say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
-    ts = build_timespace(scenario, band_min=band)
-    if adjust is not None:
-        ts = adjust(ts).apply(ts)
-    form = build_formulation(ts)
+    ts, form = _build(scenario, band, adjust)
+    while band is not None and band < scenario.horizon_min and _greedy_cancels(form):
+        # the band is too tight for this shift: a train cannot be planned inside it
+        band *= 2
+        say("build", f"a train does not fit its delay band: widening it to {band:g} min",
+            np.nan, np.nan, np.nan)  # fmt: skip
+        ts, form = _build(scenario, band, adjust)
     if callable(warm_start):
         warm_start = warm_start(form)
     build_s = time.perf_counter() - t_start
     deadline = t_start + limit
     result, used, timings = _run(form, method, settings, deadline, warm_start, say)
+    plan = extract_plan(ts, result.x)
+    if (
+        band is not None
+        and _needs_wider_band(ts, plan, result.x)
+        and deadline - time.perf_counter() > 1
+    ):
+        # a cancelled train, or one held to its band's edge: widen the band once and
+        # re-solve from the same plan; keep whichever plan is better
+        say(
+            "build",
+            f"widening the delay band to {2 * band:g} min",
+            result.objective,
+            np.nan,
+            np.nan,
+        )
+        ts2, form2 = _build(scenario, 2 * band, adjust)
+        warm2 = map_solution(ts, result.x, form2)
+        res2, used2, _ = _run(form2, method, settings, deadline, warm2, say)
+        if res2.objective < result.objective - 1e-9:
+            ts, form, result, used = ts2, form2, res2, f"{used2}, band widened to {2 * band:g} min"
+            plan = extract_plan(ts, result.x)
     t_extract = time.perf_counter()
     plan = extract_plan(ts, result.x)
     extract_s = time.perf_counter() - t_extract
@@ -156,6 +181,36 @@ def _run(form: Formulation, method: str, settings, deadline: float, warm, say):
     for key, value in t_more.items():
         timings[key] += value
     return res, used, timings
+
+
+def _build(scenario: Scenario, band, adjust) -> tuple[TimeSpace, Formulation]:
+    ts = build_timespace(scenario, band_min=band)
+    if adjust is not None:
+        ts = adjust(ts).apply(ts)
+    return ts, build_formulation(ts)
+
+
+def _greedy_cancels(form: Formulation) -> bool:
+    """Does prioritised planning have to cancel a train in this model? (milliseconds)"""
+    from .timespace import CANCEL, SKIP
+
+    x = greedy_plan(form)
+    c = form.ts.cand
+    chosen = np.flatnonzero(x[: form.n_x] > 0.5)
+    first = np.array([leg.is_first for leg in form.ts.legs])
+    k = c.kind[chosen]
+    return bool(np.any((k == CANCEL) | ((k == SKIP) & first[c.leg[chosen]])))
+
+
+def _needs_wider_band(ts: TimeSpace, plan: Plan, x: np.ndarray) -> bool:
+    """Is a train cancelled, or any leg's path at the latest step its band allows?"""
+    if (plan.trains["status"] == "cancelled").any():
+        return True
+    c = ts.cand
+    chosen = np.flatnonzero(x[: len(c)] > 0.5)
+    moves = chosen[c.dst[chosen] >= 0]
+    edge = ts.latest[c.leg[moves], c.dst[moves]]
+    return bool(np.any((c.t1[moves] >= edge) & (edge < ts.n_steps)))
 
 
 def _feasible(form: Formulation, x: np.ndarray, tol: float = 1e-6) -> bool:

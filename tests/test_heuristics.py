@@ -121,3 +121,54 @@ def test_time_limit_returns_best_plan_with_bound_and_gap(shift):
     assert result.summary["objective"] >= result.summary["bound"] - 1e-6 or not np.isfinite(
         result.summary["bound"]
     )
+
+
+def test_race_of_two_seeds_returns_the_optimum_with_a_valid_bound(shift):
+    """Two seeded HiGHS runs raced in threads agree with a single run's optimum."""
+    from mineplan_core.backends.highs import race_highs
+
+    _, _, form = shift
+    single = solve_highs(form, time_limit_s=300)
+    raced = race_highs(form, seeds=(0, 1), time_limit_s=300)
+    assert raced.status == "optimal"
+    assert raced.objective == pytest.approx(single.objective)
+    assert raced.bound <= raced.objective + 1e-6
+
+
+def test_uncoupled_bound_is_below_the_optimum():
+    """Every train alone on its cheapest path bounds the optimum from below, tightly when alone."""
+    from mineplan_core.heuristics.greedy import uncoupled_bound
+
+    for name, k in (("single_track_opposing", None), ("loadout_queue", None), (None, 4)):
+        s = tiny(name) if name else paper_case(k)
+        form = build_formulation(build_timespace(s))
+        assert uncoupled_bound(form) <= solve_highs(form).objective + 1e-9
+    alone = build_formulation(build_timespace(paper_case(1)))
+    assert uncoupled_bound(alone) == pytest.approx(solve_highs(alone).objective)
+
+
+def test_plan_carries_over_to_a_rebuilt_model(shift):
+    """map_solution finds the same arcs in a model with a wider band: same cost, feasible."""
+    from mineplan_core.warmstart import map_solution
+
+    s, ts, form = shift
+    x = greedy_plan(form)
+    wide = build_formulation(build_timespace(s, band_min=120))
+    y = map_solution(ts, x, wide)
+    assert wide.cost @ y == pytest.approx(form.cost @ x)
+    assert _rows_ok(wide, y)
+
+
+def test_too_tight_a_band_is_widened_instead_of_cancelling():
+    """A 5-minute band forces cancellations; the solve widens it and cancels no one."""
+    s = generate_scenario(
+        trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1, interval_min=5
+    )
+    tight = build_formulation(build_timespace(s, band_min=5))
+    from mineplan_core.solve import _greedy_cancels
+
+    assert _greedy_cancels(tight)
+    result = plan_scenario(s, time_limit_s=60, band_min=5)
+    assert result.summary["trains_cancelled"] == 0
+    assert result.summary["delay_band_min"] > 5
+    assert result.validation.ok

@@ -220,3 +220,16 @@ def lp_guided_greedy(form: Formulation, x_lp: np.ndarray, weight: float) -> np.n
     order = train_order(form)
     order.sort(key=lambda legs: float(per_leg[legs].sum()))
     return greedy_plan(form, order=order, cost=guided)
+
+
+def uncoupled_bound(form: Formulation) -> float:
+    """A lower bound: every train on its cheapest path as if it were alone.
+
+    Dropping all capacity rows leaves independent shortest-path problems, so the
+    sum of their optima bounds the model from below. Weaker than the LP's bound,
+    but ready in milliseconds, so a solve stopped before the LP finished still
+    reports an honest gap.
+    """
+    empty = Reservations.empty(form)
+    cost = form.ts.cand.cost
+    return float(sum(cost[plan_train(form, legs, empty)].sum() for legs in train_order(form)))

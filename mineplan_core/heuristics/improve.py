@@ -26,7 +26,7 @@ import numpy as np
 from ..backends import SolveResult, relative_gap
 from ..backends.highs import race_highs, solve_highs
 from ..formulation import Formulation
-from .greedy import lp_guided_greedy
+from .greedy import lp_guided_greedy, uncoupled_bound
 from .windows import improve_by_trains, improve_by_windows
 
 LP_ZERO = 1e-6
@@ -73,6 +73,7 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
     timings = {"lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
     target = settings.mip_rel_gap
     best = _Best(form, x0, say)
+    best.bound = uncoupled_bound(form)
 
     def left() -> float:
         return deadline - time.perf_counter()
@@ -92,7 +93,7 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
         lp = job.result()
     timings["lp_s"] = lp.solve_s
     timings["handoff_s"] += lp.handoff_s
-    bound = lp.bound if lp.status == "optimal" else -np.inf
+    bound = max(best.bound, lp.bound if lp.status == "optimal" else -np.inf)
     best.bound = bound
     say("lp", "LP bound found", best.objective, bound, best.gap())
     if lp.x is None:
