@@ -95,6 +95,5 @@ def generate_scenario(
         "links": links,
         "trains": train_list,
         "possessions": [],
-        "solver": {"delay_band_min": 60},
     }
     return parse_scenario(data)

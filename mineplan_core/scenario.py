@@ -104,10 +104,11 @@ class SolverSettings(_Frozen):
         description="auto = heuristic warm start, LP-guided improvement, then MIP.",
     )
     delay_band_min: float | None = Field(
-        default=None,
+        default=60,
         ge=0,
-        description="No train is held more than this many minutes past its earliest "
-        "possible time at any place; None keeps exact reachability pruning only.",
+        description="No leg is held more than this many minutes past its earliest "
+        "possible time at any place (widened automatically when a train would not fit); "
+        "null keeps exact reachability pruning only.",
     )
     threads: int = Field(default=1, ge=1)
     seed: int = 0
@@ -146,7 +147,7 @@ class Scenario(_Frozen):
         return int(self.horizon_min // self.time_step_min)
 
     def to_json(self) -> str:
-        return self.model_dump_json(by_alias=True, indent=2, exclude_none=True)
+        return self.model_dump_json(by_alias=True, indent=2)
 
 
 def _duplicates(ids: list[str]) -> set[str]:

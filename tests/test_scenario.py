@@ -90,3 +90,12 @@ def test_json_schema_generated_from_models():
     link = schema["$defs"]["Link"]["properties"]
     assert "from" in link and "run_min_back" in link
     assert set(schema["required"]) == {"nodes"}
+
+
+def test_json_round_trip_keeps_every_setting():
+    """Saving and loading a scenario gives the same scenario, null settings included."""
+    s = load_scenario(ROOT_DATA / "paper_case4.json")
+    s = s.model_copy(update={"solver": s.solver.model_copy(update={"delay_band_min": None})})
+    again = parse_scenario(s.to_json())
+    assert again == s
+    assert again.solver.delay_band_min is None
