@@ -28,16 +28,13 @@ class Family:
 
 
 @dataclass
-class Formulation:
-    ts: TimeSpace
-    n_x: int
-    y_link: np.ndarray  # physical link index of each direction variable
-    y_step: np.ndarray
-    cost: np.ndarray
+class LinearProgram:
+    """min cost.x subject to row_lo <= matrix x <= row_hi, 0 <= x <= 1: what a backend needs."""
+
     matrix: csr_matrix
+    cost: np.ndarray
     row_lo: np.ndarray
     row_hi: np.ndarray
-    families: list[Family] = field(default_factory=list)
 
     @property
     def n_vars(self) -> int:
@@ -51,35 +48,28 @@ class Formulation:
     def nnz(self) -> int:
         return self.matrix.nnz
 
-    def restricted(self, keep: np.ndarray, values: np.ndarray) -> _Restricted:
+    def restricted(self, keep: np.ndarray, values: np.ndarray) -> LinearProgram:
         """The same rows over only the columns `keep`, the others fixed at `values`."""
         fixed = np.ones(self.n_vars, dtype=bool)
         fixed[keep] = False
         shift = self.matrix[:, fixed] @ values[fixed]
-        return _Restricted(
+        return LinearProgram(
             self.matrix[:, keep], self.cost[keep], self.row_lo - shift, self.row_hi - shift
         )
 
-    def family_sizes(self) -> dict[str, int]:
-        return {f.name: f.rows.stop - f.rows.start for f in self.families}
-
 
 @dataclass
-class _Restricted:
-    """A formulation with some columns removed: just what a backend needs."""
+class Formulation(LinearProgram):
+    """The model of one time-space network, with the index objects to read it back."""
 
-    matrix: csr_matrix
-    cost: np.ndarray
-    row_lo: np.ndarray
-    row_hi: np.ndarray
+    ts: TimeSpace | None = None
+    n_x: int = 0  # x[c] for the first n_x columns, direction variables y after them
+    y_link: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    y_step: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    families: list[Family] = field(default_factory=list)
 
-    @property
-    def n_vars(self) -> int:
-        return self.matrix.shape[1]
-
-    @property
-    def n_rows(self) -> int:
-        return self.matrix.shape[0]
+    def family_sizes(self) -> dict[str, int]:
+        return {f.name: f.rows.stop - f.rows.start for f in self.families}
 
 
 class _Rows:
