@@ -99,3 +99,9 @@ def test_json_round_trip_keeps_every_setting():
     again = parse_scenario(s.to_json())
     assert again == s
     assert again.solver.delay_band_min is None
+
+
+def test_shipped_json_schema_is_current():
+    """docs/scenario.schema.json is exactly what the models generate today."""
+    shipped = json.loads((ROOT_DATA.parent / "docs" / "scenario.schema.json").read_text())
+    assert shipped == scenario_json_schema()
