@@ -240,3 +240,26 @@ def test_deleting_a_base_scenario_deletes_its_experiments(store, solved):
     store.delete_scenario(base.id)
     assert store.list_experiments() == [] and store.list_plans(include_variants=True) == []
     assert [s.id for s in store.list_scenarios()] == [kept.id]
+
+
+def test_save_solved_stores_scenario_and_plan_together(store, solved):
+    """save_solved writes the version and its plan at once, or neither when stale."""
+    ref, plan_id = store.save_solved(solved, plan_name="issued")
+    assert store.load_plan(plan_id).ref == ref and ref.version == 1
+    same, again = store.save_solved(solved, scenario_id=ref.id, base_version=1)
+    assert same == ref and again != plan_id  # unchanged scenario: no new version
+    store.save_scenario(edited(solved.scenario, horizon_min=30), scenario_id=ref.id, base_version=1)
+    with pytest.raises(StaleScenario):
+        store.save_solved(solved, scenario_id=ref.id, base_version=1)
+    assert len(store.list_plans()) == 2 and len(store.versions(ref.id)) == 2
+
+
+def test_find_version_finds_identical_saved_scenarios_only(store):
+    """find_version returns the stored version equal to a scenario, None for any other."""
+    v1 = store.save_scenario(paper_case(3))
+    v2 = store.save_scenario(
+        edited(paper_case(3), horizon_min=30), scenario_id=v1.id, base_version=1
+    )
+    assert store.find_version(paper_case(3)) == v1
+    assert store.find_version(edited(paper_case(3), horizon_min=30)) == v2
+    assert store.find_version(paper_case(2)) is None

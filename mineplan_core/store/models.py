@@ -49,6 +49,7 @@ class VersionRow(Base):
     scenario_id: Mapped[int] = mapped_column(ForeignKey("scenarios.id", ondelete="CASCADE"))
     number: Mapped[int] = mapped_column(Integer)
     data: Mapped[dict] = mapped_column(Json)
+    digest: Mapped[str] = mapped_column(String(64), index=True)  # sha256 of the data
     note: Mapped[str] = mapped_column(Text, default="")
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
 

@@ -1,4 +1,4 @@
-"""The scenario and plan store: immutable scenario versions, plans of exact versions.
+"""The scenario half of the store: immutable scenario versions and optimistic saves.
 
 Every public method is one transaction. Saving an edited scenario names the version
 it was based on; if another session saved a newer version meanwhile, the save fails
@@ -8,28 +8,23 @@ with `StaleScenario` (nothing written, the edits kept on the exception) — an a
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 from sqlalchemy import delete, func, select, update
 from sqlalchemy.orm import Session
 
-from ..kpis import plan_kpis
-from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from ..scenario import Scenario, parse_scenario
 from .db import WRITE, make_engine, resolve_url
 from .models import Base, ExperimentRow, PlanRow, ScenarioRow, VersionRow, now
 from .records import (
     NotFound,
-    PlanInfo,
-    SavedPlan,
     ScenarioInfo,
     ScenarioRef,
     StaleScenario,
     StoredScenario,
-    kpis_to_json,
-    table_from_json,
-    table_to_json,
     to_json_safe,
 )
 
@@ -39,8 +34,13 @@ def scenario_data(scenario: Scenario) -> dict:
     return to_json_safe(scenario.model_dump(mode="json", by_alias=True, exclude_none=True))
 
 
+def digest(data: dict) -> str:
+    """A content hash of stored scenario data (finds identical versions quickly)."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
 class StoreBase:
-    """Engine, sessions and the scenario/plan half of the store API."""
+    """Engine, sessions and the scenario half of the store API."""
 
     def __init__(self, db: str | None = None):
         self.url = resolve_url(db)
@@ -74,36 +74,43 @@ class StoreBase:
         longer the latest, raise `StaleScenario`. Saving a scenario identical to the
         latest version writes nothing and returns that version.
         """
-        data = scenario_data(scenario)
         with self._tx(write=True) as s:
-            if scenario_id is None:
-                row = ScenarioRow(name=name or scenario.name, head=1)
-                s.add(row)
-                s.flush()
-                return self._add_version(s, row.id, row.name, 1, data, note)
-            if base_version is None:
-                raise ValueError("saving a new version needs the base_version it was edited from")
-            row = s.get(ScenarioRow, scenario_id)
-            if row is None:
-                raise NotFound(f"scenario {scenario_id} does not exist (deleted?)")
-            if row.head == base_version:
-                last = self._version(s, scenario_id, base_version)
-                if last.data == data and not name:  # unchanged: write nothing
-                    return ScenarioRef(scenario_id, row.name, base_version, last.id)
-            moved = s.execute(
-                update(ScenarioRow)
-                .where(ScenarioRow.id == scenario_id, ScenarioRow.head == base_version)
-                .values(head=base_version + 1, updated_at=now(), **({"name": name} if name else {}))
-                .execution_options(synchronize_session=False)
-            ).rowcount
-            if moved != 1:  # read the head as committed now, not as first seen
-                current = s.scalar(select(ScenarioRow.head).where(ScenarioRow.id == scenario_id))
-                raise StaleScenario(scenario_id, row.name, base_version, current or 0, scenario)
-            return self._add_version(s, row.id, name or row.name, base_version + 1, data, note)
+            return self._save_scenario(s, scenario, name, scenario_id, base_version, note)
+
+    def _save_scenario(
+        self, s: Session, scenario: Scenario, name, scenario_id, base_version, note=""
+    ) -> ScenarioRef:
+        data = scenario_data(scenario)
+        if scenario_id is None:
+            row = ScenarioRow(name=name or scenario.name, head=1)
+            s.add(row)
+            s.flush()
+            return self._add_version(s, row.id, row.name, 1, data, note)
+        if base_version is None:
+            raise ValueError("saving a new version needs the base_version it was edited from")
+        row = s.get(ScenarioRow, scenario_id)
+        if row is None:
+            raise NotFound(f"scenario {scenario_id} does not exist (deleted?)")
+        if row.head == base_version and name in (None, row.name):
+            last = self._version(s, scenario_id, base_version)
+            if last.data == data:  # unchanged: write nothing
+                return ScenarioRef(scenario_id, row.name, base_version, last.id)
+        moved = s.execute(
+            update(ScenarioRow)
+            .where(ScenarioRow.id == scenario_id, ScenarioRow.head == base_version)
+            .values(head=base_version + 1, updated_at=now(), **({"name": name} if name else {}))
+            .execution_options(synchronize_session=False)
+        ).rowcount
+        if moved != 1:  # read the head as committed now, not as first seen
+            current = s.scalar(select(ScenarioRow.head).where(ScenarioRow.id == scenario_id))
+            raise StaleScenario(scenario_id, row.name, base_version, current or 0, scenario)
+        return self._add_version(s, row.id, name or row.name, base_version + 1, data, note)
 
     @staticmethod
     def _add_version(s: Session, sid: int, name: str, number: int, data, note) -> ScenarioRef:
-        version = VersionRow(scenario_id=sid, number=number, data=data, note=note)
+        version = VersionRow(
+            scenario_id=sid, number=number, data=data, digest=digest(data), note=note
+        )
         s.add(version)
         s.flush()
         return ScenarioRef(sid, name, number, version.id)
@@ -126,6 +133,21 @@ class StoreBase:
             v = self._version(s, scenario_id, version)
             ref = ScenarioRef(row.id, row.name, v.number, v.id)
             return StoredScenario(ref, parse_scenario(v.data), row.head)
+
+    def find_version(self, scenario: Scenario) -> ScenarioRef | None:
+        """The newest saved version (of a listed scenario) identical to `scenario`, if any."""
+        data = scenario_data(scenario)
+        q = (
+            select(VersionRow, ScenarioRow)
+            .join(ScenarioRow, VersionRow.scenario_id == ScenarioRow.id)
+            .where(VersionRow.digest == digest(data), ScenarioRow.experiment_id.is_(None))
+            .order_by(VersionRow.id.desc())
+        )
+        with self._tx() as s:
+            for v, sc in s.execute(q):
+                if v.data == data:
+                    return ScenarioRef(sc.id, sc.name, v.number, v.id)
+        return None
 
     def list_scenarios(self) -> list[ScenarioInfo]:
         """Saved scenarios (not experiment variants), most recently changed first."""
@@ -187,97 +209,3 @@ class StoreBase:
         with self._tx(write=True) as s:
             if s.execute(delete(model).where(model.id == row_id)).rowcount != 1:
                 raise NotFound(f"{model.__tablename__} {row_id} does not exist (deleted?)")
-
-    # ---- plans -----------------------------------------------------------------
-
-    def save_plan(
-        self, result, *, version_id: int, name: str | None = None, settings: dict | None = None
-    ) -> int:
-        """Save a solved plan (a `PlanResult`) of scenario version `version_id`; its id.
-
-        The plan's scenario must be exactly that version: anything else is refused.
-        """
-        with self._tx(write=True) as s:
-            return self._add_plan(s, result, version_id, name, settings)
-
-    def _add_plan(self, s: Session, result, version_id, name, settings) -> int:
-        version = s.get(VersionRow, version_id)
-        if version is None:
-            raise NotFound(f"scenario version {version_id} does not exist (deleted?)")
-        if version.data != scenario_data(result.scenario):
-            raise ValueError(
-                f"the plan was not solved from scenario version {version_id}: save the "
-                "edited scenario first and save the plan against that version"
-            )
-        kpis = plan_kpis(result.scenario, result.schedule, result.trains)
-        summary = to_json_safe(result.summary)
-        row = PlanRow(
-            version_id=version_id,
-            name=name or f"{result.scenario.name}: {summary.get('status', 'plan')}",
-            settings=to_json_safe(settings or {}),
-            schedule=table_to_json(result.schedule[SCHEDULE_COLUMNS]),
-            trains=table_to_json(result.trains[TRAINS_COLUMNS]),
-            kpis=kpis_to_json(kpis),
-            summary=summary,
-            validation=summary.get("validation") or {},
-        )
-        s.add(row)
-        s.flush()
-        return row.id
-
-    def list_plans(
-        self, scenario_id: int | None = None, *, include_variants: bool = False
-    ) -> list[PlanInfo]:
-        """Saved plans, newest first; experiment variants' plans only if asked."""
-        q = (
-            select(PlanRow, VersionRow, ScenarioRow)
-            .join(VersionRow, PlanRow.version_id == VersionRow.id)
-            .join(ScenarioRow, VersionRow.scenario_id == ScenarioRow.id)
-            .order_by(PlanRow.created_at.desc(), PlanRow.id.desc())
-        )
-        if scenario_id is not None:
-            q = q.where(ScenarioRow.id == scenario_id)
-        if not include_variants:
-            q = q.where(ScenarioRow.experiment_id.is_(None))
-        with self._tx() as s:
-            return [
-                PlanInfo(
-                    p.id,
-                    p.name,
-                    ScenarioRef(sc.id, sc.name, v.number, v.id),
-                    p.created_at,
-                    p.summary.get("status", ""),
-                    p.summary.get("objective"),
-                    p.kpis.get("loads_total"),
-                    sc.experiment_id,
-                )
-                for p, v, sc in s.execute(q)
-            ]
-
-    def load_plan(self, plan_id: int) -> SavedPlan:
-        """A saved plan with the exact scenario version it was solved from."""
-        with self._tx() as s:
-            p = s.get(PlanRow, plan_id)
-            if p is None:
-                raise NotFound(f"plan {plan_id} does not exist (deleted?)")
-            v = s.get(VersionRow, p.version_id)
-            sc = s.get(ScenarioRow, v.scenario_id)
-            return SavedPlan(
-                id=p.id,
-                name=p.name,
-                ref=ScenarioRef(sc.id, sc.name, v.number, v.id),
-                scenario=parse_scenario(v.data),
-                schedule=table_from_json(p.schedule),
-                trains=table_from_json(p.trains),
-                summary=p.summary,
-                kpis=p.kpis,
-                settings=p.settings,
-                validation=p.validation,
-                created_at=p.created_at,
-            )
-
-    def rename_plan(self, plan_id: int, name: str) -> None:
-        self._rename(PlanRow, plan_id, name)
-
-    def delete_plan(self, plan_id: int) -> None:
-        self._delete(PlanRow, plan_id)

@@ -8,11 +8,12 @@ import pandas as pd
 from sqlalchemy import delete, func, select
 
 from .models import ExperimentRow, RunRow, ScenarioRow, VariantRow, VersionRow
+from .plans import PlanStore
 from .records import ExperimentInfo, NotFound, SavedExperiment, ScenarioRef, to_json_safe
-from .store import StoreBase, scenario_data
+from .store import scenario_data
 
 
-class SweepStore(StoreBase):
+class SweepStore(PlanStore):
     """Experiments (with their variant scenarios and plans) and replay runs."""
 
     def save_experiment(

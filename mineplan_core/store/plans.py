@@ -1,0 +1,138 @@
+"""The plan half of the store API: plans of exact scenario versions."""
+
+from __future__ import annotations
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from ..kpis import plan_kpis
+from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from ..scenario import parse_scenario
+from .models import PlanRow, ScenarioRow, VersionRow
+from .records import (
+    NotFound,
+    PlanInfo,
+    SavedPlan,
+    ScenarioRef,
+    kpis_to_json,
+    table_from_json,
+    table_to_json,
+    to_json_safe,
+)
+from .store import StoreBase, scenario_data
+
+
+class PlanStore(StoreBase):
+    """Save, list, load, rename and delete plans (a plan refers to one version)."""
+
+    def save_plan(
+        self, result, *, version_id: int, name: str | None = None, settings: dict | None = None
+    ) -> int:
+        """Save a solved plan (a `PlanResult`) of scenario version `version_id`; its id.
+
+        The plan's scenario must be exactly that version: anything else is refused.
+        """
+        with self._tx(write=True) as s:
+            return self._add_plan(s, result, version_id, name, settings)
+
+    def save_solved(
+        self,
+        result,
+        *,
+        scenario_id: int | None = None,
+        base_version: int | None = None,
+        scenario_name: str | None = None,
+        plan_name: str | None = None,
+        settings: dict | None = None,
+    ) -> tuple[ScenarioRef, int]:
+        """Save a plan together with its scenario, in one transaction.
+
+        The scenario is saved as in `save_scenario` (new, a new version, or the
+        unchanged version it already is; `StaleScenario` if someone saved meanwhile),
+        then the plan against exactly that version. Returns (version ref, plan id).
+        """
+        with self._tx(write=True) as s:
+            ref = self._save_scenario(s, result.scenario, scenario_name, scenario_id, base_version)
+            return ref, self._add_plan(s, result, ref.version_id, plan_name, settings)
+
+    def _add_plan(self, s: Session, result, version_id, name, settings) -> int:
+        version = s.get(VersionRow, version_id)
+        if version is None:
+            raise NotFound(f"scenario version {version_id} does not exist (deleted?)")
+        if version.data != scenario_data(result.scenario):
+            raise ValueError(
+                f"the plan was not solved from scenario version {version_id}: save the "
+                "edited scenario first and save the plan against that version"
+            )
+        kpis = plan_kpis(result.scenario, result.schedule, result.trains)
+        summary = to_json_safe(result.summary)
+        row = PlanRow(
+            version_id=version_id,
+            name=name or f"{result.scenario.name}: {summary.get('status', 'plan')}",
+            settings=to_json_safe(settings or {}),
+            schedule=table_to_json(result.schedule[SCHEDULE_COLUMNS]),
+            trains=table_to_json(result.trains[TRAINS_COLUMNS]),
+            kpis=kpis_to_json(kpis),
+            summary=summary,
+            validation=summary.get("validation") or {},
+        )
+        s.add(row)
+        s.flush()
+        return row.id
+
+    def list_plans(
+        self, scenario_id: int | None = None, *, include_variants: bool = False
+    ) -> list[PlanInfo]:
+        """Saved plans, newest first; experiment variants' plans only if asked."""
+        q = (
+            select(PlanRow, VersionRow, ScenarioRow)
+            .join(VersionRow, PlanRow.version_id == VersionRow.id)
+            .join(ScenarioRow, VersionRow.scenario_id == ScenarioRow.id)
+            .order_by(PlanRow.created_at.desc(), PlanRow.id.desc())
+        )
+        if scenario_id is not None:
+            q = q.where(ScenarioRow.id == scenario_id)
+        if not include_variants:
+            q = q.where(ScenarioRow.experiment_id.is_(None))
+        with self._tx() as s:
+            return [
+                PlanInfo(
+                    p.id,
+                    p.name,
+                    ScenarioRef(sc.id, sc.name, v.number, v.id),
+                    p.created_at,
+                    p.summary.get("status", ""),
+                    p.summary.get("objective"),
+                    p.kpis.get("loads_total"),
+                    sc.experiment_id,
+                )
+                for p, v, sc in s.execute(q)
+            ]
+
+    def load_plan(self, plan_id: int) -> SavedPlan:
+        """A saved plan with the exact scenario version it was solved from."""
+        with self._tx() as s:
+            p = s.get(PlanRow, plan_id)
+            if p is None:
+                raise NotFound(f"plan {plan_id} does not exist (deleted?)")
+            v = s.get(VersionRow, p.version_id)
+            sc = s.get(ScenarioRow, v.scenario_id)
+            return SavedPlan(
+                id=p.id,
+                name=p.name,
+                ref=ScenarioRef(sc.id, sc.name, v.number, v.id),
+                scenario=parse_scenario(v.data),
+                schedule=table_from_json(p.schedule),
+                trains=table_from_json(p.trains),
+                summary=p.summary,
+                kpis=p.kpis,
+                settings=p.settings,
+                validation=p.validation,
+                created_at=p.created_at,
+            )
+
+    def rename_plan(self, plan_id: int, name: str) -> None:
+        self._rename(PlanRow, plan_id, name)
+
+    def delete_plan(self, plan_id: int) -> None:
+        self._delete(PlanRow, plan_id)
