@@ -273,7 +273,7 @@ def test_cli_save_stores_the_experiment(tmp_path):
     store = Store(str(db))
     [info] = store.list_experiments()
     saved = store.load_experiment(info.id)
-    assert (info.name, info.n_variants, info.base.name) == ("sidings", 2, "sidings (base)")
+    assert (info.name, info.n_variants, info.base.name) == ("sidings", 2, "Paper sample network")
     plan = store.load_plan(saved.plan_ids[1])
     assert [x.id for x in plan.scenario.links] == ["A-B", "B-G"]
     store.close()

@@ -13,9 +13,31 @@ import contextlib
 import multiprocessing
 import os
 import sys
+import threading
+import types
 from collections.abc import Callable, Iterable
 
 DASK_ENV = "MINEPLAN_DASK_SCHEDULER"
+
+
+_MAIN_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _plain_main():
+    """Hide the caller's `__main__` while worker processes start.
+
+    A spawned or forkserver child re-runs the parent's main script (as `__mp_main__`)
+    unless it is a module (`python -m`). Under Streamlit that script is the page
+    itself, so every worker would run the page; they need only `mineplan_core`.
+    """
+    with _MAIN_LOCK:
+        main = sys.modules.get("__main__")
+        sys.modules["__main__"] = types.ModuleType("__main__")
+        try:
+            yield
+        finally:
+            sys.modules["__main__"] = main
 
 
 def _quiet_worker() -> None:
@@ -53,12 +75,13 @@ class LocalEngine:
         return self.workers - len(self._lost)
 
     def submit(self, fn: Callable, task) -> cf.Future:
-        try:
-            return self._pool.submit(fn, task)
-        except cf.BrokenExecutor:  # broke since slots() looked: start afresh once
-            self._kill()
-            self._pool = self._new_pool()
-            return self._pool.submit(fn, task)
+        with _plain_main():  # submit() is where the pool starts its processes
+            try:
+                return self._pool.submit(fn, task)
+            except cf.BrokenExecutor:  # broke since slots() looked: start afresh once
+                self._kill()
+                self._pool = self._new_pool()
+                return self._pool.submit(fn, task)
 
     def wait(self, futures: Iterable[cf.Future], timeout: float) -> set[cf.Future]:
         done, _ = cf.wait(list(futures), timeout=timeout, return_when=cf.FIRST_COMPLETED)

@@ -32,6 +32,16 @@ def kpi_columns(table: pd.DataFrame) -> list[str]:
     return [c for c in order if c in table.columns]
 
 
+def default_kpi(table: pd.DataFrame) -> str:
+    """The first KPI (loads first) that differs between solved variants, else the first."""
+    columns = kpi_columns(table)
+    solved = table[table["status"].isin(SOLVED)] if "status" in table else table
+    for column in columns:
+        if solved[column].nunique(dropna=True) > 1:
+            return column
+    return columns[0] if columns else "loads_total"
+
+
 def kpi_label(column: str) -> str:
     if column.startswith("loads_") and column != "loads_total":
         return f"loads at {column.removeprefix('loads_')}"

@@ -245,3 +245,64 @@ def _set_sidings(data: dict, a: str, z: str, count: int) -> None:
             n += 1
         taken.add(new_id)
         data["links"].append({**model, "id": new_id, "kind": "siding"})
+
+
+def suggestions(s: Scenario) -> dict[str, str]:
+    """What a user may vary in `s`: description -> spec with valid suggested values.
+
+    The headline what-ifs (passing sidings, siding capacity, load-outs) come first;
+    suggested values that would make the scenario invalid are left out.
+    """
+    sidings: dict[frozenset, int] = {}
+    for x in s.links:
+        if x.kind == "siding":
+            key = frozenset((x.from_, x.to))
+            sidings[key] = sidings.get(key, 0) + 1
+    raw: dict[str, tuple[str, list]] = {}
+    for x in s.links:
+        if x.kind == "main":
+            n = sidings.get(frozenset((x.from_, x.to)), 0)
+            raw[f"Passing sidings {x.from_}–{x.to}"] = (
+                f"siding:{x.from_}-{x.to}",
+                list(range(max(0, n - 1), n + 3)),
+            )
+    for x in s.links:
+        if x.kind == "siding":
+            raw[f"Capacity of {x.id}"] = (f"link:{x.id}.capacity", [1, 2, 3])
+    for n in s.nodes:
+        if n.kind == "loadout":
+            lm = n.loading_min
+            raw[f"Loading time at {n.id} (min)"] = (
+                f"node:{n.id}.loading_min",
+                [lm, lm * 1.5, lm * 2],
+            )
+            raw[f"Loop capacity at {n.id}"] = (f"node:{n.id}.loop_capacity", [1, 2, 3])
+    k = len(s.trains)
+    raw["Number of trains"] = ("trains.count", list(range(max(1, k - 1), k + 4)))
+    raw["Departure interval (min)"] = ("trains.interval", [0, 5, 10, 15, 20])
+    for n in s.nodes:
+        if n.kind == "station":
+            tracks = list(range(max(1, n.tracks - 1), n.tracks + 2))
+            raw[f"Tracks at {n.id}"] = (f"node:{n.id}.tracks", tracks)
+    for x in s.links:
+        if x.kind != "siding":
+            raw[f"Capacity of {x.id}"] = (f"link:{x.id}.capacity", [1, 2, 3])
+        raw[f"Run time on {x.id} (min)"] = (
+            f"link:{x.id}.run_min",
+            [x.run_min * f for f in (0.8, 1, 1.2)],
+        )
+    raw["Time step (min)"] = ("time_step", [s.time_step_min / 2, s.time_step_min])
+    out = {}
+    for label, (what, values) in raw.items():
+        ok = [v for v in values if _valid(f"{what}={v:g}", s)]
+        if ok:
+            out[label] = f"{what}={','.join(f'{v:g}' for v in ok)}"
+    return out
+
+
+def _valid(spec: str, s: Scenario) -> bool:
+    try:
+        parse_vary(spec, s)
+    except VaryError:
+        return False
+    return True

@@ -12,11 +12,13 @@ def save_sweep(
 ) -> int:
     """Save a sweep as an experiment (one transaction); returns its id.
 
-    `base_version_id` is the stored version the base scenario is (when it was opened
-    from the store unchanged); otherwise the base is saved as a new scenario first.
+    `base_version_id` names the stored version the base is; by default it is the
+    newest identical saved version, or else the base is saved as a new scenario.
     """
     if base_version_id is None:
-        base_version_id = store.save_scenario(result.base, name=f"{name} (base)").version_id
+        found = store.find_version(result.base)
+        ref = found or store.save_scenario(result.base)
+        base_version_id = ref.version_id
     return store.save_experiment(
         name,
         base_version_id=base_version_id,
