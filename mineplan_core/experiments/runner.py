@@ -70,7 +70,7 @@ def run_variant(task: VariantTask) -> VariantOutcome:
     from ..kpis import plan_kpis
     from ..solve import plan_scenario
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     try:
         result = plan_scenario(task.scenario, time_limit_s=task.time_limit_s, method=task.method)
         kpis = plan_kpis(task.scenario, result.schedule, result.trains)
@@ -100,6 +100,7 @@ def run_variant(task: VariantTask) -> VariantOutcome:
         "worker": worker_name(),
         "peak_rss_mb": peak_rss_mb(),
         "wall_s": time.perf_counter() - t0,
+        "cpu_s": time.process_time() - cpu0,  # all threads of the solve (LP, seed race)
     }
     return VariantOutcome(
         task.index,
