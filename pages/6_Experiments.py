@@ -97,9 +97,11 @@ def new_experiment() -> None:
     labels = list(choices)
     c = st.columns(2)
     first = c[0].selectbox("Vary", labels, key=f"exp_p1_{base.name}")
-    spec1 = c[0].text_input("as", choices[first], key=f"exp_s1_{first}", help=SPEC_HELP)
+    spec1 = c[0].text_input("as", choices[first], key=f"exp_s1_{base.name}_{first}", help=SPEC_HELP)
     second = c[1].selectbox("and (optional)", [NONE, *labels], key=f"exp_p2_{base.name}")
-    spec2 = "" if second == NONE else c[1].text_input("as", choices[second], key=f"exp_s2_{second}")
+    spec2 = ""
+    if second != NONE:
+        spec2 = c[1].text_input("as", choices[second], key=f"exp_s2_{base.name}_{second}")
     c = st.columns([1, 1, 2, 1], vertical_alignment="bottom")
     cores = os.cpu_count() or 1
     workers = c[0].number_input("Worker processes", 1, max(cores, 1) * 2, min(2, cores))

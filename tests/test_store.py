@@ -44,7 +44,8 @@ def test_save_and_open_round_trip(store):
     opened = store.open_scenario(ref.id)
     assert (opened.ref.version, opened.head, opened.ref.name) == (1, 1, "case 3")
     assert opened.scenario == paper_case(3)
-    assert [s.name for s in store.list_scenarios()] == ["case 3"]
+    [info] = store.list_scenarios()
+    assert info.name == "case 3" and info.updated_at.tzinfo is not None  # UTC on both
 
 
 def test_editing_makes_a_new_version_and_old_versions_stay(store, solved):

@@ -14,8 +14,21 @@ from datetime import UTC, datetime
 from sqlalchemy import JSON, DateTime, ForeignKey, Integer, String, Text, UniqueConstraint
 from sqlalchemy.dialects.postgresql import JSONB
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+from sqlalchemy.types import TypeDecorator
 
 Json = JSON().with_variant(JSONB(), "postgresql")
+
+
+class UtcDateTime(TypeDecorator):
+    """A UTC time stamp that comes back time-zone aware from SQLite too."""
+
+    impl = DateTime(timezone=True)
+    cache_ok = True
+
+    def process_result_value(self, value, dialect):
+        if value is not None and value.tzinfo is None:
+            value = value.replace(tzinfo=UTC)
+        return value
 
 
 def now() -> datetime:
@@ -36,8 +49,8 @@ class ScenarioRow(Base):
     # set for the variant scenarios an experiment owns (hidden from the scenario list);
     # no foreign key, which would make a cycle: the store deletes them with the experiment
     experiment_id: Mapped[int | None] = mapped_column(Integer, index=True)
-    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
-    updated_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
+    updated_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
 
 
 class VersionRow(Base):
@@ -51,7 +64,7 @@ class VersionRow(Base):
     data: Mapped[dict] = mapped_column(Json)
     digest: Mapped[str] = mapped_column(String(64), index=True)  # sha256 of the data
     note: Mapped[str] = mapped_column(Text, default="")
-    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
 
 
 class PlanRow(Base):
@@ -69,7 +82,7 @@ class PlanRow(Base):
     kpis: Mapped[dict] = mapped_column(Json)
     summary: Mapped[dict] = mapped_column(Json)
     validation: Mapped[dict] = mapped_column(Json)
-    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
 
 
 class ExperimentRow(Base):
@@ -83,7 +96,7 @@ class ExperimentRow(Base):
     )
     params: Mapped[list] = mapped_column(Json)
     settings: Mapped[dict] = mapped_column(Json)
-    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
 
 
 class VariantRow(Base):
@@ -112,4 +125,4 @@ class RunRow(Base):
     settings: Mapped[dict] = mapped_column(Json)
     summary: Mapped[dict] = mapped_column(Json)
     tables: Mapped[dict] = mapped_column(Json)
-    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=now)
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)

@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from sqlalchemy import delete, func, select, update
+from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session
 
 from ..scenario import Scenario, parse_scenario
@@ -45,7 +46,10 @@ class StoreBase:
     def __init__(self, db: str | None = None):
         self.url = resolve_url(db)
         self.engine = make_engine(self.url)
-        Base.metadata.create_all(self.engine)
+        try:
+            Base.metadata.create_all(self.engine)
+        except DBAPIError:  # another process created the tables at the same moment
+            Base.metadata.create_all(self.engine)
 
     def close(self) -> None:
         self.engine.dispose()
