@@ -129,7 +129,7 @@ def test_race_of_two_seeds_returns_the_optimum_with_a_valid_bound(shift):
 
     _, _, form = shift
     single = solve_highs(form, time_limit_s=300)
-    raced = race_highs(form, seeds=(0, 1), time_limit_s=300)
+    raced = race_highs(form, [{"seed": 0}, {"seed": 1}], time_limit_s=300)
     assert raced.status == "optimal"
     assert raced.objective == pytest.approx(single.objective)
     assert raced.bound <= raced.objective + 1e-6

@@ -138,12 +138,14 @@ def solve_highs(
     )
 
 
-def race_highs(form: Formulation, seeds: tuple[int, ...] = (0, 1), **kwargs) -> SolveResult:
-    """Differently seeded MIP runs in parallel threads; the first to finish stops the rest.
+def race_highs(form: Formulation, variants: list[dict], **kwargs) -> SolveResult:
+    """A portfolio: differently seeded / tuned MIP runs in parallel threads; the first
+    to prove optimality stops the rest.
 
     HiGHS' run-to-run spread on this model is large (+-25 %), and highspy releases
     the GIL while it solves, so a race on two cores often halves the time to an
-    optimal plan. Every bound found is valid, so the best one is kept.
+    optimal plan. Every bound found is valid, so the best one is kept. `variants`
+    holds per-run keyword overrides (seed, options) of `solve_highs`.
     """
     finished = threading.Event()
     handles: list = []
@@ -155,8 +157,8 @@ def race_highs(form: Formulation, seeds: tuple[int, ...] = (0, 1), **kwargs) -> 
             if finished.is_set():
                 h.cancelSolve()
 
-    def run(seed: int) -> SolveResult:
-        res = solve_highs(form, seed=seed, on_start=register, **kwargs)
+    def run(variant: dict) -> SolveResult:
+        res = solve_highs(form, on_start=register, **{**kwargs, **variant})
         if res.status == "optimal":
             with lock:
                 finished.set()
@@ -164,8 +166,8 @@ def race_highs(form: Formulation, seeds: tuple[int, ...] = (0, 1), **kwargs) -> 
                     h.cancelSolve()
         return res
 
-    with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
-        results = list(pool.map(run, seeds))
+    with ThreadPoolExecutor(max_workers=len(variants)) as pool:
+        results = list(pool.map(run, variants))
     found = [r for r in results if r.has_solution]
     best = min(found, key=lambda r: r.objective) if found else results[0]
     bound = max(r.bound for r in results)
@@ -174,5 +176,5 @@ def race_highs(form: Formulation, seeds: tuple[int, ...] = (0, 1), **kwargs) -> 
     if best.has_solution and best.gap <= kwargs.get("mip_rel_gap", 0.0) + 1e-9:
         best.status = "optimal"
     best.solve_s = max(r.solve_s for r in results)
-    best.backend = f"highs x{len(seeds)} seeds"
+    best.backend = f"highs portfolio of {len(variants)}"
     return best

@@ -9,11 +9,12 @@ the strategy, every step starting from the best plan so far (so never worse):
    small groups of trains on the heuristic plan (`windows.improve_by_trains`);
 2. prioritised planning guided by the LP values (`greedy.lp_guided_greedy`);
 3. train-group re-planning again, then on large models time-window
-   decomposition (`windows.improve_by_windows`), on smaller ones a MIP over the
-   LP's support, the plan and the lowest-reduced-cost arcs;
-4. the full MIP with reduced-cost fixing (an arc whose reduced cost exceeds
-   incumbent - bound cannot be in a better plan), two seeds raced on the two
-   cores, while the gap is above target.
+   decomposition (`windows.improve_by_windows`);
+4. method "auto": the full MIP with reduced-cost fixing (an arc whose reduced
+   cost exceeds incumbent - bound cannot be in a better plan), a portfolio of
+   two HiGHS settings raced on the two cores, while the gap is above target;
+   method "lp_guided": instead a MIP over the LP's support, the plan and the
+   lowest-reduced-cost arcs only.
 """
 
 from __future__ import annotations
@@ -106,37 +107,44 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
     x, k = improve_by_trains(form, best.x, time.perf_counter() + 0.4 * left(), settings, say)
     best.offer(x, f"train groups ({k} improved)")
     rc = lp.reduced_costs if lp.reduced_costs is not None else np.zeros(form.n_vars)
-    if best.gap() > target and left() > 0.2:
-        if form.n_vars > LARGE_MODEL:
-            stop = time.perf_counter() + 0.6 * left()
-            x, k = improve_by_windows(form, best.x, stop, settings, say)
-            best.offer(x, f"time windows ({k} improved)")
-        else:
-            fix_zero = _neighbourhood(form, lp.x, rc, best.x)
-            say(
-                "mip",
-                f"LP-guided MIP on {int((~fix_zero).sum())} arcs",
-                best.objective,
-                bound,
-                np.nan,
-            )
-            sub = solve_highs(
-                form,
-                time_limit_s=0.6 * left(),
-                mip_rel_gap=target,
-                threads=settings.threads,
-                seed=settings.seed,
-                warm_start=best.x,
-                fix_zero=fix_zero,
-                options={"presolve": "off"},  # see windows.py
-            )
-            timings["handoff_s"] += sub.handoff_s
-            timings["solve_s"] += sub.solve_s
-            if sub.has_solution:
-                best.offer(sub.x, "lp_guided (MIP over the LP's support)")
+    if best.gap() > target and left() > 0.2 and form.n_vars > LARGE_MODEL:
+        stop = time.perf_counter() + 0.6 * left()
+        x, k = improve_by_windows(form, best.x, stop, settings, say)
+        best.offer(x, f"time windows ({k} improved)")
+    if not full_mip and best.gap() > target and left() > 0.2:
+        _lp_support_mip(form, best, lp.x, rc, left(), settings, say, timings)
     if full_mip and best.gap() > target and left() > 0.5:
         _full_mip(form, best, rc, bound, left(), settings, say, timings)
     return done()
+
+
+def _lp_support_mip(form, best: _Best, x_lp, rc, limit, settings, say, timings) -> None:
+    """LP-guided improvement: a MIP over the LP's support, the plan and the
+    lowest-reduced-cost arcs; everything else fixed at 0 (never worse: the plan
+    stays feasible in it)."""
+    fix_zero = _neighbourhood(form, x_lp, rc, best.x)
+    say(
+        "mip", f"LP-guided MIP on {int((~fix_zero).sum())} arcs", best.objective, best.bound, np.nan
+    )
+    sub = solve_highs(
+        form,
+        time_limit_s=limit,
+        mip_rel_gap=settings.mip_rel_gap,
+        threads=settings.threads,
+        seed=settings.seed,
+        warm_start=best.x,
+        fix_zero=fix_zero,
+        options={"presolve": "off"},  # see windows.py
+    )
+    timings["handoff_s"] += sub.handoff_s
+    timings["solve_s"] += sub.solve_s
+    if sub.has_solution:
+        best.offer(sub.x, "lp_guided (MIP over the LP's support)")
+
+
+#: the portfolio raced on the two cores (bench/tune.py: restarts off was the
+#: fastest single setting at 30 legs, the defaults at 10 legs)
+PORTFOLIO = ({"seed": 0}, {"seed": 1, "options": {"mip_allow_restart": False}})
 
 
 def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> None:
@@ -149,10 +157,9 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
         bound,
         np.nan,
     )
-    # two differently seeded runs raced on the two cores
     full = race_highs(
         form,
-        seeds=(settings.seed, settings.seed + 1),
+        [{**v, "seed": v["seed"] + settings.seed} for v in PORTFOLIO],
         fix_zero=exact,
         time_limit_s=limit,
         mip_rel_gap=settings.mip_rel_gap,
