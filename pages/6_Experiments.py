@@ -12,14 +12,18 @@ from mineplan_core.experiments.params import suggestions
 from mineplan_core.experiments.persist import save_sweep, saved_params
 from mineplan_core.generate import generate_scenario
 from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
-from mineplan_core.store import NotFound, StaleScenario, default_store
+from mineplan_core.store import NotFound, StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import verdict
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import plan_figure
 
 ss = shell.start()
-store = default_store()
+try:
+    store = default_store()
+except StoreSchemaError as exc:
+    st.error(f"The scenario store cannot be opened: {exc}", icon=":material/database:")
+    st.stop()
 CURRENT, GENERATED, UPLOAD = "Current scenario", "Generated: 5 trains, 4 h (bench)", "Upload…"
 NONE = "(none)"
 SPEC_HELP = (
@@ -32,6 +36,10 @@ st.caption(
     "Vary one or two parameters of a scenario — a passing siding, a loop's capacity, a "
     "loading time — solve every combination in parallel and see the KPIs against them."
 )
+
+
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
 def store_ref():
@@ -228,6 +236,9 @@ def save_current() -> None:
     ref, scenario = store_ref(), ss["scenario"]
     st.markdown(f"**Current scenario:** {scenario.name}")
     c = st.columns(2, vertical_alignment="bottom")
+    if ref and ref["scenario"] == scenario:
+        c[0].caption(f"Saved as {ref['name']} version {ref['version']}; no unsaved changes.")
+        ref = None
     try:
         if ref and c[0].button(f"Save as version {ref['version'] + 1}", type="primary"):
             saved = store.save_scenario(
@@ -270,7 +281,10 @@ def library() -> None:
             opened = store.open_scenario(sid)
             open_scenario(opened.scenario, opened.ref)
         rename(f"s{sid}", info.name, lambda n: store.rename_scenario(sid, n))
-        what = f"scenario '{info.name}' with its {info.version} versions and {info.n_plans} plans"
+        what = (
+            f"scenario '{info.name}' with its {plural(info.version, 'version')} and "
+            f"{plural(info.n_plans, 'plan')}"
+        )
         confirm_delete(f"s{sid}", what, lambda: store.delete_scenario(sid))
     else:
         st.caption("Nothing saved yet.")
@@ -336,19 +350,20 @@ def saved_experiments() -> None:
     if st.button("Open", key=f"open_e{eid}", icon=":material/insights:"):
         ss["exp_open"] = eid
     rename(f"e{eid}", by_id[eid].name, lambda n: store.rename_experiment(eid, n))
-    what = f"experiment '{by_id[eid].name}' with its {by_id[eid].n_variants} variants' plans"
+    what = f"experiment '{by_id[eid].name}' with the plans of its {by_id[eid].n_variants} variants"
     confirm_delete(f"e{eid}", what, lambda: store.delete_experiment(eid))
 
 
 if ss.get("flash"):
     st.success(ss.pop("flash"), icon=":material/check:")
-tab_new, tab_saved, tab_lib = st.tabs(["New experiment", "Saved experiments", "Library"])
-with tab_new:
-    new_experiment()
-with tab_saved:
-    saved_experiments()
-with tab_lib:
-    library()
+# the chosen tab is kept across reruns (a save or delete reruns), and only it runs
+TABS = {"New experiment": new_experiment, "Saved experiments": saved_experiments}
+TABS["Library"] = library
+tabs = st.tabs(list(TABS), key="exp_tab", on_change="rerun")
+for tab, show in zip(tabs, TABS.values(), strict=True):
+    if tab.open:
+        with tab:
+            show()
 if ss.get("exp_open"):
     st.divider()
     show_experiment(ss["exp_open"])

@@ -20,6 +20,12 @@ def app(tmp_path, monkeypatch):
     return at
 
 
+def library(at):
+    """Switch the page to its Library tab."""
+    at.session_state["exp_tab"] = "Library"
+    at.run()
+
+
 def by_label(widgets, label):
     return next(w for w in widgets if w.label == label)
 
@@ -49,16 +55,37 @@ def test_saving_the_current_scenario_twice_from_stale_sessions_warns(app):
     """Saving on a base someone else already advanced shows the conflict, edits kept."""
     from mineplan_core.store import default_store
 
+    library(app)
     by_label(app.button, "Save as a new scenario").click().run()
     [info] = default_store().list_scenarios()
     ref = app.session_state["store_ref"]
     assert ref["id"] == info.id and ref["version"] == 1
+    assert not [b for b in app.button if b.label.startswith("Save as version")]  # unchanged
     # another session saves version 2 meanwhile
     other = default_store().open_scenario(info.id)
     changed = other.scenario.model_copy(update={"horizon_min": 25.0})
     default_store().save_scenario(changed, scenario_id=info.id, base_version=1)
-    mine = app.session_state["scenario"]
+    mine = app.session_state["scenario"].model_copy(update={"horizon_min": 30.0})
+    app.session_state["scenario"] = mine  # this session's edit
+    app.run()
     by_label(app.button, "Save as version 2").click().run()
     assert any("saved as version 2 by someone else" in w.value for w in app.warning)
     assert app.session_state["scenario"] == mine
     assert len(default_store().versions(info.id)) == 2
+
+
+def test_delete_asks_for_confirmation_first(app):
+    """Delete… only asks; Yes, delete removes the saved scenario, Cancel keeps it."""
+    from mineplan_core.store import default_store
+
+    library(app)
+    by_label(app.button, "Save as a new scenario").click().run()
+    by_label(app.button, "Delete…").click().run()
+    assert len(default_store().list_scenarios()) == 1
+    assert any("cannot be undone" in w.value for w in app.warning)
+    by_label(app.button, "Cancel").click().run()
+    assert len(default_store().list_scenarios()) == 1
+    by_label(app.button, "Delete…").click().run()
+    by_label(app.button, "Yes, delete").click().run()
+    assert not app.exception, app.exception
+    assert default_store().list_scenarios() == []

@@ -264,3 +264,19 @@ def test_find_version_finds_identical_saved_scenarios_only(store):
     assert store.find_version(paper_case(3)) == v1
     assert store.find_version(edited(paper_case(3), horizon_min=30)) == v2
     assert store.find_version(paper_case(2)) is None
+
+
+def test_a_store_of_another_schema_version_is_refused_clearly(store):
+    """Tables of another (or no) schema version raise StoreSchemaError naming both."""
+    from sqlalchemy import text
+
+    from mineplan_core.store import StoreSchemaError
+
+    with store.engine.begin() as conn:
+        conn.execute(text("UPDATE mineplan_meta SET value = '0' WHERE key = 'schema_version'"))
+    with pytest.raises(StoreSchemaError, match="has schema 0, this MinePlan needs 1"):
+        Store(store.url)
+    with store.engine.begin() as conn:
+        conn.execute(text("DROP TABLE mineplan_meta"))
+    with pytest.raises(StoreSchemaError, match="unversioned"):
+        Store(store.url)

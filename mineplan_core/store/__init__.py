@@ -18,6 +18,7 @@ from .records import (
     ScenarioRef,
     StaleScenario,
     StoredScenario,
+    StoreSchemaError,
 )
 from .sweeps import SweepStore
 
@@ -57,6 +58,7 @@ __all__ = [
     "ScenarioRef",
     "StaleScenario",
     "Store",
+    "StoreSchemaError",
     "StoredScenario",
     "default_store",
     "list_plans",

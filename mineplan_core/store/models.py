@@ -39,6 +39,18 @@ class Base(DeclarativeBase):
     pass
 
 
+#: bump on any change to the tables (and add a migration); checked when a store opens
+SCHEMA_VERSION = 1
+
+
+class MetaRow(Base):
+    """Store-wide settings: the schema version the tables were created with."""
+
+    __tablename__ = "mineplan_meta"
+    key: Mapped[str] = mapped_column(String(40), primary_key=True)
+    value: Mapped[str] = mapped_column(String(200))
+
+
 class ScenarioRow(Base):
     """A named scenario; `head` is the number of its latest version."""
 

@@ -28,6 +28,10 @@ class StaleScenario(Exception):
         )
 
 
+class StoreSchemaError(RuntimeError):
+    """The database holds MinePlan tables of another schema version than this code's."""
+
+
 class NotFound(LookupError):
     """No such scenario, version, plan, experiment or run (it may have been deleted)."""
 

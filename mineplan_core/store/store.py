@@ -13,19 +13,29 @@ import json
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from sqlalchemy import delete, func, select, update
+from sqlalchemy import delete, func, inspect, select, update
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session
 
 from ..scenario import Scenario, parse_scenario
 from .db import WRITE, make_engine, resolve_url
-from .models import Base, ExperimentRow, PlanRow, ScenarioRow, VersionRow, now
+from .models import (
+    SCHEMA_VERSION,
+    Base,
+    ExperimentRow,
+    MetaRow,
+    PlanRow,
+    ScenarioRow,
+    VersionRow,
+    now,
+)
 from .records import (
     NotFound,
     ScenarioInfo,
     ScenarioRef,
     StaleScenario,
     StoredScenario,
+    StoreSchemaError,
     to_json_safe,
 )
 
@@ -47,9 +57,31 @@ class StoreBase:
         self.url = resolve_url(db)
         self.engine = make_engine(self.url)
         try:
-            Base.metadata.create_all(self.engine)
-        except DBAPIError:  # another process created the tables at the same moment
-            Base.metadata.create_all(self.engine)
+            try:
+                self._create()
+            except DBAPIError:  # another process created the tables at the same moment
+                self._create()
+        except Exception:
+            self.engine.dispose()
+            raise
+
+    def _create(self) -> None:
+        """Create missing tables; refuse tables of another schema version."""
+        names = set(inspect(self.engine).get_table_names())
+        with self._tx(write=True) as s:
+            found = s.get(MetaRow, "schema_version") if "mineplan_meta" in names else None
+            if (found is None and "scenarios" in names) or (
+                found is not None and found.value != str(SCHEMA_VERSION)
+            ):
+                have = found.value if found is not None else "unversioned (pre-release)"
+                raise StoreSchemaError(
+                    f"the store at {self.url} has schema {have}, this MinePlan needs "
+                    f"{SCHEMA_VERSION}: migrate it, or point MINEPLAN_DB at a new file"
+                )
+        Base.metadata.create_all(self.engine)
+        with self._tx(write=True) as s:
+            if s.get(MetaRow, "schema_version") is None:
+                s.add(MetaRow(key="schema_version", value=str(SCHEMA_VERSION)))
 
     def close(self) -> None:
         self.engine.dispose()
