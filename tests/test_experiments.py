@@ -267,7 +267,8 @@ def test_cli_save_stores_the_experiment(tmp_path):
     db = tmp_path / "mineplan.db"
     proc = _cli(
         "sweep", str(SAMPLE), "--vary", "siding:B-G=0,1", "--out", str(tmp_path / "o"),
-        "--save", "--name", "sidings", "--time-limit", "5", env={"MINEPLAN_DB": str(db)},
+        "--save", "--name", "sidings", "--time-limit", "5", "--workers", "1",
+        env={"MINEPLAN_DB": str(db)},
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     store = Store(str(db))

@@ -120,6 +120,9 @@ def _drive(engine, runner, tasks: list[VariantTask], hard: float):
         while queue and len(running) < engine.slots():
             task = queue.popleft()
             running[engine.submit(runner, task)] = (task, time.monotonic())
+        if not running:  # no free slot yet (cannot normally happen): look again soon
+            time.sleep(0.1)
+            continue
         oldest = min(started for _, started in running.values())
         wait = max(0.05, min(1.0, oldest + hard - time.monotonic()))
         for future in engine.wait(running, timeout=wait):
