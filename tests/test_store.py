@@ -280,3 +280,16 @@ def test_a_store_of_another_schema_version_is_refused_clearly(store):
         conn.execute(text("DROP TABLE mineplan_meta"))
     with pytest.raises(StoreSchemaError, match="unversioned"):
         Store(store.url)
+
+
+def test_the_test_server_listens_on_its_socket_only(pg_server):  # noqa: F811 (the fixture)
+    """The PostgreSQL fixture serves a unix socket in its temp dir and no TCP port."""
+    import psycopg
+
+    conninfo = f"host={pg_server.socket_dir} user=mineplan dbname=postgres"
+    with psycopg.connect(conninfo) as conn:
+        assert conn.execute("SHOW listen_addresses").fetchone() == ("",)
+        assert conn.execute("SHOW unix_socket_directories").fetchone() == (
+            str(pg_server.socket_dir),
+        )
+    assert next(pg_server.socket_dir.glob(".s.PGSQL.*"))
