@@ -1,0 +1,305 @@
+"""Words about scenarios and plans for the dashboard: size, routes, what changed, progress."""
+
+from __future__ import annotations
+
+import math
+from datetime import datetime
+from types import MappingProxyType
+
+import networkx as nx
+
+from ..kpis import fmt_time, kpi_delta
+from ..scenario import Scenario
+from .tables import COLUMNS, TABLES, TITLES
+
+PHASES = MappingProxyType(
+    {
+        "build": "Building the time-space network and the model",
+        "heuristic": "Heuristic: prioritised planning, one train at a time",
+        "lp": "LP relaxation: a bound on the best possible plan",
+        "mip": "MIP: improving the plan",
+        "windows": "Time windows: improving the plan piece by piece",
+        "done": "Done",
+    }
+)
+STATUS_WORDS = MappingProxyType(
+    {
+        "optimal": "Optimal plan",
+        "feasible": "Feasible plan (not proven optimal)",
+        "time_limit": "Time limit reached — best plan found so far",
+        "infeasible": "No feasible plan — every train cancelled",
+        "error": "Solver error — showing the fallback plan",
+    }
+)
+
+
+def scenario_size(s: Scenario) -> dict:
+    """Counts a dispatcher checks first."""
+    kinds = [n.kind for n in s.nodes]
+    return {
+        "nodes": len(s.nodes),
+        "stations": kinds.count("station"),
+        "loadouts": kinds.count("loadout"),
+        "junctions": kinds.count("junction"),
+        "links": len(s.links),
+        "sidings": sum(1 for lk in s.links if lk.kind == "siding"),
+        "trains": len(s.trains),
+        "possessions": len(s.possessions),
+        "horizon_min": s.horizon_min,
+        "time_step_min": s.time_step_min,
+        "steps": s.n_steps,
+    }
+
+
+def train_lines(s: Scenario, shift_start: datetime | None = None) -> list[str]:
+    """'Mtest01: A → G, departs 06:00' per train."""
+    return [
+        f"{t.id}: {' → '.join([t.depart_node, *t.stops])}, departs "
+        f"{fmt_time(t.depart_min, shift_start)}"
+        for t in s.trains
+    ]
+
+
+def _graph(s: Scenario) -> nx.Graph:
+    g = nx.Graph()
+    g.add_nodes_from(n.id for n in s.nodes)
+    km = {n.id: n.km for n in s.nodes}
+    for lk in s.links:
+        g.add_edge(lk.from_, lk.to, weight=abs(km[lk.from_] - km[lk.to]) or 1e-3)
+    return g
+
+
+def branches(s: Scenario) -> bool:
+    """Does the track network branch (more than one line through it)?"""
+    g = _graph(s)
+    return any(d > 2 for _, d in g.degree()) or nx.number_connected_components(g) > 1
+
+
+def route_options(s: Scenario) -> dict[str, list[str] | None]:
+    """Routes for the time-distance chart: 'All places by km', then one route between
+    each pair of line ends (stations or load-outs with one neighbour), by km."""
+    out: dict[str, list[str] | None] = {"All places (by km)": None}
+    if not branches(s):
+        return out
+    g = _graph(s)
+    km = {n.id: n.km for n in s.nodes}
+    ends = sorted((n for n, d in g.degree() if d == 1), key=lambda n: (km[n], n))
+    for i, a in enumerate(ends):
+        for b in ends[i + 1 :]:
+            if nx.has_path(g, a, b):
+                path = nx.dijkstra_path(g, a, b)
+                out[f"{a} → {b} (via {len(path) - 2} places)"] = path
+    return out
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float) and v.is_integer():
+        return f"{v:g}"
+    if isinstance(v, list):
+        return " → ".join(map(str, v)) if v else "—"
+    return "—" if v is None else str(v)
+
+
+def _flat(prefix: str, d: dict, out: dict) -> None:
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            _flat(f"{key}.", v, out)
+        else:
+            out[key] = v
+
+
+def scenario_diff(a: dict, b: dict) -> list[str]:
+    """What changed from scenario dict a to b, one short line per change (items matched
+    by id; possessions by link and times)."""
+    fa, fb = {}, {}
+    _flat("", {k: v for k, v in a.items() if k not in TABLES}, fa)
+    _flat("", {k: v for k, v in b.items() if k not in TABLES}, fb)
+    out = [
+        f"{key}: {_fmt(fa.get(key))} → {_fmt(fb.get(key))}"
+        for key in dict.fromkeys([*fa, *fb])
+        if fa.get(key) != fb.get(key)
+    ]
+    for name in TABLES:
+        title = TITLES[name]
+        if name == "possessions":
+            key = lambda p: f"{p.get('link')} {_fmt(p.get('start_min'))}–{_fmt(p.get('end_min'))}"  # noqa: E731
+        else:
+            key = lambda x: str(x.get("id"))  # noqa: E731
+        ia = {key(x): x for x in a.get(name) or []}
+        ib = {key(x): x for x in b.get(name) or []}
+        for k in ia.keys() - ib.keys():
+            out.append(f"{title}: removed {k}")
+        for k in ib.keys() - ia.keys():
+            out.append(f"{title}: added {k}")
+        for k in [k for k in ia if k in ib]:
+            for field in COLUMNS[name]:
+                va, vb = ia[k].get(field), ib[k].get(field)
+                if va != vb and not (_num(va) and _num(vb) and float(va) == float(vb)):
+                    out.append(f"{title} {k} · {field}: {_fmt(va)} → {_fmt(vb)}")
+    return out
+
+
+def _num(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _val(x: float, pct: bool = False) -> str | None:
+    if x is None or not math.isfinite(x):
+        return None
+    return f"{100 * x:.2f} %" if pct else f"{x:,.1f}"
+
+
+def progress_text(phase: str, message: str, objective, bound, gap) -> str:
+    """One line for the live solve log: the step, then incumbent, bound and gap if known."""
+    parts = [
+        f"{name} {v}"
+        for name, v in (
+            ("incumbent", _val(objective)),
+            ("bound", _val(bound)),
+            ("gap", _val(gap, pct=True)),
+        )
+        if v is not None
+    ]
+    head = f"**{phase}** — {message}"
+    return head + (f" · {' · '.join(parts)}" if parts else "")
+
+
+def status_label(phase: str, objective, bound, gap) -> str:
+    """The live status box's title while solving."""
+    words = PHASES.get(phase, phase)
+    parts = [
+        f"{name} {v}"
+        for name, v in (("incumbent", _val(objective)), ("gap", _val(gap, pct=True)))
+        if v is not None
+    ]
+    return words + (f" ({', '.join(parts)})" if parts else "") + " …"
+
+
+def verdict(summary: dict) -> tuple[str, str]:
+    """(level, sentence) for a solved plan: level is success, warning or error."""
+    status = summary.get("status", "error")
+    words = STATUS_WORDS.get(status, status)
+    validation = summary.get("validation") or {}
+    violations = validation.get("violations") or []
+    gap = summary.get("gap")
+    gap_txt = f", gap {100 * gap:.2f} %" if gap is not None and math.isfinite(gap) else ""
+    text = f"{words} by {summary.get('method', '?')}{gap_txt}; "
+    if validation.get("ok", not violations):
+        text += "the independent validator found no violations."
+    else:
+        n = len(violations)
+        text += f"the validator found {n} violation{'s' if n != 1 else ''} (marked in red)."
+    if status == "optimal" and not violations:
+        return "success", text
+    if status in ("infeasible", "error") or violations:
+        return "error", text
+    return "warning", text
+
+
+#: (key, label, +1 more is better / -1 less is better / 0 neutral, percent?)
+COMPARED = (
+    ("trains_completed", "Trains completed", 1, False),
+    ("trains_cancelled", "Trains cancelled", -1, False),
+    ("trains_en_route", "En route at horizon end", 0, False),
+    ("loads_total", "Loads delivered", 1, False),
+    ("total_wait_min", "Total waiting (min)", -1, False),
+    ("mean_cycle_min", "Mean trip time (min)", -1, False),
+    ("objective", "Objective", -1, False),
+    ("bound", "Bound", 0, False),
+    ("gap", "Gap (%)", -1, True),
+    ("total_s", "Solve time (s)", -1, False),
+)
+
+
+def comparison_rows(a: dict, b: dict) -> list[dict]:
+    """Rows of the what-if table: metric, A, B, change (B - A) and whether B is better.
+
+    a, b: a plan's KPIs merged with its solver summary (`plan_kpis(...) | summary`).
+    """
+    delta = kpi_delta(a, b)
+    rows = []
+    for key, label, sense, pct in COMPARED:
+        va, vb = a.get(key), b.get(key)
+        d = delta.get(key)
+        k = 100.0 if pct else 1.0
+        rows.append(_row(label, va, vb, d, sense, k))
+        if key == "loads_total":
+            la, lb = a.get("loads_by_loadout") or {}, b.get("loads_by_loadout") or {}
+            for lo, dd in (delta.get("loads_by_loadout") or {}).items():
+                rows.append(_row(f"· loads at {lo}", la.get(lo, 0), lb.get(lo, 0), dd, 1, 1.0))
+    return rows
+
+
+def _row(label, va, vb, d, sense, k) -> dict:
+    def show(v):
+        return None if v is None or not _num(v) or not math.isfinite(v) else v * k
+
+    change = show(d)
+    better = None
+    if change is not None and sense and abs(change) > 1e-9:
+        better = (change > 0) == (sense > 0)
+    return {
+        "metric": label,
+        "A": show(va),
+        "B": show(vb),
+        "change": change,
+        "better": better,
+        "A_text": number_text(show(va)),
+        "B_text": number_text(show(vb)),
+        "change_text": number_text(change, signed=True),
+    }
+
+
+def number_text(v, signed: bool = False) -> str:
+    """6 -> '6', 50.25 -> '50.3', change -1 -> '−1', 0 -> '±0' (signed)."""
+    if v is None:
+        return "—"
+    if signed and abs(v) < 5e-10:
+        return "±0"
+    text = (
+        f"{v:,.0f}" if abs(v - round(v)) < 5e-10 else f"{v:,.1f}" if abs(v) >= 10 else f"{v:,.2f}"
+    )
+    if signed and v > 0:
+        text = "+" + text
+    return text.replace("-", "−")
+
+
+def plan_metrics(kpis: dict, summary: dict) -> list[tuple[str, str, str | None]]:
+    """(label, value, help) of the headline numbers of a plan: the operation first,
+    then the solver's account of it."""
+    violations = (summary.get("validation") or {}).get("violations") or []
+    cycle = kpis.get("mean_cycle_min")
+    return [
+        ("Trains completed", f"{kpis['trains_completed']}", None),
+        ("Cancelled", f"{kpis['trains_cancelled']}", "Trains the plan does not run at all"),
+        ("En route", f"{kpis['trains_en_route']}", "Still running when the horizon ends"),
+        ("Loads delivered", f"{kpis['loads_total']}", "Loading visits at the load-outs"),
+        ("Total waiting", f"{number_text(kpis['total_wait_min'])} min", None),
+        (
+            "Mean trip",
+            "—" if cycle is None else f"{cycle:.0f} min",
+            "Mean time from first departure to last arrival of the completed trains",
+        ),
+        ("Objective", _val(summary.get("objective")) or "—", "Weighted cost; lower is better"),
+        ("Bound", _val(summary.get("bound")) or "—", "No plan can cost less than this"),
+        ("Gap", _val(summary.get("gap"), pct=True) or "—", "How far from proven optimal"),
+        ("Solve time", f"{summary.get('total_s', 0):.1f} s", None),
+        (
+            "Validator",
+            "OK" if not violations else f"{len(violations)} found",
+            "An independent replay of the timetable against every rule",
+        ),
+    ]
+
+
+def train_status_table(trains, kpis: dict, shift_start: datetime | None = None):
+    """Per train: status, finishing clock time and minutes waited."""
+    waits = kpis["wait_by_train"].set_index("train")["wait_min"]
+    out = trains[["train", "status"]].copy()
+    out["finishes"] = [
+        "—" if f is None or math.isnan(float(f)) else fmt_time(float(f), shift_start)
+        for f in trains["finish_min"]
+    ]
+    out["waiting_min"] = [float(waits.get(t, 0.0)) for t in trains["train"]]
+    return out.reset_index(drop=True)

@@ -1,0 +1,117 @@
+"""Column settings of the dashboard's table editors (Streamlit column configs)."""
+
+from __future__ import annotations
+
+import hashlib
+
+import streamlit as st
+
+from . import state
+from .tables import LABELS, from_clock, to_clock, typed
+
+NODE_KINDS = ("station", "junction", "loadout")
+LINK_KINDS = ("main", "siding", "crossover")
+
+
+def _num(field: str, help: str, *, step=None, fmt=None, width=None):
+    return st.column_config.NumberColumn(
+        LABELS[field], help=help, step=step, format=fmt, width=width
+    )
+
+
+def _text(field: str, help: str, width=None, required: bool = False):
+    return st.column_config.TextColumn(LABELS[field], help=help, width=width, required=required)
+
+
+def _pick(field: str, options, help: str, width=None):
+    return st.column_config.SelectboxColumn(
+        LABELS[field], options=list(options), help=help, width=width
+    )
+
+
+def _clock(field: str, help: str, clock: bool):
+    if clock:
+        return st.column_config.TimeColumn(LABELS[field], help=help, format="HH:mm", step=60)
+    return _num(field, help + " (minutes from the horizon start)", step=0.5)
+
+
+def node_columns() -> dict:
+    return {
+        "id": _text("id", "Unique name of the place", required=True),
+        "kind": _pick("kind", NODE_KINDS, "station (trains wait here), junction, load-out"),
+        "tracks": _num("tracks", "Trains a station holds at once", step=1),
+        "loading_min": _num("loading_min", "Loading time at a load-out (min)", step=0.5),
+        "loop_capacity": _num("loop_capacity", "Trains a load-out loop holds at once", step=1),
+        "km": _num("km", "Position along the line, for the diagrams", step=0.1, fmt="%.1f"),
+    }
+
+
+def link_columns(node_ids: list[str]) -> dict:
+    return {
+        "id": _text("id", "Unique name of the track section", required=True),
+        "from": _pick("from", node_ids, "One end of the link"),
+        "to": _pick("to", node_ids, "The other end"),
+        "kind": _pick("kind", LINK_KINDS, "main line, siding (passing loop) or crossover"),
+        "capacity": _num("capacity", "Trains at once in the same direction", step=1),
+        "run_min": _num("run_min", "Running time from → to (min)", step=0.5),
+        "run_min_back": _num("run_min_back", "Running time to → from; empty: same", step=0.5),
+    }
+
+
+def possession_columns(link_ids: list[str], clock: bool) -> dict:
+    return {
+        "link": _pick("link", link_ids, "The link closed for maintenance"),
+        "start_min": _clock("start_min", "Closed from", clock),
+        "end_min": _clock("end_min", "Closed until", clock),
+    }
+
+
+def train_columns(start_ids: list[str], clock: bool) -> dict:
+    return {
+        "id": _text("id", "Unique train name", required=True),
+        "depart_node": _pick("depart_node", start_ids, "Station or load-out it starts from"),
+        "depart_min": _clock("depart_min", "Earliest departure", clock),
+        "stops": _text(
+            "stops", "Places to visit in order, comma-separated, e.g. 'G, A'", width="large"
+        ),
+    }
+
+
+def fingerprint(*parts) -> str:
+    """A short tag that changes when the editor's options change (new editor then)."""
+    return hashlib.sha1(repr(parts).encode()).hexdigest()[:8]
+
+
+def table_editor(ss, name: str, columns: dict, *, shift=None, clock: bool = False, height=None):
+    """An editable table bound to the session's table `name`; returns the edited table.
+
+    Every edit is stored (valid or not) and revalidated; the table's problems are
+    listed under it, each naming its row and column.
+    """
+
+    def view(df):
+        return to_clock(name, df, shift) if clock else df
+
+    tag = fingerprint(sorted((k, repr(v)) for k, v in columns.items()), clock, str(shift))
+    key, base = state.editor_base(ss, name, view, tag=tag)
+    edited = st.data_editor(
+        base,
+        key=key,
+        column_config=columns,
+        num_rows="dynamic",
+        hide_index=True,
+        width="stretch",
+        height=height or "auto",
+        placeholder="—",
+    )
+    table = typed(name, from_clock(name, edited, shift) if clock else edited)
+    if not table.equals(ss["tables"][name]):
+        state.set_table(ss, name, table)
+    show_problems(state.problems_for(ss, name))
+    return table
+
+
+def show_problems(problems) -> None:
+    """One red box listing problems (nothing when there are none)."""
+    if problems:
+        st.error("\n".join(f"- {p.text}" for p in problems), icon=":material/error:")

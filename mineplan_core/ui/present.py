@@ -1,0 +1,88 @@
+"""The dashboard's look: page CSS, presentation-mode CSS and figure sizes."""
+
+from __future__ import annotations
+
+import plotly.graph_objects as go
+
+#: always on: tighter top padding, tabular numbers in metrics, clear section rules
+BASE_CSS = """
+<style>
+.block-container { padding-top: 2.2rem; padding-bottom: 3rem; max-width: 1500px; }
+[data-testid="stMetricValue"] { font-variant-numeric: tabular-nums; }
+[data-testid="stMetric"] { background: #f5f7fa; border-radius: 0.5rem; padding: 0.6rem 0.8rem; }
+h2, h3 { letter-spacing: -0.01em; }
+</style>
+"""
+
+#: presentation mode: bigger type, the whole width (no sidebar; the pages are listed
+#: along the top), no editing chrome
+PRESENTATION_CSS = """
+<style>
+html { font-size: 19px; }
+.block-container { max-width: 1900px; padding-top: 4.2rem; padding-left: 2.5rem;
+                   padding-right: 2.5rem; }
+[data-testid="stSidebar"], [data-testid="stSidebarCollapsedControl"],
+[data-testid="stExpandSidebarButton"] { display: none; }
+[data-testid="stMetricValue"] { font-size: 2.4rem; }
+[data-testid="stMetricLabel"] p { font-size: 1.05rem; }
+[data-testid="stTable"] td, [data-testid="stTable"] th { font-size: 1.05rem; }
+</style>
+"""
+
+FIGURE_HEIGHT = {"normal": 560, "presentation": 760}
+MAP_HEIGHT = {"normal": 420, "presentation": 560}
+
+
+def css(presentation: bool) -> str:
+    """The CSS to inject on every page."""
+    return BASE_CSS + (PRESENTATION_CSS if presentation else "")
+
+
+def figure_height(presentation: bool, kind: str = "plan") -> int:
+    """Height in pixels of a plan figure (or the network map) on the page."""
+    table = MAP_HEIGHT if kind == "map" else FIGURE_HEIGHT
+    return table["presentation" if presentation else "normal"]
+
+
+def sized(fig: go.Figure, height: int, presentation: bool = False) -> go.Figure:
+    """A copy of `fig` at `height` px; presentation mode also scales fonts and markers of
+    figures that have no presentation switch of their own (map, Gantt)."""
+    out = go.Figure(fig)
+    out.update_layout(height=height)
+    if presentation:
+        k = 1.35
+        base = out.layout.font.size or 13
+        out.update_layout(font=dict(size=round(base * k)))
+        if out.layout.title and out.layout.title.font and out.layout.title.font.size:
+            out.update_layout(title_font_size=round(out.layout.title.font.size * k))
+        if out.layout.legend and out.layout.legend.font and out.layout.legend.font.size:
+            out.update_layout(legend_font_size=round(out.layout.legend.font.size * k))
+        for trace in out.data:
+            font = getattr(trace, "textfont", None)
+            if font is not None and font.size:
+                trace.textfont.size = round(font.size * k)
+    return out
+
+
+def same_axes(*figs: go.Figure) -> list[go.Figure]:
+    """Copies of the figures sharing one x range and one y range (the union of theirs),
+    so plans can be compared side by side."""
+    out = [go.Figure(f) for f in figs]
+    for axis in ("xaxis", "yaxis"):
+        ranges = [f.layout[axis].range for f in out if f.layout[axis].range is not None]
+        if not ranges:
+            continue
+        lo = min(r[0] for r in ranges)
+        hi = max(r[1] for r in ranges)
+        for f in out:
+            f.layout[axis].range = [lo, hi]
+    return out
+
+
+def legend_below(fig: go.Figure) -> go.Figure:
+    """Move the legend under the plot (for narrow, side-by-side figures)."""
+    fig.update_layout(
+        legend=dict(orientation="h", x=0, xanchor="left", y=-0.14, yanchor="top"),
+        margin=dict(t=70, b=110),
+    )
+    return fig

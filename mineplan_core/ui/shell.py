@@ -1,0 +1,92 @@
+"""What every dashboard page shares: session setup, CSS and the sidebar.
+
+Each page starts with `ss = start()` and ends with `sidebar()`, so it works
+however Streamlit runs it: through `app.py`'s navigation, or on its own (with a
+`pages/` folder Streamlit may run a page file directly, e.g. for the first
+request of a fresh server, or in `AppTest`). The sidebar comes last because the
+page may change the scenario (an edit, a load) that it summarises.
+"""
+
+from __future__ import annotations
+
+import streamlit as st
+
+from . import state
+from .describe import scenario_size
+from .present import css
+
+
+def start():
+    """Page config, the session's state and the CSS; returns `st.session_state`."""
+    st.set_page_config(
+        page_title="MinePlan — train dispatcher",
+        page_icon=":material/train:",
+        layout="wide",
+        initial_sidebar_state="expanded",
+    )
+    ss = st.session_state
+    state.init(ss)
+    st.html(css(ss["presentation"]))
+    if ss["presentation"]:
+        _, right = st.columns([5, 1])
+        right.button(
+            "Exit presentation",
+            key="exit_presentation",
+            icon=":material/close_fullscreen:",
+            type="tertiary",
+            on_click=exit_presentation,
+            width="stretch",
+        )
+    return ss
+
+
+def exit_presentation() -> None:
+    """Back to the working view (the sidebar and its toggle come back)."""
+    st.session_state["presentation"] = False
+    st.session_state.pop("_presentation", None)
+
+
+def _copy(widget_key: str, state_key: str) -> None:
+    st.session_state[state_key] = st.session_state[widget_key]
+
+
+def sidebar() -> None:
+    """The current scenario, its problems, the shift start and presentation mode."""
+    ss = st.session_state
+    with st.sidebar:
+        scenario = ss["scenario"]
+        size = scenario_size(scenario)
+        st.markdown(f"**{scenario.name}**")
+        st.caption(
+            f"{size['nodes']} nodes · {size['links']} links · {size['trains']} trains · "
+            f"{size['horizon_min']:g} min in {size['time_step_min']:g}-min steps"
+        )
+        if ss.get("problems"):
+            n = len(ss["problems"])
+            st.warning(
+                f"{n} problem{'s' if n > 1 else ''} in your edits: solving uses the last "
+                "valid version.",
+                icon=":material/warning:",
+            )
+        # widget keys differ from the state keys, so the values survive pages without
+        # this sidebar (Streamlit forgets the state of widgets not on the page)
+        st.time_input(
+            "Shift starts at",
+            value=ss["shift_start"],
+            key="_shift_start",
+            step=900,
+            on_change=_copy,
+            args=("_shift_start", "shift_start"),
+            help="Clock times on every page count from here; the horizon starts then.",
+        )
+        st.toggle(
+            "Presentation mode",
+            value=ss["presentation"],
+            key="_presentation",
+            on_change=_copy,
+            args=("_presentation", "presentation"),
+            help="Hides the editing controls and enlarges figures and fonts for slides.",
+        )
+        if ss["plans"]:
+            n = len(ss["plans"])
+            st.caption(f"{n} plan{'s' if n > 1 else ''} solved in this session — see Compare.")
