@@ -1,0 +1,140 @@
+"""Scenario (home): choose a bundled, generated or uploaded scenario; see its network."""
+
+import streamlit as st
+
+from mineplan_core.generate import generate_scenario
+from mineplan_core.plots import network_map_figure
+from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
+from mineplan_core.ui import shell, state
+from mineplan_core.ui.describe import scenario_size, train_lines
+from mineplan_core.ui.present import figure_height, sized
+
+ss = shell.start()
+present = ss["presentation"]
+shift = state.shift_start(ss)
+
+st.title("Plan the next shift")
+if not present:
+    st.caption(
+        "1 · pick a scenario here → 2 · check the **Network** and **Trains** → "
+        "3 · **Plan**: solve and read the diagrams → 4 · **Compare** what-ifs."
+    )
+
+
+def load_bundled() -> None:
+    label = ss["bundled_choice"]
+    state.load(ss, load_scenario(state.bundled()[label]), f"Bundled: {label}")
+    ss["flash"] = f"Loaded {label}."
+
+
+def load_generated() -> None:
+    try:
+        s = generate_scenario(
+            int(ss["gen_trains"]),
+            float(ss["gen_hours"]),
+            float(ss["gen_step"]),
+            int(ss["gen_loops"]),
+            int(ss["gen_loadouts"]),
+            int(ss["gen_seed"]),
+        )
+    except (ValueError, ScenarioError) as exc:
+        ss["flash_error"] = f"Cannot generate that scenario: {exc}"
+    else:
+        state.load(ss, s, "Generated")
+        ss["flash"] = f"Generated {s.name}."
+
+
+def load_upload() -> None:
+    file = ss.get("upload")
+    ss["upload_problems"] = None
+    if file is None:
+        return
+    try:
+        s = parse_scenario(file.getvalue().decode("utf-8", errors="replace"))
+    except ScenarioError as exc:
+        ss["upload_problems"] = (file.name, exc.problems)
+    else:
+        state.load(ss, s, f"Uploaded: {file.name}")
+        ss["flash"] = f"Loaded {file.name}."
+
+
+if not present:
+    bundled, generated, uploaded = st.tabs(
+        ["Bundled scenarios", "Generate a scenario", "Upload a scenario file"]
+    )
+    with bundled:
+        c1, c2 = st.columns([3, 1], vertical_alignment="bottom")
+        c1.selectbox("Scenario", list(state.bundled()), key="bundled_choice")
+        c2.button(
+            "Load", type="primary", key="load_bundled", width="stretch", on_click=load_bundled
+        )
+    with generated, st.form("generate", border=False):
+        c = st.columns(6)
+        c[0].number_input("Trains", 1, 60, 6, key="gen_trains")
+        c[1].number_input("Hours", 0.5, 24.0, 4.0, step=0.5, key="gen_hours")
+        c[2].number_input("Step (min)", 0.5, 30.0, 1.0, step=0.5, key="gen_step")
+        c[3].number_input("Passing loops", 0, 12, 3, key="gen_loops")
+        c[4].number_input("Load-outs", 1, 8, 2, key="gen_loadouts")
+        c[5].number_input("Seed", 0, 10_000, 0, key="gen_seed")
+        st.form_submit_button("Generate", type="primary", on_click=load_generated)
+    with uploaded:
+        st.file_uploader(
+            "Scenario JSON",
+            type=["json"],
+            key="upload",
+            on_change=load_upload,
+            help="The same format as `data/*.json`; problems are listed field by field.",
+        )
+        if ss.get("upload_problems"):
+            name, problems = ss["upload_problems"]
+            st.error(
+                f"**{name}** is not a valid scenario; the current one is unchanged.\n\n"
+                + "\n".join(f"- `{p}`" for p in problems)
+            )
+    if ss.get("flash"):
+        st.success(ss.pop("flash"), icon=":material/check:")
+    if ss.get("flash_error"):
+        st.error(ss.pop("flash_error"))
+
+scenario = ss["scenario"]
+size = scenario_size(scenario)
+st.subheader(scenario.name)
+st.caption(f"Source: {ss['source']}")
+m = st.columns(6)
+m[0].metric("Nodes", size["nodes"], help="Stations, junctions and load-outs")
+m[1].metric("Links", size["links"], help=f"{size['sidings']} of them sidings")
+m[2].metric("Trains", size["trains"])
+m[3].metric("Horizon", f"{size['horizon_min']:g} min")
+m[4].metric("Time steps", size["steps"], help=f"{size['time_step_min']:g} min each")
+m[5].metric("Possessions", size["possessions"], help="Links closed for maintenance")
+
+fig = network_map_figure(scenario)
+st.plotly_chart(
+    sized(fig, figure_height(present, "map"), presentation=present),
+    key="map",
+    config={"displaylogo": False},
+)
+
+left, right = st.columns([2, 1])
+with left:
+    st.markdown("**Trains**")
+    lines = train_lines(scenario, shift)
+    st.markdown("\n".join(f"- {line}" for line in lines) or "_No trains yet._")
+with right:
+    if ss.get("problems"):
+        st.warning(
+            "Your edits on the Network or Trains page have problems; this page and the "
+            "download show the last valid version."
+        )
+    if not present:
+        st.download_button(
+            "Download scenario JSON",
+            scenario.to_json(),
+            file_name=f"{scenario.name.replace(' ', '_')}.json",
+            mime="application/json",
+            icon=":material/download:",
+            on_click="ignore",
+            key="download_scenario",
+        )
+
+shell.sidebar()

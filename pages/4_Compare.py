@@ -1,0 +1,147 @@
+"""Compare: two plans of this session side by side — what changed and what it did."""
+
+import pandas as pd
+import streamlit as st
+
+from mineplan_core.kpis import plan_kpis
+from mineplan_core.ui import shell, state
+from mineplan_core.ui.describe import comparison_rows, scenario_diff, verdict
+from mineplan_core.ui.present import figure_height, legend_below, same_axes, sized
+from mineplan_core.ui.solving import plan_figure, scenario_of
+
+ss = shell.start()
+
+
+def _tidy(x: float) -> float | int:
+    """A metric delta without a trailing .0 (17.0 -> 17)."""
+    x = round(x, 2)
+    return int(x) if float(x).is_integer() else x
+
+
+present = ss["presentation"]
+shift = state.shift_start(ss)
+plans = ss["plans"]
+
+st.title("Compare plans")
+if len(plans) < 2:
+    st.info(
+        "Solve at least two plans to compare them. A what-if in three steps: solve a "
+        "scenario on **Plan**; change something on **Network** or **Trains** (a siding's "
+        "capacity, a departure time); solve again and come back here.",
+        icon=":material/info:",
+    )
+    if plans:
+        st.caption(f"Solved so far: {plans[0]['label']} ({plans[0]['solved_at']}).")
+else:
+    newest_first = list(reversed(plans))
+    tag = plans[-1]["id"]  # a new plan resets the choice to the two newest
+
+    ids = [p["id"] for p in newest_first]
+
+    label = {p["id"]: f"{p['label']} · {p['solved_at']}" for p in plans}.get
+
+    if present:
+        a, b = newest_first[1], newest_first[0]
+    else:
+        c1, c2 = st.columns(2)
+        a = state.plan_by_id(
+            ss, c1.selectbox("Plan A (before)", ids, index=1, format_func=label, key=f"a{tag}")
+        )
+        b = state.plan_by_id(
+            ss, c2.selectbox("Plan B (what-if)", ids, index=0, format_func=label, key=f"b{tag}")
+        )
+        if st.button("Forget all plans of this session", key="clear_plans", type="tertiary"):
+            ss["plans"], ss["pngs"] = [], {}
+            st.rerun()
+
+    sa, sb = scenario_of(a["scenario_json"]), scenario_of(b["scenario_json"])
+    diff = scenario_diff(sa.model_dump(by_alias=True), sb.model_dump(by_alias=True))
+    st.subheader(f"{a['label']}  →  {b['label']}")
+    if a["id"] == b["id"]:
+        st.warning("Plan A and plan B are the same plan; pick two different ones.")
+    elif diff:
+        st.markdown("**What changed from A to B:** " + "; ".join(f"`{d}`" for d in diff[:12]))
+        if len(diff) > 12:
+            st.caption(f"… and {len(diff) - 12} more changes.")
+    else:
+        st.markdown("**Same scenario and settings in A and B.**")
+
+    ka = plan_kpis(sa, a["schedule"], a["trains"]) | a["summary"]
+    kb = plan_kpis(sb, b["schedule"], b["trains"]) | b["summary"]
+    rows = comparison_rows(ka, kb)
+    top = {r["metric"]: r for r in rows}
+    m = st.columns(5)
+    for col, (name, inverse) in zip(
+        m,
+        [
+            ("Trains completed", False),
+            ("Trains cancelled", True),
+            ("Loads delivered", False),
+            ("Total waiting (min)", True),
+            ("Objective", True),
+        ],
+        strict=True,
+    ):
+        r = top[name]
+        same = r["change"] is None or r["change_text"] == "±0"
+        col.metric(
+            f"{name} (B)",
+            r["B_text"],
+            delta="same as A" if same else _tidy(r["change"]),
+            delta_description=None if same else "vs plan A",
+            delta_color="off" if same else ("inverse" if inverse else "normal"),
+            delta_arrow="off" if same else "auto",
+        )
+
+    table = pd.DataFrame(rows)
+    table["verdict"] = [
+        "B better" if x is True else "A better" if x is False else "" for x in table["better"]
+    ]
+    shown = table[["metric", "A_text", "B_text", "change_text", "verdict"]].rename(
+        columns={
+            "metric": "KPI",
+            "A_text": "Plan A",
+            "B_text": "Plan B",
+            "change_text": "Change B − A",
+            "verdict": " ",
+        }
+    )
+    colours = {"B better": "color: #1b7f3b", "A better": "color: #b42318"}
+    styled = shown.style.map(lambda v: colours.get(v, ""), subset=[" "]).apply(
+        lambda col: [colours.get(v, "") for v in shown[" "]], subset=["Change B − A"]
+    )
+    left, right = st.columns([3, 2])
+    with left:
+        if present:
+            st.table(styled, hide_index=True)
+        else:
+            st.dataframe(styled, hide_index=True, height=38 + 35 * len(shown))
+    with right:
+        for p in (a, b):
+            level, text = verdict(p["summary"])
+            getattr(st, level)(f"**{p['label'].split(' ')[0]}** — {text}")
+
+    st.subheader("Time-distance diagrams on the same axes")
+    figs = []
+    for p in (a, b):
+        viol = (p["summary"].get("validation") or {}).get("violations") or []
+        figs.append(
+            plan_figure(
+                "time_distance",
+                p["scenario_json"],
+                p["schedule"],
+                violations=tuple(tuple(sorted(v.items())) for v in viol),
+                shift_start=shift,
+                presentation=present,
+            )
+        )
+    fa, fb = same_axes(*figs)
+    for fig, p in ((fa, a), (fb, b)):
+        fig.update_layout(title_text=p["label"])
+        legend_below(fig)
+    height = figure_height(present)
+    ca, cb = st.columns(2)
+    ca.plotly_chart(sized(fa, height), key="compare_a", config={"displaylogo": False})
+    cb.plotly_chart(sized(fb, height), key="compare_b", config={"displaylogo": False})
+
+shell.sidebar()
