@@ -111,6 +111,11 @@ class SolverSettings(_Frozen):
         "null keeps exact reachability pruning only.",
     )
     threads: int = Field(default=1, ge=1)
+    parallel: bool = Field(
+        default=True,
+        description="Use the second core: LP beside the heuristics, a raced MIP portfolio. "
+        "Sweeps running one variant per core turn it off.",
+    )
     seed: int = 0
 
 

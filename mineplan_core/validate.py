@@ -235,6 +235,12 @@ class _Validator:
                 "of the scenario.",
             )  # fmt: skip
             return
+        if not r.to_node and r.end >= self.s.horizon_min - TOL:
+            # still on the link when the horizon ends: direction from where it entered
+            if r.from_node in (link.from_, link.to):
+                direction = 1 if r.from_node == link.from_ else -1
+                self.runs[link.id].append((r.start, r.end, direction, r.train))
+                return
         if (r.from_node, r.to_node) == (link.from_, link.to):
             need, direction = link.run_min, 1
         elif (r.from_node, r.to_node) == (link.to, link.from_):
@@ -420,7 +426,8 @@ class _Validator:
                 at(r.resource, r.start, r.end, stay=True)
             else:  # a run (or an unknown activity) moves from_node -> to_node
                 at(r.from_node, r.start, r.start, stay=i > 0)
-                at(r.to_node, r.end, r.end, stay=False)
+                if r.to_node:  # empty: still on the link at the horizon's end
+                    at(r.to_node, r.end, r.end, stay=False)
         for node, arrive, depart in visits:
             self.visits[node].append((arrive, depart, train_id))
 

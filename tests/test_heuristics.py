@@ -172,3 +172,14 @@ def test_too_tight_a_band_is_widened_instead_of_cancelling():
     assert result.summary["trains_cancelled"] == 0
     assert result.summary["delay_band_min"] > 5
     assert result.validation.ok
+
+
+def test_single_core_setting_still_solves_to_optimality(shift):
+    """With parallel off (one variant per core in sweeps) auto still proves the optimum."""
+    s, _, form = shift
+    serial = s.model_copy(update={"solver": s.solver.model_copy(update={"parallel": False})})
+    result = plan_scenario(serial, time_limit_s=300, band_min=60)
+    assert result.summary["status"] == "optimal"
+    assert result.summary["objective"] == pytest.approx(
+        solve_highs(form, time_limit_s=300).objective
+    )

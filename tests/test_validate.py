@@ -393,3 +393,21 @@ def test_validator_is_independent_of_the_planner():
         elif isinstance(node, ast.Import):
             local.update(a.name for a in node.names if a.name.startswith("mineplan_core"))
     assert local <= {"scenario", "mineplan_core.scenario"}
+
+
+def test_run_cut_off_by_the_horizon_is_valid():
+    """A train still on a link when the horizon ends (empty to_node) is no violation."""
+    from mineplan_core.solve import plan_scenario
+
+    data = json.loads((ROOT / "data" / "paper_case3.json").read_text())
+    data["links"] = [link for link in data["links"] if link["id"] != "B-G-loop"]
+    result = plan_scenario(Scenario.model_validate(data), method="mip")
+    cut = result.schedule[result.schedule["to_node"].isna()]
+    assert len(cut) >= 1  # someone is mid-link at 20 min
+    assert result.validation.ok, result.validation.summary()
+
+
+def test_run_ending_nowhere_before_the_horizon_is_flagged():
+    """An empty to_node before the horizon's end is still a broken path."""
+    report = validate(case2(), rows("Mtest02,1,1,B-G,G,,0,10,run"))
+    assert "not_a_link_path" in kinds(report)

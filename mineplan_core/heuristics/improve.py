@@ -85,13 +85,15 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
     if left() <= 0.05:
         return done()
     say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        job = pool.submit(_lp, form, left(), 1)
-        x, k = improve_by_trains(
-            form, best.x, time.perf_counter() + 0.4 * left(), settings, say, should_stop=job.done
-        )
-        best.offer(x, f"train groups ({k} improved)")
-        lp = job.result()
+    if settings.parallel:
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            job = pool.submit(_lp, form, left(), 1)
+            stop = time.perf_counter() + 0.4 * left()
+            x, k = improve_by_trains(form, best.x, stop, settings, say, should_stop=job.done)
+            best.offer(x, f"train groups ({k} improved)")
+            lp = job.result()
+    else:
+        lp = _lp(form, left(), settings.threads)
     timings["lp_s"] = lp.solve_s
     timings["handoff_s"] += lp.handoff_s
     bound = max(best.bound, lp.bound if lp.status == "optimal" else -np.inf)
@@ -159,7 +161,10 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
     )
     full = race_highs(
         form,
-        [{**v, "seed": v["seed"] + settings.seed} for v in PORTFOLIO],
+        [
+            {**v, "seed": v["seed"] + settings.seed}
+            for v in PORTFOLIO[: 2 if settings.parallel else 1]
+        ],
         fix_zero=exact,
         time_limit_s=limit,
         mip_rel_gap=settings.mip_rel_gap,
