@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cksum requirements.txt | cut -d' ' -f1)
 PORT   ?= 8501
 
-.PHONY: run test lint bench screenshots system-deps clean
+.PHONY: run test lint bench bench-sweep bench-replay screenshots system-deps clean
 
 # Debian's chromium (browser tests, kaleido image export) and venv support.
 system-deps:
@@ -33,6 +33,12 @@ test: system-deps $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/run.py
+
+bench-sweep: $(STAMP)
+	$(PY) bench/sweep.py
+
+bench-replay: $(STAMP)
+	$(PY) bench/replay.py
 
 screenshots: system-deps $(STAMP)
 	$(PY) -m tests.browser.screenshots docs/screenshots
