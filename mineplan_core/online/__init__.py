@@ -1,0 +1,29 @@
+"""Online re-planning (paper Section 5): railway state, the rolling-horizon cycle,
+the shift simulator, pins, plan stability, "why it waits", maintenance allocation
+and movement-authority publication. See docs/online.md.
+"""
+
+from .cycle import CycleOutcome, OnlineSettings, Published, plan_cycle
+from .events import load_events, parse_events
+from .maintenance import MaintenanceJob, allocate_maintenance
+from .pins import PinDeparture, PinMeet, find_meets
+from .replay import CycleRecord, ReplaySession, run_replay
+from .simulator import ShiftSimulator
+
+__all__ = [
+    "CycleOutcome",
+    "CycleRecord",
+    "MaintenanceJob",
+    "OnlineSettings",
+    "PinDeparture",
+    "PinMeet",
+    "Published",
+    "ReplaySession",
+    "ShiftSimulator",
+    "allocate_maintenance",
+    "find_meets",
+    "load_events",
+    "parse_events",
+    "plan_cycle",
+    "run_replay",
+]

@@ -1,0 +1,134 @@
+"""The candidate adjustment of one cycle: committed movements, reservations, pins, stability.
+
+Built by `cycle_adjustment` and applied by `solve.plan_scenario` before the model
+is formed (`timespace.Adjustment`):
+
+* a portal train's first leg is forced to its one arrival step;
+* a train's forced movements (`Entry.forced`) are reproduced arc by arc: every
+  other candidate of its legs that starts before they end is removed;
+* a train does not move on its own before it is `ready` (a hold, a late train);
+* other trains keep clear of reserved movements: the links and loader they hold,
+  the junctions they pass at the instant they pass them;
+* pins and the stability costs (`pins.py`, `stability.py`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..network import LOAD, WAIT
+from ..timespace import CANCEL, COMPLETE, HORIZON, MOVE, START, Adjustment, TimeSpace
+from .cycle_model import CycleModel, Entry
+from .pathmap import CandidateIndex, Mapped, begin_pending, begin_portal, map_rows
+from .pins import pin_forbids
+from .stability import Reference, stability_costs
+
+
+@dataclass
+class AdjustNotes:
+    """What the adjustment could not do, for the cycle report."""
+
+    unforced: list[str] = field(default_factory=list)
+    pins: list[str] = field(default_factory=list)
+
+
+def begin(ix: CandidateIndex, e: Entry) -> Mapped:
+    """Where a train's own movements start in the model."""
+    if e.kind == "portal":
+        return begin_portal(ix, e.train, e.arrive)
+    start = e.start if e.start is not None else e.arrive
+    return begin_pending(ix, e.train, e.node, start)
+
+
+def forced_path(ix: CandidateIndex, e: Entry) -> Mapped:
+    """The candidates reproducing the train's forced movements."""
+    rows = [m for _, m in sorted(e.forced, key=lambda x: x[1].start)]
+    return map_rows(ix, e.train, begin(ix, e), rows)
+
+
+def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNotes) -> None:
+    c = ts.cand
+    legs = ix.by_train[e.train]
+    if e.kind == "portal":
+        first = c.leg == legs[0]
+        keep = ((c.kind == START) | (c.kind == MOVE)) & (c.t0 == e.arrive - 1)
+        keep |= (c.kind == COMPLETE) & (c.t0 == e.arrive)
+        forbid |= first & ~keep
+        legs = legs[1:]
+    mine = np.isin(c.leg, legs)
+    if e.kind == "pending" and e.start is not None:
+        forbid |= (c.leg == legs[0]) & (c.kind == START) & (c.t0 != e.start)
+    if e.forced or e.kind == "portal":
+        path = forced_path(ix, e)
+        if not path.ok:
+            notes.unforced.append(e.train)
+            return
+        chosen = np.zeros(len(c), dtype=bool)
+        chosen[path.chosen] = True
+        forbid |= mine & ~chosen & (c.t0 < e.free_at)
+    if e.ready > e.free_at:
+        kind = np.where(c.arc >= 0, ts.net.arc_kind[np.maximum(c.arc, 0)], -1)
+        moving = (c.kind == MOVE) & (kind != WAIT)
+        forbid |= mine & moving & (c.t0 < e.ready) & (c.t0 >= e.free_at)
+        forbid |= mine & np.isin(c.kind, [CANCEL, HORIZON]) & (c.t0 < e.ready)
+
+
+def _reserve(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
+    """Keep every other train off what `e`'s reserved movements hold."""
+    c, net = ts.cand, ts.net
+    others = ~np.isin(c.leg, ix.by_train[e.train]) & (c.kind == MOVE)
+    arc = np.maximum(c.arc, 0)
+    link_of = np.where(c.arc >= 0, net.arc_link[arc], -1)
+    for a in e.reserved:
+        if a.kind == "load":
+            m = a.moves[0]
+            g_in = net.arrival_place(m.resource)
+            load = others & (net.arc_kind[arc] == LOAD) & (c.src == g_in)
+            forbid |= load & (c.t0 < m.end) & (c.t1 > m.start)
+            continue
+        for k, m in enumerate(a.moves):
+            li = net.link_ids.index(m.resource)
+            forbid |= others & (link_of == li) & (c.t0 < m.end) & (c.t1 > m.start)
+            if k < len(a.moves) - 1 and m.to_node is not None:
+                p = net.arrival_place(m.to_node)
+                forbid |= others & (c.dst == p) & (c.t1 == m.end)
+
+
+def _loader_extra(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
+    """A forced loading longer than the model's: nobody else loads in the extra time."""
+    c, net = ts.cand, ts.net
+    arc = np.maximum(c.arc, 0)
+    others = ~np.isin(c.leg, ix.by_train[e.train]) & (c.kind == MOVE)
+    rows = sorted((m for _, m in e.forced), key=lambda m: m.start)
+    for m, nxt in zip(rows, rows[1:], strict=False):
+        if m.activity == "load" and nxt.activity == "wait" and nxt.resource == m.resource:
+            g_in = net.arrival_place(m.resource)
+            load = others & (net.arc_kind[arc] == LOAD) & (c.src == g_in)
+            forbid |= load & (c.t0 < nxt.end) & (c.t1 > m.end)
+
+
+def cycle_adjustment(
+    model: CycleModel,
+    pins: list,
+    refs: dict[str, Reference],
+    weights: tuple[float, float],
+    ref_until: int,
+    notes: AdjustNotes,
+):
+    """The `adjust` callable for `plan_scenario` of this cycle."""
+
+    def adjust(ts: TimeSpace) -> Adjustment:
+        ix = CandidateIndex(ts)
+        forbid = np.zeros(len(ts.cand), dtype=bool)
+        notes.unforced.clear()
+        for e in model.entries.values():
+            _force(ts, ix, e, forbid, notes)
+            _reserve(ts, ix, e, forbid)
+            _loader_extra(ts, ix, e, forbid)
+        pinned, notes.pins = pin_forbids(ts, model, ix, pins)
+        extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
+        return Adjustment(extra_cost=extra, forbid=forbid | pinned)
+
+    return adjust

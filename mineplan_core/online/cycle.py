@@ -1,0 +1,178 @@
+"""One cycle of the rolling horizon (paper Section 5): state -> plan -> publish.
+
+`plan_cycle` turns the railway's state into the cycle scenario
+(`cycle_model.py`), adjusts its candidates (committed movements, reservations,
+pins, stability; `adjust.py`), solves it with `solve.plan_scenario` within the
+budget, warm-started from the last published plan (`warm.py`), and publishes:
+each train's actions from the end of its committed movements on, the published
+timetable, what changed since the last plan, and the validation of everything
+executed so far plus the new plan against the shift scenario.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+from ..solve import PlanResult, plan_scenario
+from ..validate import ValidationReport, validate
+from .adjust import AdjustNotes, cycle_adjustment
+from .cycle_model import CycleModel, build_cycle_model
+from .model import Action, Move, RailwayState, actions_of, hold_points, rows_frame, to_steps
+from .stability import plan_changes, reference
+from .warm import repaired_warm_start
+
+
+@dataclass
+class OnlineSettings:
+    """How the loop runs; minutes of shift time, except the budget (seconds of computing)."""
+
+    cycle_min: float = 5.0
+    lookahead_min: float = 120.0
+    freeze_min: float | None = None  # committed ahead at each cycle; None: one cycle
+    budget_s: float | None = None  # per solve; None: 10 % of the cycle
+    mip_gap: float = 0.01
+    method: str = "auto"
+    warm_start: bool = True
+    stability_shift: float = 1.0  # per minute a departure or loading moves
+    stability_route: float = 10.0  # per link a train's route changes to
+
+    @property
+    def freeze(self) -> float:
+        return self.cycle_min if self.freeze_min is None else self.freeze_min
+
+    @property
+    def budget(self) -> float:
+        return 0.1 * self.cycle_min * 60 if self.budget_s is None else self.budget_s
+
+
+@dataclass
+class Published:
+    """A published plan: every train's actions still to book, and the timetable."""
+
+    now: int
+    until: int  # end of the plan's horizon (absolute steps)
+    actions: dict[str, list[Action]]
+    schedule: pd.DataFrame  # what each train does from now on (minutes)
+    future: pd.DataFrame  # the new plan's rows only (after committed movements)
+
+
+@dataclass
+class CycleOutcome:
+    """Everything one cycle produced."""
+
+    published: Published
+    result: PlanResult
+    model: CycleModel
+    solve_s: float
+    changes: list[dict]
+    validation: ValidationReport
+    notes: AdjustNotes
+    warm_objective: float | None = None
+    info: dict = field(default_factory=dict)
+
+
+def publish_actions(model: CycleModel, schedule: pd.DataFrame, holds: set[str]) -> dict:
+    """The solved cycle plan as each train's actions in shift legs and absolute steps."""
+    g, out = model.step_min, {}
+    for train, rows in schedule.groupby("train", sort=False):
+        e = model.entries.get(train)
+        if e is None:
+            continue
+        moves = []
+        for r in rows.sort_values(["start_min", "leg", "seq"]).itertuples(index=False):
+            leg = model.shift_leg(train, int(r.leg))
+            start = round(float(r.start_min) / g)
+            if leg is None or start < e.free_at:
+                continue
+            to = None if pd.isna(r.to_node) or r.to_node == "" else str(r.to_node)
+            end = round(float(r.end_min) / g)
+            m = Move(str(r.activity), str(r.resource), r.from_node, to, start, end)
+            moves.append((leg, Move(m.activity, m.resource, m.from_node, m.to_node,
+                                    m.start + model.origin, m.end + model.origin)))  # fmt: skip
+        out[train] = actions_of(moves, holds)
+    return out
+
+
+def future_rows(state: RailwayState, actions: dict[str, list[Action]], complete_only=False):
+    """(train, leg, Move) of the new plan: after each train's committed movements."""
+    out = []
+    for train, acts in actions.items():
+        ts = state.trains[train]
+        if ts.booked:
+            last = ts.booked[-1]
+            where, t = (last.dest if last.kind == "hop" else last.node), last.end
+        else:
+            where, t = ts.node, ts.since
+        for a in acts:
+            if complete_only and not a.complete:
+                break
+            if t is not None and a.start > t:
+                out.append((train, a.leg, Move("wait", where, where, where, t, a.start)))
+            out += [(train, a.leg, m) for m in a.moves]
+            where, t = (a.dest if a.kind == "hop" else a.node), a.end
+    return out
+
+
+def plan_cycle(
+    shift,
+    state: RailwayState,
+    settings: OnlineSettings,
+    *,
+    executed: pd.DataFrame,
+    executed_scenario=None,
+    previous: Published | None = None,
+    pins: list = (),
+    possessions: list[tuple[str, float, float]] = (),
+) -> CycleOutcome:
+    """Plan the cycle at `state.now` and publish it."""
+    t0 = time.perf_counter()
+    g = shift.time_step_min
+    budget = settings.budget
+    solver = {"time_limit_s": budget, "mip_rel_gap": settings.mip_gap, "method": settings.method}
+    model = build_cycle_model(
+        shift, state, to_steps(settings.lookahead_min, g), possessions=possessions, solver=solver
+    )
+    old = previous.actions if previous is not None else {}
+    refs = {t: reference(a) for t, a in old.items() if a}
+    notes = AdjustNotes()
+    weights = (settings.stability_shift, settings.stability_route)
+    until = previous.until if previous is not None else 0
+    adjust = cycle_adjustment(model, list(pins), refs, weights, until, notes)
+    seen: dict[str, float] = {}
+
+    def warm(form):
+        x = repaired_warm_start(form, model, old)
+        seen["objective"] = float(form.cost @ x)
+        return x
+
+    use_warm = settings.warm_start and previous is not None
+    left = max(0.2, budget - (time.perf_counter() - t0))
+    result = plan_scenario(
+        model.scenario, time_limit_s=left, adjust=adjust, warm_start=warm if use_warm else None
+    )
+    holds = hold_points(shift)
+    actions = publish_actions(model, result.schedule, holds)
+    fut = future_rows(state, actions)
+    ongoing = executed[executed["end_min"] > state.now * g]
+    schedule = pd.concat([ongoing, rows_frame(fut, g)], ignore_index=True)
+    horizon_end = model.origin + model.scenario.n_steps
+    published = Published(state.now, horizon_end, actions, schedule, rows_frame(fut, g))
+    whole = pd.concat([executed, rows_frame(future_rows(state, actions, True), g)])
+    report = validate(executed_scenario or shift, _renumber(whole))
+    solve_s = time.perf_counter() - t0
+    lo, hi = state.now * g, until * g
+    changes = plan_changes(shift, previous.schedule if previous else None, schedule, lo, hi)
+    info = {"back": model.back, "n_trains": len(model.entries)}
+    return CycleOutcome(
+        published, result, model, solve_s, changes, report, notes, seen.get("objective"), info
+    )
+
+
+def _renumber(df: pd.DataFrame) -> pd.DataFrame:
+    """seq 1, 2, ... per train and leg in time order (rows come from several sources)."""
+    df = df.sort_values(["train", "start_min", "leg", "end_min"], kind="stable").copy()
+    df["seq"] = df.groupby(["train", "leg"]).cumcount() + 1
+    return df.reset_index(drop=True)

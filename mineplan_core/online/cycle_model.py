@@ -1,0 +1,247 @@
+"""Railway state -> the scenario of one cycle, [now - back, now + lookahead].
+
+Every train still running becomes a train of the cycle scenario:
+
+* not departed yet: itself, departing when it is ready (a late train's delay is
+  known from its scheduled departure on);
+* anywhere else: a **portal train**. It gets a private one-track station and a
+  one-step link into its *anchor*, the hold point where its committed movements
+  leave it; its first leg is that one-step run, forced to arrive exactly when the
+  train is (or will be) there, and its real legs follow. Being a later leg, it may
+  stand at the anchor and counts against the anchor's tracks or loop, which a
+  train that merely "departs" there would not.
+
+Committed movements are either **forced** (reproduced arc by arc in the model:
+a booked hop or load not yet started, a loading in progress) or **reserved**
+(the model cannot reproduce them: a run already under way, a run slowed beyond
+its nominal time): the train's anchor is then their end, and every other train is
+kept clear of the links, junction instants and loader they hold (the "freeze"
+part, chosen over possession-like closures because it binds only the other
+trains and needs no fake possession in the published plan).
+
+The cycle starts `back` steps before `now` (at least one, more when a loading in
+progress or done must be replayed on the loader in the past), so that portal
+arrivals and those loadings fit; nothing else can move before `now`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..kpis import run_time_min
+from ..network import steps
+from ..scenario import Scenario, parse_scenario
+from .model import Action, Move, RailwayState, TrainState
+
+
+@dataclass
+class Entry:
+    """How one train appears in the cycle scenario (times in cycle steps)."""
+
+    train: str
+    kind: str  # pending | portal
+    node: str  # pending: where it departs; portal: its anchor
+    arrive: int  # pending: earliest start; portal: arrival at the anchor
+    stops: list[str]
+    leg_offset: int  # shift leg = cycle leg + leg_offset (portal: legs >= 2)
+    forced: list[tuple[int, Move]] = field(default_factory=list)  # (shift leg, move)
+    free_at: int = 0  # end of the forced part
+    ready: int = 0  # no free movement before this
+    reserved: list[Action] = field(default_factory=list)
+    start: int | None = None  # pending with a forced first hop: its start step
+
+    def cycle_leg(self, shift_leg: int) -> int:
+        return shift_leg - self.leg_offset
+
+
+@dataclass
+class CycleModel:
+    """The cycle scenario, its time origin and each train's representation."""
+
+    scenario: Scenario
+    now: int
+    back: int
+    entries: dict[str, Entry]
+    step_min: float
+
+    @property
+    def origin(self) -> int:
+        return self.now - self.back
+
+    def rel(self, t: int) -> int:
+        return t - self.origin
+
+    def shift_leg(self, train: str, cycle_leg: int) -> int | None:
+        """The shift leg a cycle leg stands for (None for a portal's own leg)."""
+        e = self.entries[train]
+        if e.kind == "portal" and cycle_leg == 1:
+            return None
+        return cycle_leg + e.leg_offset
+
+
+def _shift(m: Move, d: int) -> Move:
+    return Move(m.activity, m.resource, m.from_node, m.to_node, m.start - d, m.end - d)
+
+
+def mappable(s: Scenario, a: Action) -> bool:
+    """Can the step model reproduce this movement (runs at nominal time, loads >= nominal)?"""
+    g = s.time_step_min
+    for m in a.moves:
+        if m.activity == "load":
+            if m.end - m.start < steps(s.node(m.resource).loading_min, g):
+                return False
+        elif (
+            m.activity == "run"
+            and s.link(m.resource).kind != "siding"
+            and m.end - m.start != round(run_time_min(s, m.resource, m.from_node) / g)
+        ):
+            return False
+    return True
+
+
+def _next_stop(spec, ns: int, hops: list[Action]) -> int:
+    for a in hops:
+        if a.kind == "hop" and ns < len(spec.stops) and a.dest == spec.stops[ns]:
+            ns += 1
+    return ns
+
+
+def _loop_trains(shift: Scenario, state: RailwayState) -> dict[str, tuple[list, list]]:
+    """Per load-out: (trains loading now [(train, start)], trains loaded and standing)."""
+    out: dict[str, tuple[list, list]] = {}
+    for ts in state.trains.values():
+        if ts.status == "loading" and ts.booked[0].start < state.now:
+            out.setdefault(ts.node, ([], []))[0].append((ts.train, ts.booked[0].start))
+        elif (
+            ts.load is not None
+            and ts.load[1] <= state.now
+            and not (ts.booked and ts.booked[0].start < state.now)
+            and shift.node(ts.node).kind == "loadout"
+        ):
+            out.setdefault(ts.node, ([], []))[1].append(ts.train)
+    return out
+
+
+def _slots(shift: Scenario, state: RailwayState) -> tuple[int, dict[str, int]]:
+    """`back`, and where each loading in progress or done starts on the loader (abs steps)."""
+    g, now = shift.time_step_min, state.now
+    back, start_of = 1, {}
+    for node, (loading, loaded) in _loop_trains(shift, state).items():
+        length = steps(shift.node(node).loading_min, g)
+        end = min([now, *[s for _, s in loading]])
+        for tid, s in loading:
+            start_of[tid] = s
+        for tid in sorted(loaded):
+            end -= length
+            start_of[tid] = end
+        back = max(back, now - end + 1)
+    return back, start_of
+
+
+def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict) -> Entry | None:
+    spec = next(t for t in shift.trains if t.id == ts.train)
+    g = shift.time_step_min
+    booked = list(ts.booked)
+    cut = -1
+    for i, a in enumerate(booked):
+        if (a.kind == "hop" and a.start < now) or not mappable(shift, a):
+            cut = i
+    reserved, forced_actions = booked[: cut + 1], booked[cut + 1 :]
+    forced: list[tuple[int, Move]] = []
+    if reserved:
+        last = reserved[-1]
+        node = last.dest if last.kind == "hop" else last.node
+        arrive = last.end
+        ns = _next_stop(spec, ts.next_stop, reserved)
+        if node is None:
+            return None
+    elif ts.status == "pending":
+        ns, node, arrive = 0, spec.depart_node, max(ts.ready, now)
+    else:
+        node, ns = ts.node, ts.next_stop
+        if ts.train in load_at:  # loading now, or loaded: replay the loading on the loader
+            first = load_at[ts.train]
+            length = steps(shift.node(node).loading_min, g)
+            if forced_actions and forced_actions[0].kind == "load":
+                real_end = forced_actions.pop(0).end
+            else:
+                real_end = now
+            arrive = first
+            forced.append((ns + 1, Move("load", node, node, node, first, first + length)))
+            if real_end > first + length:
+                forced.append((ns + 1, Move("wait", node, node, node, first + length, real_end)))
+        else:
+            arrive = now
+    for a in forced_actions:
+        forced += [(a.leg, m) for m in a.moves]
+    kind = "pending" if ts.status == "pending" and not reserved else "portal"
+    stops = list(spec.stops[ns:]) if kind == "pending" else [node, *spec.stops[ns:]]
+    d = origin
+    e = Entry(
+        train=ts.train,
+        kind=kind,
+        node=node,
+        arrive=arrive - d,
+        stops=stops,
+        leg_offset=0 if kind == "pending" else ns - 1,
+        forced=[(leg, _shift(m, d)) for leg, m in forced],
+        reserved=[Action(a.kind, a.leg, a.node, [_shift(m, d) for m in a.moves]) for a in reserved],
+        ready=max(ts.ready, now) - d,
+    )
+    e.free_at = max([e.arrive, *[m.end for _, m in e.forced]])
+    if kind == "pending" and e.forced:
+        e.start = e.forced[0][1].start
+        e.arrive = e.start
+    return e
+
+
+def _portal(node: str, km: float, tid: str, g: float) -> tuple[dict, dict]:
+    station = {"id": f"@{tid}", "kind": "station", "tracks": 1, "km": km}
+    link = {"id": f"@{tid}>{node}", "from": f"@{tid}", "to": node, "run_min": g}
+    return station, link
+
+
+def build_cycle_model(
+    shift: Scenario,
+    state: RailwayState,
+    lookahead: int,
+    *,
+    possessions: list[tuple[str, float, float]] = (),
+    solver: dict | None = None,
+) -> CycleModel:
+    """The cycle scenario for `state` (lookahead in steps); extra possessions in minutes."""
+    g, now = shift.time_step_min, state.now
+    back, load_at = _slots(shift, state)
+    origin = now - back
+    n = back + lookahead
+    data = shift.model_dump(by_alias=True)
+    entries: dict[str, Entry] = {}
+    trains = []
+    for ts in state.trains.values():
+        if ts.status == "done":
+            continue
+        e = _entry(shift, ts, now, origin, load_at)
+        if e is None or e.arrive > n - 1:
+            continue
+        entries[e.train] = e
+        if e.kind == "pending":
+            trains.append({"id": e.train, "depart_node": e.node, "depart_min": e.arrive * g,
+                           "stops": e.stops})  # fmt: skip
+            continue
+        station, link = _portal(e.node, shift.node(e.node).km, e.train, g)
+        data["nodes"].append(station)
+        data["links"].append(link)
+        trains.append({"id": e.train, "depart_node": station["id"],
+                       "depart_min": (e.arrive - 1) * g, "stops": e.stops})  # fmt: skip
+    closed = [(p.link, p.start_min, p.end_min) for p in shift.possessions]
+    closed += list(state.closures) + list(state.extra_possessions) + list(possessions)
+    data["possessions"] = [
+        {"link": li, "start_min": max(0.0, a - origin * g), "end_min": b - origin * g}
+        for li, a, b in closed
+        if b - origin * g > 0 and a - origin * g < n * g
+    ]
+    data["trains"] = trains
+    data["horizon_min"] = n * g
+    data["name"] = f"{shift.name} — cycle at {now * g:g} min"
+    data["solver"] = {**data.get("solver", {}), **(solver or {})}
+    return CycleModel(parse_scenario(data), now, back, entries, g)

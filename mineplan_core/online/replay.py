@@ -1,0 +1,204 @@
+"""The rolling-horizon loop over a whole shift: simulate, re-plan every cycle, publish.
+
+`ReplaySession` holds one shift: the simulator (`simulator.py`) and the last
+published plan. Each `step()` is one cycle at `now`:
+
+1. the simulator has run up to `now`; what is due now happens;
+2. the previous plan's movements due within the freeze window are committed
+   (booked: authorities issued, they will not be re-planned);
+3. maintenance jobs due within the window are committed as possessions;
+4. the cycle is planned and published (`cycle.plan_cycle`);
+5. the simulator executes the new plan until the next cycle.
+
+`run_replay` steps until every train is home or the shift ends.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from ..scenario import Scenario
+from ..validate import validate
+from . import events as ev
+from .cycle import CycleOutcome, OnlineSettings, Published, plan_cycle
+from .maintenance import MaintenanceJob, allocate_maintenance
+from .model import to_steps
+from .simulator import ShiftSimulator
+
+CYCLE_COLUMNS = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done"]
+
+
+@dataclass
+class CycleRecord:
+    """One cycle's KPI row and everything it produced."""
+
+    cycle: int
+    now_min: float
+    solve_s: float
+    gap: float
+    trains_changed: int
+    loads_done: int
+    outcome: CycleOutcome
+
+    def row(self) -> list:
+        return [getattr(self, k) for k in CYCLE_COLUMNS]
+
+
+@dataclass
+class ReplaySession:
+    """One shift being replayed, cycle by cycle (the CLI and the Live page drive it)."""
+
+    scenario: Scenario
+    settings: OnlineSettings = field(default_factory=OnlineSettings)
+    events: list = field(default_factory=list)
+    seed: int = 0
+    pins: list = field(default_factory=list)
+    maintenance: list[MaintenanceJob] = field(default_factory=list)
+    make_room: bool = False
+    on_cycle: Callable[[CycleRecord], None] | None = None
+
+    def __post_init__(self) -> None:
+        problems = ev.check_events(self.scenario, self.events)
+        if problems:
+            raise ValueError("; ".join(problems))
+        self.events = ev.expand_random(self.scenario, list(self.events), self.seed)
+        self.sim = ShiftSimulator(self.scenario, self.events)
+        self.g = self.scenario.time_step_min
+        self.cycle_steps = max(1, to_steps(self.settings.cycle_min, self.g))
+        self.now = 0
+        self.previous: Published | None = None
+        self.records: list[CycleRecord] = []
+        self.jobs_open = list(self.maintenance)
+        self.jobs_placed: list[dict] = []
+        self.requested: list[tuple[str, float, float]] = []
+
+    @property
+    def horizon(self) -> int:
+        return self.scenario.n_steps
+
+    @property
+    def done(self) -> bool:
+        finished = all(t.status == "done" for t in self.sim.trains.values())
+        return finished or self.now >= self.horizon
+
+    def inject(self, event) -> None:
+        """Add a disturbance now (the Live page's buttons)."""
+        self.sim.events.append(event)
+        if isinstance(event, ev.LateDeparture):
+            self.sim.trains[event.train].late += to_steps(event.minutes, self.g)
+
+    def step(self) -> CycleRecord:
+        """Run one cycle at `now`, then simulate until the next one."""
+        now, sim = self.now, self.sim
+        sim.advance(now)
+        sim.settle(now)
+        if self.previous is not None:
+            sim.book_ahead(now + to_steps(self.settings.freeze, self.g))
+        self._commit_maintenance(now)
+        self.pins = [p for p in self.pins if p.at_min >= now * self.g]
+        outcome = plan_cycle(
+            self.scenario,
+            sim.state(),
+            self.settings,
+            executed=sim.executed(),
+            executed_scenario=sim.executed_scenario(),
+            previous=self.previous,
+            pins=self.pins,
+            possessions=self.requested,
+        )
+        sim.publish(outcome.published.actions)
+        self.previous = outcome.published
+        self._allocate(outcome)
+        executed = sim.executed()
+        loads = int(
+            ((executed["activity"] == "load") & (executed["end_min"] <= now * self.g)).sum()
+        )
+        gap = float(outcome.result.summary.get("gap", np.inf))
+        trains_changed = len({c["train"] for c in outcome.changes})
+        record = CycleRecord(
+            len(self.records), now * self.g, round(outcome.solve_s, 3), gap, trains_changed,
+            loads, outcome,
+        )  # fmt: skip
+        self.records.append(record)
+        if self.on_cycle is not None:
+            self.on_cycle(record)
+        self.now = now + self.cycle_steps
+        sim.advance(self.now)
+        return record
+
+    def _allocate(self, outcome: CycleOutcome) -> None:
+        if not self.jobs_open:
+            return
+        plan = pd.concat([self.sim.executed(), outcome.published.future], ignore_index=True)
+        alloc = allocate_maintenance(self.sim.executed_scenario(), plan, self.jobs_open)
+        self._placed = alloc.placed
+        self.requested = []
+        if self.make_room:
+            for r in alloc.unplaced.itertuples(index=False):
+                job = next(j for j in self.jobs_open if j.id == r.job)
+                start = max(job.earliest_min, (self.now + self.cycle_steps) * self.g)
+                if start + job.duration_min <= job.latest_end_min:
+                    self.requested.append((job.link, start, start + job.duration_min))
+
+    def _commit_maintenance(self, now: int) -> None:
+        placed = getattr(self, "_placed", None)
+        if placed is None or placed.empty:
+            return
+        limit = (now + to_steps(self.settings.freeze, self.g)) * self.g
+        for r in placed.itertuples(index=False):
+            job = next((j for j in self.jobs_open if j.id == r.job), None)
+            if job is None or r.start_min > limit or r.start_min < now * self.g:
+                continue
+            got = self.sim.close_now(
+                job.link, to_steps(r.start_min, self.g), to_steps(r.end_min, self.g)
+            )
+            if got is not None and (got[1] - got[0]) * self.g >= job.duration_min - 1e-9:
+                self.jobs_open.remove(job)
+                self.jobs_placed.append(
+                    {"job": job.id, "link": job.link, "start_min": got[0] * self.g,
+                     "end_min": got[1] * self.g}
+                )  # fmt: skip
+
+    def cycles_table(self) -> pd.DataFrame:
+        return pd.DataFrame([r.row() for r in self.records], columns=CYCLE_COLUMNS)
+
+    def summary(self) -> dict:
+        """The replay's KPIs and the validation of the executed shift."""
+        executed = self.sim.executed()
+        report = validate(self.sim.executed_scenario(), executed)
+        trains = self.sim.trains_table()
+        times = [r.solve_s for r in self.records] or [0.0]
+        return {
+            "scenario": self.scenario.name,
+            "cycles": len(self.records),
+            "end_min": self.now * self.g,
+            "solve_s": {
+                "max": max(times),
+                "median": statistics.median(times),
+                "mean": statistics.fmean(times),
+            },
+            "loads_done": int((executed["activity"] == "load").sum()),
+            "trains": trains["status"].value_counts().to_dict(),
+            "executed_validation": report.to_dict(),
+            "possessions_happened": [
+                {"link": li, "start_min": a, "end_min": b}
+                for li, a, b in self.sim.closures + self.sim.maintenance
+            ],
+            "maintenance_placed": self.jobs_placed,
+            "maintenance_unplaced": [j.id for j in self.jobs_open],
+            "events": [e.model_dump() for e in self.events],
+            "settings": self.settings.__dict__,
+        }
+
+
+def run_replay(scenario: Scenario, settings: OnlineSettings | None = None, **kw) -> ReplaySession:
+    """Replay a whole shift; returns the finished session."""
+    session = ReplaySession(scenario, settings or OnlineSettings(), **kw)
+    while not session.done:
+        session.step()
+    return session

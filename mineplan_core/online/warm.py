@@ -1,0 +1,94 @@
+"""The warm start of a cycle: the last published plan, shifted and repaired.
+
+Each train's committed movements and then its last published plan (already in
+absolute time, so "shifting" is only re-reading it on the new cycle's clock) are
+looked up arc by arc in the new model (`pathmap.py`) as far as they still fit.
+Trains are laid down committed-furthest-ahead first, then those whose old plan
+survives, each completed by prioritised planning (`heuristics.greedy.plan_train`) around the
+others, its old prefix kept: the repair re-routes only where reality diverged.
+The vector is feasible by construction; `plan_scenario` checks it again and uses
+it only if it beats a plan from scratch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..formulation import Formulation
+from ..heuristics.greedy import Reservations, plan_train
+from ..timespace import CANCEL, SKIP, START
+from .adjust import begin
+from .cycle_model import CycleModel
+from .model import Action, Move
+from .pathmap import CandidateIndex, Mapped, map_rows
+
+
+def _rows(model: CycleModel, train: str, actions: list[Action]) -> list[Move]:
+    e = model.entries[train]
+    out = [m for _, m in sorted(e.forced, key=lambda x: x[1].start)]
+    d = model.origin
+    for a in actions:
+        if a.start - d >= e.free_at:
+            out += [Move(m.activity, m.resource, m.from_node, m.to_node, m.start - d, m.end - d)
+                     for m in a.moves]  # fmt: skip
+    return out
+
+
+def _constrained(form: Formulation, legs: list[int], res: Reservations, prefix: Mapped):
+    """Cheapest path for the train that keeps `prefix` (its candidates up to prefix.t)."""
+    c = form.ts.cand
+    keep = np.zeros(len(c), dtype=bool)
+    keep[prefix.chosen] = True
+    mine = np.isin(c.leg, legs)
+    block = mine & ~keep & (c.t0 < prefix.t)
+    starts = [i for i in prefix.chosen if c.kind[i] == START and c.leg[i] == legs[0]]
+    if starts:
+        block |= (c.leg == legs[0]) & (c.kind == START) & (c.t0 != c.t0[starts[0]])
+    saved = res.blocked.copy()
+    res.blocked |= block
+    path = plan_train(form, legs, res)
+    res.blocked = saved
+    return path
+
+
+def repaired_warm_start(
+    form: Formulation, model: CycleModel, previous: dict[str, list[Action]]
+) -> np.ndarray:
+    """A full 0/1 vector: every train's old plan where it still fits, repaired elsewhere."""
+    ix = CandidateIndex(form.ts)
+    c = form.ts.cand
+    res = Reservations.empty(form)
+    x = np.zeros(form.n_vars)
+    prefixes: dict[str, Mapped] = {}
+    for train, e in model.entries.items():
+        if train not in ix.by_train:
+            continue
+        start = begin(ix, e)
+        if not start.ok:
+            continue
+        rows = _rows(model, train, previous.get(train, []))
+        prefixes[train] = map_rows(ix, train, start, rows)
+
+    # trains committed furthest ahead first: nobody planned before them can then take
+    # what their committed movements hold (those of others end before they are free)
+    def key(t: str) -> tuple:
+        e = model.entries[t]
+        return (-e.free_at if e.forced else 0, not prefixes[t].ok, e.arrive, t)
+
+    order = sorted(prefixes, key=key)
+    order += [t for t in ix.by_train if t not in prefixes]
+    for train in order:
+        legs = ix.by_train[train]
+        prefix = prefixes.get(train)
+        path = None
+        if prefix is not None and not res.blocked[prefix.chosen].any():
+            path = _constrained(form, legs, res, prefix)
+            lost = (c.kind[path] == SKIP) & (c.leg[path] == legs[0])
+            if lost.any() or (c.kind[path] == CANCEL).any():
+                path = None
+        if path is None:
+            path = plan_train(form, legs, res)
+        x[path] = 1.0
+        res.reserve(path)
+    x[form.n_x :] = res.y_values()
+    return x
