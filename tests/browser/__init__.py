@@ -1,0 +1,1 @@
+"""Browser tests and screenshots of the dashboard in real headless Chromium."""
