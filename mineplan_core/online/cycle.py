@@ -14,8 +14,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
 import pandas as pd
 
+from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS, Plan
 from ..solve import PlanResult, plan_scenario
 from ..validate import ValidationReport, validate
 from .adjust import AdjustNotes, cycle_adjustment
@@ -36,8 +38,8 @@ class OnlineSettings:
     mip_gap: float = 0.01
     method: str = "auto"
     warm_start: bool = True
-    stability_shift: float = 1.0  # per minute a departure or loading moves
-    stability_route: float = 10.0  # per link a train's route changes to
+    stability_shift: float = 0.25  # per minute a departure or loading moves
+    stability_route: float = 3.0  # per link a train's route changes to
 
     @property
     def freeze(self) -> float:
@@ -150,9 +152,12 @@ def plan_cycle(
 
     use_warm = settings.warm_start and previous is not None
     left = max(0.2, budget - (time.perf_counter() - t0))
-    result = plan_scenario(
-        model.scenario, time_limit_s=left, adjust=adjust, warm_start=warm if use_warm else None
-    )
+    if model.scenario.trains:
+        result = plan_scenario(
+            model.scenario, time_limit_s=left, adjust=adjust, warm_start=warm if use_warm else None
+        )
+    else:  # nothing to plan (the core's time-space build needs a train)
+        result = _nothing_to_plan(model)
     holds = hold_points(shift)
     actions = publish_actions(model, result.schedule, holds)
     fut = future_rows(state, actions)
@@ -169,6 +174,15 @@ def plan_cycle(
     return CycleOutcome(
         published, result, model, solve_s, changes, report, notes, seen.get("objective"), info
     )
+
+
+def _nothing_to_plan(model: CycleModel) -> PlanResult:
+    empty = pd.DataFrame(columns=SCHEDULE_COLUMNS)
+    legs = pd.DataFrame(columns=["train", "leg", "status", "start_min", "end_min"])
+    plan = Plan(empty, legs, pd.DataFrame(columns=TRAINS_COLUMNS))
+    summary = {"status": "optimal", "method": "nothing to plan", "objective": 0.0,
+               "bound": 0.0, "gap": 0.0, "n_vars": 0, "total_s": 0.0}  # fmt: skip
+    return PlanResult(model.scenario, plan, ValidationReport(), summary, np.zeros(0), None)
 
 
 def _renumber(df: pd.DataFrame) -> pd.DataFrame:

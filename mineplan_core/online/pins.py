@@ -8,8 +8,9 @@ reports; pins in the past are dropped.
 
 * `PinDeparture(train, node, at_min)`: the train leaves `node` at `at_min` (on its
   next pass, or on leg `leg`);
-* `PinMeet(train_a, train_b, link, at_min)`: at `at_min` both trains are on the
-  section of `link` (its main line or passing siding), so they cross there.
+* `PinMeet(train_a, train_b, link, at_min)`: during the minute from `at_min` both
+  trains are on the section of `link` (its main line or passing siding), so they
+  cross there.
 
 `find_meets` lists the crossings of a plan, which is where pins are set from.
 """
@@ -97,11 +98,12 @@ def _meet(ts, model, ix, pin: PinMeet, forbid, notes) -> None:
     for train in (pin.train_a, pin.train_b):
         legs = _real_legs(model, ix, train)
         mine = np.isin(c.leg, legs)
-        covers = (c.kind == MOVE) & (c.t0 < tau) & (c.t1 >= tau)
+        # on the section during [tau, tau + 1): the schedule's half-open reading
+        covers = (c.kind == MOVE) & (c.t0 <= tau) & (c.t1 > tau)
         forbid |= mine & covers & ~np.isin(link_of, links)
-        forbid |= mine & (c.kind == START) & (c.leg == legs[0]) & (c.t0 >= tau)
+        forbid |= mine & (c.kind == START) & (c.leg == legs[0]) & (c.t0 > tau)
         sinks = np.isin(c.kind, [HORIZON, CANCEL]) | ((c.kind == COMPLETE) & (c.leg == legs[-1]))
-        forbid |= mine & sinks & (c.t0 < tau)
+        forbid |= mine & sinks & (c.t0 <= tau)
 
 
 def pin_forbids(ts: TimeSpace, model: CycleModel, ix: CandidateIndex, pins: list) -> tuple:
