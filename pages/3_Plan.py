@@ -128,6 +128,8 @@ def solve_now() -> None:
     """Solve the current scenario with a live status box; keep the plan in the session."""
     scenario = ss["scenario"]
     log: list[str] = []
+    title = {"label": "Solving …"}
+    limit = scenario.solver.time_limit_s
     with st.status("Solving …", expanded=True) as box:
         lines = st.empty()
 
@@ -135,11 +137,18 @@ def solve_now() -> None:
             line = progress_text(phase, message, objective, bound, gap)
             if not log or log[-1] != line:
                 log.append(line)
-            box.update(label=status_label(phase, objective, bound, gap))
+            title["label"] = status_label(phase, objective, bound, gap)
+            box.update(label=f"{title['label']} …", expanded=True)
             lines.markdown("\n".join(f"- {x}" for x in log[-10:]))
 
+        def tick(seconds: float) -> None:
+            box.update(
+                label=f"{title['label']} — {seconds:.0f} s of at most {limit:g} s …",
+                expanded=True,
+            )
+
         try:
-            solved, cached = solve_live(scenario, report)
+            solved, cached = solve_live(scenario, report, tick)
         except Exception as exc:  # a solver failure is a message, not a traceback
             box.update(label="The solver failed", state="error", expanded=True)
             st.error(f"The solver stopped with an error: {exc}")

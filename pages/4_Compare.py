@@ -1,5 +1,7 @@
 """Compare: two plans of this session side by side — what changed and what it did."""
 
+from pathlib import Path
+
 import pandas as pd
 import streamlit as st
 
@@ -27,7 +29,12 @@ if len(plans) < 2:
     st.info(
         "Solve at least two plans to compare them. A what-if in three steps: solve a "
         "scenario on **Plan**; change something on **Network** or **Trains** (a siding's "
-        "capacity, a departure time); solve again and come back here.",
+        "capacity, a departure time); solve again and come back here."
+        + (
+            " Plans saved in the library can be sent here from the **Experiments** page."
+            if any(Path(__file__).parent.glob("*Experiment*.py"))
+            else ""
+        ),
         icon=":material/info:",
     )
     if plans:

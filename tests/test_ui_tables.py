@@ -133,7 +133,7 @@ def test_fill_shift_alternates_depots_and_loadouts():
     assert df["id"].tolist() == ["T02", "T03", "T04", "T05"]
     assert df["depart_min"].tolist() == [30, 45, 60, 75]
     assert df["depart_node"].tolist() == ["A", "Z", "A", "Z"]
-    assert df["stops"].tolist()[:2] == ["G1, A, G2, A", "G2, Z, G1, Z"]
+    assert df["stops"].tolist()[:2] == ["G1 → A → G2 → A", "G2 → Z → G1 → Z"]
     with pytest.raises(ValueError):
         fill_shift(2, 10, 0, [], ["G"])
     assert next_train_ids(["T01", "T03"], 2) == ["T02", "T04"]

@@ -173,7 +173,7 @@ def status_label(phase: str, objective, bound, gap) -> str:
         for name, v in (("incumbent", _val(objective)), ("gap", _val(gap, pct=True)))
         if v is not None
     ]
-    return words + (f" ({', '.join(parts)})" if parts else "") + " …"
+    return words + (f" ({', '.join(parts)})" if parts else "")
 
 
 def verdict(summary: dict) -> tuple[str, str]:

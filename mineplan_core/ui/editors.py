@@ -72,7 +72,9 @@ def train_columns(start_ids: list[str], clock: bool) -> dict:
         "depart_node": _pick("depart_node", start_ids, "Station or load-out it starts from"),
         "depart_min": _clock("depart_min", "Earliest departure", clock),
         "stops": _text(
-            "stops", "Places to visit in order, comma-separated, e.g. 'G, A'", width="large"
+            "stops",
+            "Places to visit in order, separated by commas or arrows, e.g. 'G, A' or 'G → A'",
+            width="large",
         ),
     }
 

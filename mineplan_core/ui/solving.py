@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import queue
 import threading
+import time
 from collections.abc import Callable
 from datetime import datetime
 
@@ -34,10 +35,15 @@ def solve_cached(scenario_json: str, _on_progress: Callable | None = None) -> di
 
 
 def solve_live(
-    scenario: Scenario, report: Callable[..., None], poll_s: float = 0.05
+    scenario: Scenario,
+    report: Callable[..., None],
+    tick: Callable[[float], None] | None = None,
+    poll_s: float = 0.05,
+    tick_s: float = 0.5,
 ) -> tuple[dict, bool]:
     """(solved, from_cache). `report(phase, message, objective, bound, gap)` is called
-    on this thread for every progress event while the solver works in another."""
+    on this thread for every progress event while the solver works in another, and
+    `tick(seconds so far)` every `tick_s` (the solver may be quiet for a while)."""
     events: queue.SimpleQueue = queue.SimpleQueue()
     box: dict = {}
     text = scenario.to_json()
@@ -52,8 +58,9 @@ def solve_live(
     ctx = get_script_run_ctx(suppress_warning=True)
     if ctx is not None:
         add_script_run_ctx(worker, ctx)
+    started = time.perf_counter()
     worker.start()
-    fresh = False
+    fresh, last_tick = False, started
     while True:
         alive = worker.is_alive()
         while not events.empty():
@@ -61,6 +68,10 @@ def solve_live(
             report(*events.get())
         if not alive:
             break
+        now = time.perf_counter()
+        if tick is not None and fresh and now - last_tick >= tick_s:
+            tick(now - started)
+            last_tick = now
         worker.join(poll_s)
     if "error" in box:
         raise box["error"]

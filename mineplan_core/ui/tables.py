@@ -2,7 +2,7 @@
 
 `split_scenario` turns a scenario dict (`Scenario.model_dump(by_alias=True)`) into
 "meta" (name, time step, horizon, weights, solver) and four tables: nodes, links,
-possessions and trains (stops as text, "G, A"). `join_scenario` turns possibly
+possessions and trains (stops as text, "G → A"; commas work too). `join_scenario` turns possibly
 half-edited tables back into a dict for `parse_scenario`, skipping rows left
 completely empty, and says which table row each item came from, so
 `locate_problems` can turn `links[2].run_min: ...` into "Links row 3 (B-G) ...".
@@ -97,7 +97,7 @@ def split_scenario(data: dict) -> tuple[dict, dict[str, pd.DataFrame]]:
         for item in data.get(name) or []:
             row = {c: item.get(c) for c in cols}
             if name == "trains":
-                row["stops"] = ", ".join(item.get("stops") or [])
+                row["stops"] = " → ".join(item.get("stops") or [])
             rows.append(row)
         tables[name] = typed(name, pd.DataFrame(rows, columns=list(cols)))
     return meta, tables
@@ -304,7 +304,7 @@ def fill_shift(
                 "id": tid,
                 "depart_node": depot,
                 "depart_min": float(first_min + i * interval_min),
-                "stops": ", ".join(stops),
+                "stops": " → ".join(stops),
             }
         )
     return typed("trains", pd.DataFrame(rows))
