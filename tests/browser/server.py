@@ -56,7 +56,10 @@ def wait_healthy(url: str, proc: subprocess.Popen, log: Path, timeout_s: float =
 
 @contextlib.contextmanager
 def streamlit_server(log_path: Path) -> Iterator[str]:
-    """Run the app on a free 127.0.0.1 port, output to `log_path`; yields its base URL."""
+    """Run the app on a free 127.0.0.1 port, output to `log_path`; yields its base URL.
+
+    The scenario store (`MINEPLAN_DB`) is a fresh SQLite file beside the log, never the
+    repository's `var/`."""
     port = free_port()
     cmd = [
         sys.executable, "-m", "streamlit", "run", "app.py",
@@ -66,7 +69,11 @@ def streamlit_server(log_path: Path) -> Iterator[str]:
         "--browser.gatherUsageStats", "false",
         "--server.fileWatcherType", "none",
     ]  # fmt: skip
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env = {
+        **os.environ,
+        "PYTHONUNBUFFERED": "1",
+        "MINEPLAN_DB": str(Path(log_path).with_name("mineplan.db")),
+    }
     log = open(log_path, "wb")  # noqa: SIM115 - closed below, after the server
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
