@@ -235,12 +235,12 @@ class _Validator:
                 "of the scenario.",
             )  # fmt: skip
             return
-        if not r.to_node and r.end >= self.s.horizon_min - TOL:
+        cut_off = not r.to_node and r.end >= self.s.horizon_min - TOL
+        if cut_off and r.from_node in (link.from_, link.to):
             # still on the link when the horizon ends: direction from where it entered
-            if r.from_node in (link.from_, link.to):
-                direction = 1 if r.from_node == link.from_ else -1
-                self.runs[link.id].append((r.start, r.end, direction, r.train))
-                return
+            direction = 1 if r.from_node == link.from_ else -1
+            self.runs[link.id].append((r.start, r.end, direction, r.train))
+            return
         if (r.from_node, r.to_node) == (link.from_, link.to):
             need, direction = link.run_min, 1
         elif (r.from_node, r.to_node) == (link.to, link.from_):
