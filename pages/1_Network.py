@@ -11,7 +11,7 @@ from mineplan_core.ui.editors import (
     show_problems,
     table_editor,
 )
-from mineplan_core.ui.present import sized
+from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.tables import clock_ok, to_clock
 
 ss = shell.start()
@@ -68,7 +68,7 @@ else:
 with general:
     show_problems(state.problems_for(ss, None))
 map_slot.plotly_chart(
-    sized(network_map_figure(ss["scenario"]), 340),
+    sized(network_map_figure(ss["scenario"]), figure_height(present, "map"), presentation=present),
     key="network_map",
     config={"displaylogo": False},
 )

@@ -2,10 +2,11 @@
 
 import streamlit as st
 
-from mineplan_core.export import figure_html_bytes, schedule_csv_bytes, timetable_excel_bytes
+from mineplan_core.export import figure_html_bytes, schedule_csv_bytes
 from mineplan_core.kpis import fmt_time, plan_kpis, timetable
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import (
+    plan_highlights,
     plan_metrics,
     progress_text,
     route_options,
@@ -18,6 +19,7 @@ from mineplan_core.ui.editors import show_problems
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import (
     available_solver_names,
+    excel_cached,
     plan_figure,
     png_cached,
     scenario_of,
@@ -262,11 +264,7 @@ else:
                 },
             )
     with right:
-        loads = kpis["loads_by_loadout"]
-        st.markdown(
-            "**Loads per load-out:** "
-            + (" · ".join(f"{lo} **{k}**" for lo, k in loads.items()) if loads else "none")
-        )
+        st.markdown("\n".join(f"- {line}" for line in plan_highlights(kpis, trains, shift)))
         if violations:
             st.markdown("**Validator findings** (red crosses in the diagram):")
             st.markdown(
@@ -325,9 +323,11 @@ else:
     st.subheader("Timetable")
     table = timetable(schedule, shift)
     ids = list(dict.fromkeys(table["train"]))
-    pick = st.segmented_control(
-        "Train", ["All trains", *ids], default="All trains", key=f"tt_{plan['id']}"
-    )
+    pick = None
+    if not present:
+        pick = st.segmented_control(
+            "Train", ["All trains", *ids], default="All trains", key=f"tt_{plan['id']}"
+        )
     if pick and pick != "All trains":
         table = table[table["train"] == pick]
     st.dataframe(
@@ -361,15 +361,20 @@ else:
             on_click="ignore",
             key="dl_csv",
         )
-        d[1].download_button(
-            "Timetable (Excel)",
-            timetable_excel_bytes(sc, schedule, trains, summary, shift_start=shift),
-            file_name=f"timetable_{tag}.xlsx",
-            mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet",
-            icon=":material/grid_on:",
-            on_click="ignore",
-            key="dl_xlsx",
-        )
+        try:
+            workbook = excel_cached(plan["scenario_json"], schedule, trains, summary, shift)
+        except Exception as exc:  # an export problem must not take the page down
+            d[1].warning(f"No timetable workbook: {exc}")
+        else:
+            d[1].download_button(
+                "Timetable (Excel)",
+                workbook,
+                file_name=f"timetable_{tag}.xlsx",
+                mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet",
+                icon=":material/grid_on:",
+                on_click="ignore",
+                key="dl_xlsx",
+            )
         figures = {
             "Time-distance diagram": ("time_distance", td),
             "Time-space network": ("time_space", ts),
@@ -405,6 +410,8 @@ else:
                 with row[3], st.spinner("Rendering the PNG (a few seconds) …"):
                     try:
                         pngs[png_key] = png_cached(sized(fig, 900).to_json(), 1600, 900)
+                        for old in list(pngs)[:-8]:  # keep the session small
+                            del pngs[old]
                     except Exception as exc:  # no browser for kaleido, say
                         row[3].error(f"PNG export failed: {exc}")
                     else:

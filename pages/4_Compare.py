@@ -77,6 +77,7 @@ else:
     kb = plan_kpis(sb, b["schedule"], b["trains"]) | b["summary"]
     rows = comparison_rows(ka, kb)
     top = {r["metric"]: r for r in rows}
+    st.markdown("**Plan B, and its change from plan A**")
     m = st.columns(5)
     for col, (name, inverse) in zip(
         m,
@@ -92,7 +93,7 @@ else:
         r = top[name]
         same = r["change"] is None or r["change_text"] == "±0"
         col.metric(
-            f"{name} (B)",
+            name,
             r["B_text"],
             delta="same as A" if same else _tidy(r["change"]),
             delta_description=None if same else "vs plan A",

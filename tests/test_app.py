@@ -352,7 +352,7 @@ def test_compare_shows_what_changed_and_both_diagrams_on_the_same_axes(at):
     assert "Changed since #1: Links B-G-loop · capacity: 1 → 2" in texts(at.caption)
     go(at, "Compare")
     assert "Links B-G-loop · capacity: 1 → 2" in texts(at.markdown)
-    assert "Trains completed (B)" in metrics(at)
+    assert metrics(at)["Trains completed"] == "3"
     figs = charts(at)
     a, b = figs["compare_a"], figs["compare_b"]
     assert len(train_traces(a)) == len(train_traces(b)) == 3

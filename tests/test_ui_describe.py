@@ -113,3 +113,30 @@ def test_sized_scales_fonts_only_in_presentation():
     big = sized(fig, 700, presentation=True)
     assert big.layout.font.size > 13 and big.data[0].textfont.size > 10
     assert legend_below(go.Figure()).layout.legend.y < 0
+
+
+def test_plan_highlights_name_the_last_train_the_longest_wait_and_the_missing():
+    """The sentences say how many complete, who finishes last and waits most, and list
+    cancelled and still-running trains."""
+    import pandas as pd
+
+    from mineplan_core.ui.describe import plan_highlights
+
+    trains = pd.DataFrame(
+        {
+            "train": ["T1", "T2", "T3", "T4"],
+            "status": ["completed", "completed", "cancelled", "en_route"],
+            "finish_min": [50.0, 75.0, float("nan"), float("nan")],
+        }
+    )
+    kpis = {
+        "wait_by_train": pd.DataFrame({"train": ["T1", "T2"], "wait_min": [3.0, 9.0]}),
+        "total_wait_min": 12.0,
+        "loads_by_loadout": {"G": 2},
+    }
+    lines = plan_highlights(kpis, trains)
+    assert lines[0] == "**2 of 4** trains complete their trips. The last, T2, finishes at T+1:15."
+    assert "most T2 (9 min)" in lines[1]
+    assert "Cancelled: **T3**." in lines and "Still running at the end: **T4**." in lines
+    no_wait = plan_highlights({**kpis, "total_wait_min": 0.0}, trains)
+    assert "No train waits anywhere." in no_wait

@@ -208,7 +208,7 @@ COMPARED = (
     ("objective", "Objective", -1, False),
     ("bound", "Bound", 0, False),
     ("gap", "Gap (%)", -1, True),
-    ("total_s", "Solve time (s)", -1, False),
+    ("total_s", "Solve time (s)", 0, False),  # mostly the time limit: no verdict
 )
 
 
@@ -303,3 +303,34 @@ def train_status_table(trains, kpis: dict, shift_start: datetime | None = None):
     ]
     out["waiting_min"] = [float(waits.get(t, 0.0)) for t in trains["train"]]
     return out.reset_index(drop=True)
+
+
+def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> list[str]:
+    """A few sentences a manager reads first: completion, the last arrival, who waits
+    most, loads, and any train cancelled or still running at the horizon end."""
+    n = len(trains)
+    done = trains[trains["status"] == "completed"]
+    out = [f"**{len(done)} of {n}** trains complete their trips."]
+    if len(done):
+        last = done.loc[done["finish_min"].astype(float).idxmax()]
+        out[0] += (
+            f" The last, {last['train']}, finishes at {fmt_time(last['finish_min'], shift_start)}."
+        )
+    waits = kpis["wait_by_train"]
+    total = kpis["total_wait_min"]
+    if total > 0 and len(waits):
+        worst = waits.loc[waits["wait_min"].idxmax()]
+        out.append(
+            f"Waiting: **{number_text(total)} min** in all; most {worst['train']} "
+            f"({number_text(worst['wait_min'])} min)."
+        )
+    else:
+        out.append("No train waits anywhere.")
+    loads = kpis.get("loads_by_loadout") or {}
+    if loads:
+        out.append("Loads: " + ", ".join(f"{lo} **{k}**" for lo, k in loads.items()) + ".")
+    for status, words in (("cancelled", "Cancelled"), ("en_route", "Still running at the end")):
+        ids = trains.loc[trains["status"] == status, "train"].tolist()
+        if ids:
+            out.append(f"{words}: **{', '.join(map(str, ids))}**.")
+    return out

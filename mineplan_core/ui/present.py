@@ -30,7 +30,7 @@ html { font-size: 19px; }
 """
 
 FIGURE_HEIGHT = {"normal": 560, "presentation": 760}
-MAP_HEIGHT = {"normal": 420, "presentation": 560}
+MAP_HEIGHT = {"normal": 470, "presentation": 600}
 
 
 def css(presentation: bool) -> str:

@@ -21,7 +21,7 @@ import plotly.io as pio
 import streamlit as st
 from streamlit.runtime.scriptrunner import add_script_run_ctx, get_script_run_ctx
 
-from ..export import figure_png_bytes
+from ..export import figure_png_bytes, timetable_excel_bytes
 from ..plots import gantt_figure, network_map_figure, time_distance_figure, time_space_figure
 from ..scenario import Scenario, parse_scenario
 from ..solve import plan_scenario
@@ -130,3 +130,17 @@ def plan_figure(
 def scenario_of(scenario_json: str) -> Scenario:
     """The Scenario of a stored plan (parsed once)."""
     return parse_scenario(scenario_json)
+
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def excel_cached(
+    scenario_json: str,
+    schedule: pd.DataFrame,
+    trains: pd.DataFrame,
+    summary: dict,
+    shift_start: datetime | None = None,
+) -> bytes:
+    """The timetable workbook of a plan, cached."""
+    return timetable_excel_bytes(
+        parse_scenario(scenario_json), schedule, trains, summary, shift_start=shift_start
+    )
