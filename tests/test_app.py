@@ -380,3 +380,21 @@ def test_presentation_mode_hides_editing_and_enlarges_figures(at):
     assert not at.data_editor
     at.button(key="exit_presentation").click().run()
     assert not at.session_state["presentation"] and at.data_editor
+
+
+@pytest.mark.parametrize("page", ["Scenario", *PAGES])
+def test_every_page_loads_in_presentation_mode_without_editing_controls(at, page):
+    """On a slide no page has an editor, an upload or a Solve button, and none fails."""
+    load_case(at, 2)
+    go(at, "Plan")
+    solve(at)
+    solve(at)
+    at.session_state["presentation"] = True
+    if page == "Scenario":
+        at.switch_page("pages/0_Scenario.py").run()
+    else:
+        go(at, page)
+    assert not at.exception and at.title
+    assert not at.data_editor and not at.file_uploader
+    assert not [b for b in at.button if b.label in ("Solve", "Load", "Generate")]
+    assert [b.label for b in at.button] == ["Exit presentation"]
