@@ -40,6 +40,8 @@ class OnlineSettings:
     warm_start: bool = True
     stability_shift: float = 0.25  # per minute a departure or loading moves
     stability_route: float = 3.0  # per link a train's route changes to
+    #: delay band of the cycle model; None: exact reachability (the lookahead is short)
+    band_min: float | None = None
 
     @property
     def freeze(self) -> float:
@@ -154,7 +156,11 @@ def plan_cycle(
     left = max(0.2, budget - (time.perf_counter() - t0))
     if model.scenario.trains:
         result = plan_scenario(
-            model.scenario, time_limit_s=left, adjust=adjust, warm_start=warm if use_warm else None
+            model.scenario,
+            time_limit_s=left,
+            band_min=settings.band_min,
+            adjust=adjust,
+            warm_start=warm if use_warm else None,
         )
     else:  # nothing to plan (the core's time-space build needs a train)
         result = _nothing_to_plan(model)

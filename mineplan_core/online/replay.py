@@ -92,6 +92,27 @@ class ReplaySession:
         if isinstance(event, ev.LateDeparture):
             self.sim.trains[event.train].late += to_steps(event.minutes, self.g)
 
+    def delay(self, train: str, minutes: float) -> None:
+        """The dispatcher learns now that `train` cannot move for `minutes`."""
+        tr = self.sim.trains[train]
+        now_min = self.now * self.g
+        if tr.status == "pending" and tr.spec.depart_min > now_min:
+            self.inject(ev.LateDeparture(train=train, minutes=minutes))
+        else:
+            self.inject(ev.Hold(train=train, at_min=now_min, minutes=minutes))
+
+    def close_link(self, link: str, minutes: float) -> None:
+        """Close `link` from now for `minutes` (trains authorised over it clear it first)."""
+        now_min = self.now * self.g
+        self.inject(ev.CloseLink(link=link, start_min=now_min, end_min=now_min + minutes))
+
+    @property
+    def published(self) -> pd.DataFrame:
+        """The last published plan's timetable (empty before the first cycle)."""
+        if self.previous is None:
+            return pd.DataFrame(columns=self.sim.executed().columns)
+        return self.previous.schedule
+
     def step(self) -> CycleRecord:
         """Run one cycle at `now`, then simulate until the next one."""
         now, sim = self.now, self.sim
@@ -101,16 +122,16 @@ class ReplaySession:
             sim.book_ahead(now + to_steps(self.settings.freeze, self.g))
         self._commit_maintenance(now)
         self.pins = [p for p in self.pins if p.at_min >= now * self.g]
-        outcome = plan_cycle(
-            self.scenario,
-            sim.state(),
-            self.settings,
+        #: what this cycle was planned from (a benchmark re-plans it another way)
+        self.last_inputs = dict(
+            state=sim.state(),
             executed=sim.executed(),
             executed_scenario=sim.executed_scenario(),
             previous=self.previous,
-            pins=self.pins,
-            possessions=self.requested,
+            pins=list(self.pins),
+            possessions=list(self.requested),
         )
+        outcome = plan_cycle(self.scenario, settings=self.settings, **self.last_inputs)
         sim.publish(outcome.published.actions)
         self.previous = outcome.published
         self._allocate(outcome)

@@ -1,0 +1,172 @@
+"""Live: replay a shift with a clock, re-planning every cycle; inject delays, close links, pin."""
+
+import json
+
+import streamlit as st
+
+from mineplan_core.generate import generate_scenario
+from mineplan_core.kpis import fmt_time
+from mineplan_core.online import OnlineSettings, PinDeparture, PinMeet, ReplaySession, find_meets
+from mineplan_core.online.authority import authorities_document, movement_authorities
+from mineplan_core.online.explain import why_waits
+from mineplan_core.online.plots import cycle_figure, live_figure
+from mineplan_core.ui import shell, state
+from mineplan_core.ui.present import figure_height, sized
+
+ss = shell.start()
+present = ss["presentation"]
+shift = state.shift_start(ss)
+
+st.title("Live")
+st.caption(
+    "A shift replayed minute by minute: every cycle the planner takes the railway as it is, "
+    "re-plans the lookahead from the last plan and publishes; the simulator executes it while "
+    "things go wrong. Executed movements are solid, the published plan dashed."
+)
+
+
+def new_session() -> None:
+    """Start a replay from the settings form."""
+    f = ss["live_form"]
+    if f["source"] == "Generated shift":
+        scenario = generate_scenario(
+            trains=f["trains"], hours=f["hours"], step_min=1, loops=3, loadouts=2, seed=f["seed"]
+        )
+    else:
+        scenario = ss["scenario"]
+    settings = OnlineSettings(
+        cycle_min=f["cycle"], lookahead_min=f["lookahead"], budget_s=f["budget"]
+    )
+    ss["live"] = ReplaySession(scenario, settings)
+
+
+with st.form("live_settings", border=True):
+    c = st.columns([1.6, 0.8, 0.8, 0.8, 0.9, 0.9, 0.9])
+    source = c[0].radio(
+        "Shift", ["Generated shift", "Current scenario"], horizontal=True, key="live_source"
+    )
+    trains = c[1].number_input("Trains", 1, 30, 8, key="live_trains")
+    hours = c[2].number_input("Hours", 1.0, 24.0, 6.0, step=1.0, key="live_hours")
+    seed = c[3].number_input("Seed", 0, 999, 1, key="live_seed")
+    cycle = c[4].number_input("Cycle (min)", 1.0, 60.0, 5.0, step=1.0, key="live_cycle")
+    lookahead = c[5].number_input("Lookahead (min)", 10.0, 600.0, 120.0, step=10.0)
+    budget = c[6].number_input("Budget (s)", 0.5, 60.0, 5.0, step=0.5, key="live_budget")
+    if st.form_submit_button("Start the shift", type="primary"):
+        ss["live_form"] = dict(
+            source=source, trains=int(trains), hours=hours, seed=int(seed), cycle=cycle,
+            lookahead=lookahead, budget=budget,
+        )  # fmt: skip
+        new_session()
+
+session: ReplaySession | None = ss.get("live")
+if session is None:
+    st.info("Choose a shift and press **Start the shift**.")
+    shell.sidebar()
+    st.stop()
+
+scenario = session.scenario
+g = scenario.time_step_min
+
+# ---- the clock and its buttons ---------------------------------------------------------
+run = st.columns([1, 1, 1, 3])
+steps = 0
+if run[0].button("Next cycle", disabled=session.done, icon=":material/skip_next:"):
+    steps = 1
+if run[1].button("Run 6 cycles", disabled=session.done, icon=":material/fast_forward:"):
+    steps = 6
+if run[2].button("Run to the end", disabled=session.done, icon=":material/last_page:"):
+    steps = 10_000
+if steps:
+    with st.spinner("Re-planning…"):
+        for _ in range(steps):
+            if session.done:
+                break
+            session.step()
+
+now_min = session.now * g
+executed = session.sim.executed()
+trains_table = session.sim.trains_table()
+k = st.columns(5)
+k[0].metric("Now", fmt_time(now_min, shift))
+k[1].metric("Cycles", len(session.records))
+k[2].metric("Loads done", int(((executed["activity"] == "load") &
+                               (executed["end_min"] <= now_min)).sum()))  # fmt: skip
+k[3].metric("Trains home", int((trains_table["status"] == "completed").sum()))
+last = session.records[-1] if session.records else None
+k[4].metric("Last solve", f"{last.solve_s:.2f} s" if last else "–")
+if session.done:
+    report = session.summary()["executed_validation"]
+    if report["ok"]:
+        st.success("Shift over: the executed timetable is conflict-free.", icon=":material/check:")
+    else:
+        st.error(f"Shift over: {len(report['violations'])} conflicts in the executed timetable.")
+
+# ---- disturbances ----------------------------------------------------------------------
+with st.expander("Make something go wrong now", icon=":material/warning:"):
+    d = st.columns([1, 1, 1, 0.2, 1, 1, 1])
+    who = d[0].selectbox("Train", [t.id for t in scenario.trains], key="live_delay_train")
+    late = d[1].number_input("Minutes", 1.0, 120.0, 10.0, step=1.0, key="live_delay_min")
+    if d[2].button("Delay the train", disabled=session.done):
+        session.delay(who, late)
+        st.toast(f"{who} held {late:g} min from {fmt_time(now_min, shift)}")
+    link = d[4].selectbox("Link", [x.id for x in scenario.links], key="live_close_link")
+    closed = d[5].number_input("Minutes", 5.0, 480.0, 30.0, step=5.0, key="live_close_min")
+    if d[6].button("Close the link", disabled=session.done):
+        session.close_link(link, closed)
+        st.toast(f"{link} closed from {fmt_time(now_min, shift)} for {closed:g} min")
+    st.caption("The next cycle learns of it and re-plans.")
+
+# ---- pins --------------------------------------------------------------------------------
+planned = session.published
+with st.expander(f"Pins ({len(session.pins)})", icon=":material/push_pin:"):
+    meets = find_meets(scenario, planned)
+    meets = meets[(meets["kind"] == "section") & (meets["end_min"] > now_min)]
+    p = st.columns([2, 1, 0.2, 1, 1, 1, 1])
+    labels = {
+        i: f"{r.train_a} × {r.train_b} on {r.place} at {fmt_time(r.start_min, shift)}"
+        for i, r in meets.iterrows()
+    }
+    pick = p[0].selectbox("Meet in the plan", list(labels), format_func=labels.get)
+    if p[1].button("Pin this meet", disabled=pick is None):
+        r = meets.loc[pick]
+        at = max(now_min + g, float(r.start_min))
+        session.pins.append(PinMeet(train_a=r.train_a, train_b=r.train_b, link=r.place, at_min=at))
+    t_pin = p[3].selectbox("Train", [t.id for t in scenario.trains], key="live_pin_train")
+    n_pin = p[4].selectbox("Leaves", [n.id for n in scenario.nodes if n.kind != "junction"])
+    m_pin = p[5].number_input("At minute", 0.0, scenario.horizon_min, now_min + 10, step=1.0)
+    if p[6].button("Pin departure"):
+        session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
+    for i, pin in enumerate(list(session.pins)):
+        cols = st.columns([5, 1])
+        cols[0].write(f"`{pin}`")
+        if cols[1].button("Remove", key=f"live_unpin_{i}"):
+            session.pins.remove(pin)
+            st.rerun()
+    if last is not None and last.outcome.notes.pins:
+        st.warning("; ".join(last.outcome.notes.pins))
+
+# ---- the diagram and the cycle log ----------------------------------------------------
+fig = live_figure(scenario, executed, planned, now_min, shift_start=shift, presentation=present)
+st.plotly_chart(sized(fig, figure_height(present)), key="live_td", config={"displaylogo": False})
+cycles = session.cycles_table()
+if not cycles.empty:
+    st.plotly_chart(cycle_figure(cycles, present), key="live_cycles")
+
+why, changes, auth, log = st.tabs(["Why it waits", "Changes", "Movement authorities", "Cycles"])
+with why:
+    future = planned[planned["end_min"] > now_min]
+    st.dataframe(why_waits(scenario, future), hide_index=True, width="stretch")
+with changes:
+    if last is None or not last.outcome.changes:
+        st.write("No change in the last cycle.")
+    else:
+        st.dataframe(last.outcome.changes, hide_index=True, width="stretch")
+with auth:
+    table = movement_authorities(scenario, planned, now_min)
+    st.dataframe(table, hide_index=True, width="stretch")
+    doc = json.dumps(authorities_document(table, now_min), indent=2)
+    st.download_button("Authorities (JSON)", doc, "authorities.json", "application/json")
+with log:
+    st.dataframe(cycles, hide_index=True, width="stretch")
+
+shell.sidebar()
