@@ -123,6 +123,11 @@ def solve_highs(
         bound = objective if status == "optimal" else -float("inf")
     else:
         bound = float(info.mip_dual_bound)
+        reported = float(info.objective_function_value)
+        if has_x and abs(reported - objective) > 1e-6 * max(1.0, abs(objective)):
+            # HiGHS 1.16 can lose track of a warm start through presolve and report an
+            # objective (and a bound) its returned point does not have: trust neither
+            bound, status = -float("inf"), "feasible"
     if status == "time_limit" and has_x and relative_gap(objective, bound) <= mip_rel_gap:
         status = "optimal"
     return SolveResult(

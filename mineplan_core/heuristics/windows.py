@@ -71,6 +71,7 @@ def improve_by_trains(
     from .greedy import train_order
 
     trains = train_order(form)
+    say("trains", f"re-planning groups of {group} trains", float(form.cost @ x), np.nan, np.nan)
     best = np.asarray(x, dtype=float).copy()
     objective = float(form.cost @ best)
     improved = 0
