@@ -41,8 +41,8 @@ SIZES = {
     "30 legs/12 h dense": ("gen", dict(trains=15, hours=12, interval_min=10)),
 }
 LIMIT_S = 60.0
-PLAIN_LIMIT_S = 240.0
-NAIVE_TIMEOUT_S = 150.0
+PLAIN_LIMIT_S = 120.0
+NAIVE_TIMEOUT_S = 90.0
 
 
 def scenario_for(name: str):
