@@ -150,6 +150,7 @@ class ReplaySession:
             self.on_cycle(record)
         self.now = now + self.cycle_steps
         sim.advance(self.now)
+        sim.settle(self.now)  # arrivals at the next cycle's instant count for `done`
         return record
 
     def _allocate(self, outcome: CycleOutcome) -> None:

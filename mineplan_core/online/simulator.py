@@ -145,6 +145,7 @@ class ShiftSimulator:
                 if tr.next_stop == len(stops):
                     tr.status, tr.finish = "done", a.end
                     tr.plan = []
+                    self.lock.close_visit(a.dest, a.end, tr.spec.id)
         if tr.booked and tr.booked[0].start <= t:
             tr.status = "moving" if tr.booked[0].kind == "hop" else "loading"
 
@@ -249,8 +250,16 @@ class ShiftSimulator:
             if c := lk.visit_conflict(m.to_node, m.end, m.end, tid):
                 return c
         last = moves[-1]
-        final = tr.next_stop == len(tr.spec.stops) - 1 and last.to_node == tr.spec.stops[-1]
+        final = self._ends_journey(tr, last.to_node)
         return lk.visit_conflict(last.to_node, last.end, last.end if final else None, tid)
+
+    def _ends_journey(self, tr: _Train, node: str | None) -> bool:
+        """Would arriving at `node` after the booked movements end the train's journey?"""
+        ns, stops = tr.next_stop, tr.spec.stops
+        for b in tr.booked:
+            if b.kind == "hop" and ns < len(stops) and b.dest == stops[ns]:
+                ns += 1
+        return ns == len(stops) - 1 and node == stops[-1]
 
     def _hop(self, tr: _Train, a: Action, s: int, t: int, depth: int) -> Action | None:
         moves, used = self._timed(tr, a, s)
@@ -285,7 +294,7 @@ class ShiftSimulator:
         for m in moves[:-1]:
             lk.open_visit(m.to_node, m.end, tid, m.end)
         last = moves[-1]
-        final = tr.next_stop == len(tr.spec.stops) - 1 and last.to_node == tr.spec.stops[-1]
+        final = self._ends_journey(tr, last.to_node)
         lk.open_visit(last.to_node, last.end, tid, last.end if final else None)
         self.done_events.update(used)
         return Action("hop", a.leg, a.node, moves)
