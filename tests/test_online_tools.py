@@ -139,3 +139,15 @@ def test_replay_cli_writes_its_files(tmp_path, line):
     assert summary["possessions_happened"][0]["link"] == "B-C-loop"
     auth = json.loads((out / "cycles" / "000" / "authorities.json").read_text())
     assert auth["format"].startswith("mineplan-movement-authority")
+
+
+def test_why_it_waits_on_a_plan_published_mid_shift(line):
+    """A plan published mid-shift: no train is said to wait before its rows begin."""
+    late = parse_events([{"type": "late_departure", "train": "T1", "minutes": 12}])
+    session = run_replay(line, FAST, events=late)
+    published = session.records[3].outcome.published.schedule  # at 15 min, T2 under way
+    waits = why_waits(line, published)
+    first = published.groupby("train")["start_min"].min()
+    for w in waits.itertuples(index=False):
+        assert w.start_min >= first[w.train] or w.leg == 1, w.message
+    assert not ((waits["train"] == "T2") & (waits["start_min"] < first["T2"])).any()

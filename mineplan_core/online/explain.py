@@ -143,13 +143,15 @@ def why_waits(scenario: Scenario, schedule: pd.DataFrame, min_wait: float = 0.0)
     """One row per wait of `schedule` with its cause (see the module docstring)."""
     ex = _Explainer(scenario, schedule)
     out = []
-    departs = {t.id: t.depart_min for t in scenario.trains}
+    departs = {t.id: (t.depart_min, t.depart_node) for t in scenario.trains}
     for train, rows in schedule.groupby("train", sort=False):
         rows = list(rows.sort_values(["start_min", "leg", "seq"]).itertuples(index=False))
         for i, r in enumerate(rows):
             waits = []
-            if i == 0 and r.activity == "run" and r.start_min > departs.get(train, 0) + 1e-9:
-                waits.append((r.leg, r.from_node, departs[train], r.start_min, i, False))
+            dep_min, dep_node = departs.get(train, (0.0, None))
+            first = i == 0 and r.leg == 1 and r.from_node == dep_node and r.activity == "run"
+            if first and r.start_min > dep_min + 1e-9:  # a late first departure
+                waits.append((r.leg, r.from_node, dep_min, r.start_min, i, False))
             if r.activity == "wait" and r.end_min > r.start_min:
                 waits.append((r.leg, r.resource, r.start_min, r.end_min, i + 1, False))
             if r.activity == "run" and scenario.link(r.resource).kind == "siding" and r.to_node:
