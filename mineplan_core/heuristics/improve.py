@@ -4,11 +4,11 @@ The LP relaxation of this model is tight (its bound within a few per cent of the
 optimum) while nearly all of a plain MIP's time goes into finding good plans. So
 the strategy, every step starting from the best plan so far (so never worse):
 
-1. the LP relaxation, for an honest bound, in a second thread (highspy releases
-   the GIL in run(), so this uses the second core) while this thread re-plans
-   small groups of trains on the heuristic plan (`windows.improve_by_trains`);
+1. the LP relaxation, for an honest bound; on large models in a second thread
+   (highspy releases the GIL in run(), so this uses the second core) while this
+   thread re-plans small groups of trains (`windows.improve_by_trains`);
 2. prioritised planning guided by the LP values (`greedy.lp_guided_greedy`);
-3. train-group re-planning again, then on large models time-window
+3. on large models, train-group re-planning again and time-window
    decomposition (`windows.improve_by_windows`);
 4. method "auto": the full MIP with reduced-cost fixing (an arc whose reduced
    cost exceeds incumbent - bound cannot be in a better plan), a portfolio of
@@ -85,7 +85,8 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
     if left() <= 0.05:
         return done()
     say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
-    if settings.parallel:
+    large = form.n_vars > LARGE_MODEL
+    if settings.parallel and large:
         with ThreadPoolExecutor(max_workers=1) as pool:
             job = pool.submit(_lp, form, left(), 1)
             stop = time.perf_counter() + 0.4 * left()
@@ -106,10 +107,12 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
         best.offer(guided, f"LP-guided prioritised planning (w={weight:g})")
     if best.gap() <= target or left() <= 0.05:
         return done()
-    x, k = improve_by_trains(form, best.x, time.perf_counter() + 0.4 * left(), settings, say)
-    best.offer(x, f"train groups ({k} improved)")
     rc = lp.reduced_costs if lp.reduced_costs is not None else np.zeros(form.n_vars)
-    if best.gap() > target and left() > 0.2 and form.n_vars > LARGE_MODEL:
+    if large and best.gap() > target and left() > 0.2:
+        # measured (bench/run.py): on large models the full MIP finds nothing in a
+        # minute, so the neighbourhoods do the work; on smaller ones they only delay it
+        x, k = improve_by_trains(form, best.x, time.perf_counter() + 0.3 * left(), settings, say)
+        best.offer(x, f"train groups ({k} improved)")
         stop = time.perf_counter() + 0.6 * left()
         x, k = improve_by_windows(form, best.x, stop, settings, say)
         best.offer(x, f"time windows ({k} improved)")
@@ -144,9 +147,13 @@ def _lp_support_mip(form, best: _Best, x_lp, rc, limit, settings, say, timings) 
         best.offer(sub.x, "lp_guided (MIP over the LP's support)")
 
 
-#: the portfolio raced on the two cores (bench/tune.py: restarts off was the
-#: fastest single setting at 30 legs, the defaults at 10 legs)
-PORTFOLIO = ({"seed": 0}, {"seed": 1, "options": {"mip_allow_restart": False}})
+#: the portfolio raced on the two cores: HiGHS from scratch (fastest to a proven
+#: optimum at 30 legs in bench/run.py) and HiGHS from the best plan with restarts
+#: off (the fastest warm-started setting in bench/tune.py)
+PORTFOLIO = (
+    {"seed": 0, "warm": False},
+    {"seed": 1, "warm": True, "options": {"mip_allow_restart": False}},
+)
 
 
 def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> None:
@@ -159,17 +166,22 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
         bound,
         np.nan,
     )
+    portfolio = PORTFOLIO if settings.parallel else PORTFOLIO[1:]
+    variants = [
+        {
+            "seed": v["seed"] + settings.seed,
+            "warm_start": best.x if v["warm"] else None,
+            "options": v.get("options"),
+        }
+        for v in portfolio
+    ]
     full = race_highs(
         form,
-        [
-            {**v, "seed": v["seed"] + settings.seed}
-            for v in PORTFOLIO[: 2 if settings.parallel else 1]
-        ],
+        variants,
         fix_zero=exact,
         time_limit_s=limit,
         mip_rel_gap=settings.mip_rel_gap,
         threads=settings.threads,
-        warm_start=best.x,
         on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, max(b, bound), g),
     )
     timings["handoff_s"] += full.handoff_s
