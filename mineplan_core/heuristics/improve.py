@@ -4,9 +4,9 @@ The LP relaxation of this model is tight (its bound within a few per cent of the
 optimum) while nearly all of a plain MIP's time goes into finding good plans. So
 the strategy, every step starting from the best plan so far (so never worse):
 
-1. the LP relaxation, for an honest bound; on large models in a second thread
-   (highspy releases the GIL in run(), so this uses the second core) while this
-   thread re-plans small groups of trains (`windows.improve_by_trains`);
+1. the LP relaxation, for an honest bound, in a second thread (highspy releases
+   the GIL in run(), so this uses the second core) while this thread re-plans
+   small groups of trains (`windows.improve_by_trains`) until the LP is done;
 2. prioritised planning guided by the LP values (`greedy.lp_guided_greedy`);
 3. on large models, train-group re-planning again and time-window
    decomposition (`windows.improve_by_windows`);
@@ -86,7 +86,7 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
         return done()
     say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
     large = form.n_vars > LARGE_MODEL
-    if settings.parallel and large:
+    if settings.parallel:
         with ThreadPoolExecutor(max_workers=1) as pool:
             job = pool.submit(_lp, form, left(), 1)
             stop = time.perf_counter() + 0.4 * left()
@@ -187,7 +187,7 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
     timings["handoff_s"] += full.handoff_s
     timings["solve_s"] += full.solve_s
     if full.has_solution:
-        best.offer(full.x, "mip (warm-started from the best plan)")
+        best.offer(full.x, "mip (HiGHS portfolio: from scratch and from the best plan)")
     if np.isfinite(full.bound):
         # the restricted model's bound holds for the full one: fixed arcs cannot help
         best.bound = max(bound, min(full.bound, best.objective))
