@@ -95,30 +95,22 @@ def plan_scenario(
     build_s = time.perf_counter() - t_start
     deadline = t_start + limit
     result, used, timings = _run(form, method, settings, deadline, warm_start, say)
-    plan = extract_plan(ts, result.x)
-    if (
-        band is not None
-        and _needs_wider_band(ts, plan, result.x)
-        and deadline - time.perf_counter() > 1
-    ):
-        # a cancelled train, or one held to its band's edge: widen the band once and
-        # re-solve from the same plan; keep whichever plan is better
-        say(
-            "build",
-            f"widening the delay band to {2 * band:g} min",
-            result.objective,
-            np.nan,
-            np.nan,
-        )
-        ts2, form2 = _build(scenario, 2 * band, adjust)
-        warm2 = map_solution(ts, result.x, form2)
-        res2, used2, _ = _run(form2, method, settings, deadline, warm2, say)
-        if res2.objective < result.objective - 1e-9:
-            ts, form, result, used = ts2, form2, res2, f"{used2}, band widened to {2 * band:g} min"
-            plan = extract_plan(ts, result.x)
     t_extract = time.perf_counter()
     plan = extract_plan(ts, result.x)
     extract_s = time.perf_counter() - t_extract
+    wider = band is not None and band < scenario.horizon_min
+    if wider and _needs_wider_band(ts, plan, result.x) and deadline - time.perf_counter() > 1:
+        # a cancelled train, or one held to its band's edge: widen the band once and
+        # re-solve from the same plan; keep whichever plan is better
+        say("build", f"widening the delay band to {2 * band:g} min", result.objective,
+            np.nan, np.nan)  # fmt: skip
+        ts2, form2 = _build(scenario, 2 * band, adjust)
+        res2, used2, _ = _run(
+            form2, method, settings, deadline, map_solution(ts, result.x, form2), say
+        )
+        if res2.objective < result.objective - 1e-9:
+            ts, form, result, used = ts2, form2, res2, f"{used2}, band widened to {2 * band:g} min"
+            plan = extract_plan(ts, result.x)
     t_val = time.perf_counter()
     report = validate(scenario, plan.schedule)
     validate_s = time.perf_counter() - t_val
