@@ -7,8 +7,9 @@ is formed (`timespace.Adjustment`):
 * a train's forced movements (`Entry.forced`) are reproduced arc by arc: every
   other candidate of its legs that starts before they end is removed;
 * a train does not move on its own before it is `ready` (a hold, a late train);
-* other trains keep clear of reserved movements: the links and loader they hold,
-  the junctions they pass at the instant they pass them;
+* other trains keep clear of reserved movements: the links and loader they hold
+  (a slow loading's extra time included), the junctions they pass at the instant
+  they pass them;
 * pins and the stability costs (`pins.py`, `stability.py`).
 """
 
@@ -96,19 +97,6 @@ def _reserve(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
                 forbid |= others & (c.dst == p) & (c.t1 == m.end)
 
 
-def _loader_extra(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
-    """A forced loading longer than the model's: nobody else loads in the extra time."""
-    c, net = ts.cand, ts.net
-    arc = np.maximum(c.arc, 0)
-    others = ~np.isin(c.leg, ix.by_train[e.train]) & (c.kind == MOVE)
-    rows = sorted((m for _, m in e.forced), key=lambda m: m.start)
-    for m, nxt in zip(rows, rows[1:], strict=False):
-        if m.activity == "load" and nxt.activity == "wait" and nxt.resource == m.resource:
-            g_in = net.arrival_place(m.resource)
-            load = others & (net.arc_kind[arc] == LOAD) & (c.src == g_in)
-            forbid |= load & (c.t0 < nxt.end) & (c.t1 > m.end)
-
-
 def cycle_adjustment(
     model: CycleModel,
     pins: list,
@@ -126,7 +114,6 @@ def cycle_adjustment(
         for e in model.entries.values():
             _force(ts, ix, e, forbid, notes)
             _reserve(ts, ix, e, forbid)
-            _loader_extra(ts, ix, e, forbid)
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
         return Adjustment(extra_cost=extra, forbid=forbid | pinned)

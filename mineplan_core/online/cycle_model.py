@@ -148,6 +148,7 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
             cut = i
     reserved, forced_actions = booked[: cut + 1], booked[cut + 1 :]
     forced: list[tuple[int, Move]] = []
+    reserved_loads: list[Action] = []
     if reserved:
         last = reserved[-1]
         node = last.dest if last.kind == "hop" else last.node
@@ -161,19 +162,25 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
         node, ns = ts.node, ts.next_stop
         if ts.train in load_at:  # loading now, or loaded: replay the loading on the loader
             first = load_at[ts.train]
-            length = steps(shift.node(node).loading_min, g)
-            if forced_actions and forced_actions[0].kind == "load":
-                real_end = forced_actions.pop(0).end
-            else:
-                real_end = now
+            if forced_actions and forced_actions[0].kind == "load":  # loading now
+                end = forced_actions.pop(0).end
+                forced.append((ns + 1, Move("load", node, node, node, first, end)))
+            else:  # loaded, standing in the loop until it leaves
+                end = first + steps(shift.node(node).loading_min, g)
+                forced.append((ns + 1, Move("load", node, node, node, first, end)))
+                if now > end:
+                    forced.append((ns + 1, Move("wait", node, node, node, end, now)))
             arrive = first
-            forced.append((ns + 1, Move("load", node, node, node, first, first + length)))
-            if real_end > first + length:
-                forced.append((ns + 1, Move("wait", node, node, node, first + length, real_end)))
         else:
             arrive = now
     for a in forced_actions:
         forced += [(a.leg, m) for m in a.moves]
+    # a loading longer than the model's (slow): nobody else loads in the extra time
+    for leg, m in forced:
+        length = steps(shift.node(m.resource).loading_min, g) if m.activity == "load" else 0
+        if m.activity == "load" and m.end - m.start > length:
+            extra = Move("load", m.resource, m.resource, m.resource, m.start + length, m.end)
+            reserved_loads.append(Action("load", leg, m.resource, [extra]))
     kind = "pending" if ts.status == "pending" and not reserved else "portal"
     stops = list(spec.stops[ns:]) if kind == "pending" else [node, *spec.stops[ns:]]
     d = origin
@@ -185,7 +192,10 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
         stops=stops,
         leg_offset=0 if kind == "pending" else ns - 1,
         forced=[(leg, _shift(m, d)) for leg, m in forced],
-        reserved=[Action(a.kind, a.leg, a.node, [_shift(m, d) for m in a.moves]) for a in reserved],
+        reserved=[
+            Action(a.kind, a.leg, a.node, [_shift(m, d) for m in a.moves])
+            for a in [*reserved, *reserved_loads]
+        ],
         ready=max(ts.ready, now) - d,
     )
     e.free_at = max([e.arrive, *[m.end for _, m in e.forced]])

@@ -6,8 +6,9 @@ looked up arc by arc in the new model (`pathmap.py`) as far as they still fit.
 Trains are laid down committed-furthest-ahead first, then those whose old plan
 survives, each completed by prioritised planning (`heuristics.greedy.plan_train`) around the
 others, its old prefix kept: the repair re-routes only where reality diverged.
-The vector is feasible by construction; `plan_scenario` checks it again and uses
-it only if it beats a plan from scratch.
+A train left with no way but cancelling is moved to the front and the pass
+repeated (twice at most). The vector is feasible by construction;
+`plan_scenario` checks it again and uses it only if it beats a plan from scratch.
 """
 
 from __future__ import annotations
@@ -56,9 +57,6 @@ def repaired_warm_start(
 ) -> np.ndarray:
     """A full 0/1 vector: every train's old plan where it still fits, repaired elsewhere."""
     ix = CandidateIndex(form.ts)
-    c = form.ts.cand
-    res = Reservations.empty(form)
-    x = np.zeros(form.n_vars)
     prefixes: dict[str, Mapped] = {}
     for train, e in model.entries.items():
         if train not in ix.by_train:
@@ -77,18 +75,43 @@ def repaired_warm_start(
 
     order = sorted(prefixes, key=key)
     order += [t for t in ix.by_train if t not in prefixes]
+    best, best_cost = None, np.inf
+    for _ in range(3):  # a train left without a plan goes first in the next pass
+        x, lost = _lay(form, ix, order, prefixes)
+        cost = float(form.cost @ x)
+        if cost < best_cost:
+            best, best_cost = x, cost
+        if not lost:
+            break
+        order = lost + [t for t in order if t not in lost]
+    return best
+
+
+def _lay(form: Formulation, ix: CandidateIndex, order: list[str], prefixes: dict):
+    """One pass of prioritised planning in `order`; (vector, trains cancelled)."""
+    c = form.ts.cand
+    res = Reservations.empty(form)
+    x = np.zeros(form.n_vars)
+    lost_trains = []
     for train in order:
         legs = ix.by_train[train]
         prefix = prefixes.get(train)
         path = None
         if prefix is not None and not res.blocked[prefix.chosen].any():
             path = _constrained(form, legs, res, prefix)
-            lost = (c.kind[path] == SKIP) & (c.leg[path] == legs[0])
-            if lost.any() or (c.kind[path] == CANCEL).any():
+            if _lost(c, path, legs):
                 path = None
         if path is None:
             path = plan_train(form, legs, res)
+        if _lost(c, path, legs):
+            lost_trains.append(train)
         x[path] = 1.0
         res.reserve(path)
     x[form.n_x :] = res.y_values()
-    return x
+    return x, lost_trains
+
+
+def _lost(c, path: np.ndarray, legs: list[int]) -> bool:
+    """Is the train cancelled or not run on this path?"""
+    skipped = (c.kind[path] == SKIP) & (c.leg[path] == legs[0])
+    return bool(skipped.any() or (c.kind[path] == CANCEL).any())
