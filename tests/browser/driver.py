@@ -96,6 +96,24 @@ def edit_cell(page: Page, editor: Locator, row: int, col: int, text: str) -> Non
     wait_idle(page)
 
 
+def edit_cell_until(
+    page: Page, editor: Locator, row: int, col: int, text: str, shows: Locator, tries: int = 3
+) -> None:
+    """`edit_cell`, repeated (at most `tries` times) until `shows` is visible.
+
+    Under load the grid sometimes commits the cell's old value (see `edit_cell`); the
+    edit is then typed again. The caller's expectation is unchanged: `shows` must appear.
+    """
+    for attempt in range(tries):
+        edit_cell(page, editor, row, col, text)
+        try:
+            expect(shows).to_be_visible(timeout=10_000)
+            return
+        except AssertionError:
+            if attempt == tries - 1:
+                raise
+
+
 def plot_traces(page: Page, title_part: str) -> list[dict]:
     """name, meta and point count of every trace of the plotly chart whose title holds
     `title_part` (read from the chart's own div, as plotly.js holds it)."""

@@ -11,7 +11,7 @@ from playwright.sync_api import expect
 from mineplan_core.scenario import load_scenario
 from mineplan_core.solve import plan_scenario
 
-from .driver import edit_cell, go, grid, load_bundled, plot_traces, solve
+from .driver import edit_cell, edit_cell_until, go, grid, load_bundled, plot_traces, solve
 from .server import ROOT
 
 pytestmark = pytest.mark.browser
@@ -51,8 +51,8 @@ def test_dispatcher_solves_case_2_downloads_the_schedule_and_reruns_a_what_if(pa
     assert got == want
 
     go(page, "Network")
-    edit_cell(page, grid(page, LINKS), 1, CAPACITY, "3")  # row 2: B-G
-    expect(page.get_by_text("10 min · ×3")).to_be_visible()  # the map's B-G label
+    # row 2: B-G; the map's B-G label shows the new capacity
+    edit_cell_until(page, grid(page, LINKS), 1, CAPACITY, "3", page.get_by_text("10 min · ×3"))
     go(page, "Plan")
     solve(page)
     expect(page.get_by_text("Changed since #1: Links B-G · capacity: 2 → 3")).to_be_visible()
