@@ -1,13 +1,16 @@
 """Benchmark of online re-planning: the 30-leg, 12-hour, 1-minute shift at 5-minute cycles.
 
-    python bench/replay.py                 # about 5-10 minutes on 2 cores
-    python bench/replay.py --budget 8      # a tighter solve budget per cycle
-    python bench/replay.py --no-shadow     # skip the paired cold solves
+    python bench/replay.py                 # about 7 minutes on 2 cores
+    python bench/replay.py --budget 30     # the product's default budget (10 % of a cycle)
+    python bench/replay.py --no-shadow     # the product only (about 2 minutes)
 
 Scenario: `generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2,
 seed=1)` (15 trains depot -> load-out -> depot = 30 legs). Disturbances: a script
 drawn with `--seed` over the busy first five hours (late departures, slow runs,
 slow loadings, two link closures), printed below the table.
+
+Each cycle solves within an 8-second budget (the issue's target is a maximum under
+10 s; the product's default, 10 % of a 5-minute cycle, is 30 s: `--budget 30`).
 
 Measured:
 * per-cycle time of the whole cycle (state -> cycle scenario -> solve -> publish ->
@@ -116,7 +119,7 @@ def main() -> int:
     from mineplan_core.online.cycle import plan_cycle
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--budget", type=float, default=None, help="s per cycle (10 %% of cycle)")
+    p.add_argument("--budget", type=float, default=8.0, help="s per cycle (default 8)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--no-shadow", action="store_true", help="skip the paired cold solves")
     p.add_argument("--offline-limit", type=float, default=60.0)

@@ -75,6 +75,7 @@ class ReplaySession:
         self.records: list[CycleRecord] = []
         self.jobs_open = list(self.maintenance)
         self.jobs_placed: list[dict] = []
+        self._placed: pd.DataFrame | None = None  # the latest allocation of open jobs
         self.requested: list[tuple[str, float, float]] = []
 
     @property
@@ -168,7 +169,7 @@ class ReplaySession:
                     self.requested.append((job.link, start, start + job.duration_min))
 
     def _commit_maintenance(self, now: int) -> None:
-        placed = getattr(self, "_placed", None)
+        placed = self._placed
         if placed is None or placed.empty:
             return
         limit = (now + to_steps(self.settings.freeze, self.g)) * self.g
