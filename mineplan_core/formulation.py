@@ -17,7 +17,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 
 from .network import LOAD
-from .timespace import COMPLETE, MOVE, SINK, SKIP, SOURCE, START, TimeSpace
+from .timespace import COMPLETE, MOVE, MOVING, SINK, SKIP, SOURCE, START, TimeSpace
 
 
 @dataclass
@@ -191,8 +191,9 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
     tracks, a load-out's entry + exit = its loop) and the group's capacity is the
     node's `tracks` or `loop_capacity`. Inbound arcs are arrivals and waits into
     the step; a load-out also counts the trains mid-loading (t0 < q < t1), so the
-    row is the number of trains standing there at q. Start arcs of later legs are
-    the same train continuing, so only first legs' starts count.
+    row is the number of trains standing there at q (a loading the plan's end cuts
+    off, up to and including the end). Start arcs of later legs are the same train
+    continuing, so only first legs' starts count.
     """
     c, net = ts.cand, ts.net
     n1 = ts.n_steps + 1
@@ -203,9 +204,9 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
     keys = [group_of[c.dst[inflow]] * n1 + c.t1[inflow]]
     cols = [inflow]
     load = np.flatnonzero(
-        (c.kind == MOVE) & (np.where(c.arc >= 0, net.arc_kind[c.arc], -1) == LOAD)
+        np.isin(c.kind, MOVING) & (np.where(c.arc >= 0, net.arc_kind[c.arc], -1) == LOAD)
     )
-    inner = c.t1[load] - c.t0[load] - 1
+    inner = c.t1[load] - c.t0[load] - (c.kind[load] == MOVE)
     if inner.sum() > 0:
         rep = np.repeat(load, inner)
         off = np.arange(inner.sum()) - np.repeat(np.cumsum(inner) - inner, inner) + 1
@@ -237,20 +238,28 @@ def add_track_capacity(rows: _Rows, ts: TimeSpace) -> None:
     Paper: arc capacity over each link's identical-arc set, both directions in one
     set, which keeps opposing trains apart on capacity-1 track. Resources are the
     segments of a line (between dummy nodes), a whole siding (its halves and its
-    waiting), and a load-out's loader.
+    waiting), a load-out's loader, and a whole line where its segments alone would
+    hold more trains than its capacity (a capacity-3 link only 2 steps long).
     """
     c, net = ts.cand, ts.net
     n1 = ts.n_steps + 1
     res_cap = np.array([r.capacity for r in net.resources], dtype=np.float64)
-    arc_res = np.full(net.n_arcs, -1, dtype=np.int64)
-    for a, res in enumerate(net.arc_resources):
-        if res:
-            (arc_res[a],) = res  # every arc uses at most one resource
-    movers = np.flatnonzero((c.kind == MOVE) & (arc_res[np.maximum(c.arc, 0)] >= 0) & (c.arc >= 0))
+    pair_arc = np.array([a for a, res in enumerate(net.arc_resources) for _ in res], dtype=int)
+    pair_res = np.array([r for res in net.arc_resources for r in res], dtype=np.int64)
+    n_res_of_arc = np.bincount(pair_arc, minlength=net.n_arcs)
+    movers = np.flatnonzero(np.isin(c.kind, MOVING) & (c.arc >= 0))
+    movers = movers[n_res_of_arc[c.arc[movers]] > 0]
     rep, q = _occupancy(ts, movers)
-    keys = arc_res[c.arc[rep]] * n1 + q
+    # one (candidate, step) per resource its arc uses: arcs' pairs are contiguous
+    first = np.searchsorted(pair_arc, c.arc[rep])
+    k = n_res_of_arc[c.arc[rep]]
+    rep2 = np.repeat(rep, k)
+    q2 = np.repeat(q, k)
+    offs = np.arange(k.sum()) - np.repeat(np.cumsum(k) - k, k)
+    res = pair_res[np.repeat(first, k) + offs]
+    keys = res * n1 + q2
     _capacity_rows(
-        rows, ts, "track_capacity", "4.4 arc capacity", keys, rep, lambda k: res_cap[k // n1]
+        rows, ts, "track_capacity", "4.4 arc capacity", keys, rep2, lambda k: res_cap[k // n1]
     )
 
 
@@ -269,7 +278,7 @@ def add_direction_exclusion(rows: _Rows, ts: TimeSpace) -> tuple[np.ndarray, np.
         rows.add("direction", "extension", [], [], [], 0, 0)
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     arc_ok = np.isin(net.arc_link, links) & (net.arc_dir != 0)
-    movers = np.flatnonzero((c.kind == MOVE) & (c.arc >= 0) & arc_ok[np.maximum(c.arc, 0)])
+    movers = np.flatnonzero(np.isin(c.kind, MOVING) & (c.arc >= 0) & arc_ok[np.maximum(c.arc, 0)])
     rep, q = _occupancy(ts, movers)
     link = net.arc_link[c.arc[rep]]
     fwd = net.arc_dir[c.arc[rep]] > 0

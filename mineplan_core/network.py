@@ -68,6 +68,10 @@ class PlaceNetwork:
     #: physical links whose opposing directions need an explicit exclusion (capacity > 1)
     direction_links: list[int]
     link_ids: list[str]
+    node_ids: list[str] = field(default_factory=list)
+    #: physical node a RUN arc's link traversal leaves / enters (-1 for other arcs)
+    arc_enter_node: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    arc_leave_node: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     place_index: dict[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -90,9 +94,16 @@ class PlaceNetwork:
         return self.place_index.get(f"{node_id}:out", self.place_index.get(node_id, -1))
 
 
-def steps(minutes: float, step_min: float) -> int:
-    """Minutes rounded up to whole time steps (a run never gets shorter)."""
-    return max(1, math.ceil(minutes / step_min - 1e-9))
+def steps(minutes: float, step_min: float, cap: int | None = None) -> int:
+    """Minutes rounded up to whole time steps (a run never gets shorter).
+
+    With `cap`, never more than `cap`: an arc longer than the horizon cannot be
+    used anyway, and a run of 1e300 minutes must not become a 1e300-step integer.
+    """
+    n = minutes / step_min
+    if cap is not None and n >= cap:
+        return cap
+    return max(1, math.ceil(n - 1e-9))
 
 
 def split_steps(total: int, parts: int) -> list[int]:
@@ -130,6 +141,7 @@ class _Builder:
 def build_place_network(s: Scenario) -> PlaceNetwork:
     """Expand a scenario's physical network into places, space arcs and resources."""
     b = _Builder(s.time_step_min)
+    longest = s.n_steps + 1  # no arc is ever longer than the whole horizon plus a step
     km = {n.id: n.km for n in s.nodes}
     for n in s.nodes:
         if n.kind == "loadout":
@@ -137,7 +149,7 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
             pin = b.place(f"{n.id}:in", "loadout_in", n.id, None, g, True, n.km)
             pout = b.place(f"{n.id}:out", "loadout_out", n.id, None, g, True, n.km)
             loader = b.resource(f"{n.id}:loader", "loader", None, 1)
-            b.arc(pin, pout, steps(n.loading_min, b.step), LOAD, res=(loader,))
+            b.arc(pin, pout, steps(n.loading_min, b.step, longest), LOAD, res=(loader,))
         else:
             cap = n.tracks if n.kind == "station" else 1
             g = b.group(n.id, cap)
@@ -148,7 +160,8 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
         a_in = b.index.get(f"{link.from_}:in", b.index.get(link.from_))
         z_out = b.index.get(f"{link.to}:out", b.index.get(link.to))
         z_in = b.index.get(f"{link.to}:in", b.index.get(link.to))
-        fwd, back = steps(link.run_min, b.step), steps(link.back_min, b.step)
+        fwd = steps(link.run_min, b.step, longest)
+        back = steps(link.back_min, b.step, longest)
         if link.capacity > 1:
             direction_links.append(li)
         if link.kind == "siding":
@@ -167,6 +180,15 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
             link_idx = [link.id for link in s.links].index(p.link) if p.link else -1
             b.arc(i, i, 1, WAIT, link=link_idx, res=res)
     cols = list(zip(*b.arcs, strict=True)) if b.arcs else [()] * 7
+    node_ids = [n.id for n in s.nodes]
+    node_index = {nid: i for i, nid in enumerate(node_ids)}
+    arc_link, arc_dir = np.asarray(cols[4], dtype=np.int64), np.asarray(cols[5], dtype=np.int64)
+    leave = np.full(len(arc_link), -1, dtype=np.int64)
+    enter = np.full(len(arc_link), -1, dtype=np.int64)
+    for a in np.flatnonzero(arc_dir != 0):
+        link = s.links[arc_link[a]]
+        ends = (node_index[link.from_], node_index[link.to])
+        leave[a], enter[a] = ends if arc_dir[a] > 0 else ends[::-1]
     return PlaceNetwork(
         step_min=s.time_step_min,
         places=b.places,
@@ -176,11 +198,14 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
         arc_to=np.asarray(cols[1], dtype=np.int64),
         arc_steps=np.asarray(cols[2], dtype=np.int64),
         arc_kind=np.asarray(cols[3], dtype=np.int64),
-        arc_link=np.asarray(cols[4], dtype=np.int64),
-        arc_dir=np.asarray(cols[5], dtype=np.int64),
+        arc_link=arc_link,
+        arc_dir=arc_dir,
         arc_resources=list(cols[6]),
         direction_links=direction_links,
         link_ids=[link.id for link in s.links],
+        node_ids=node_ids,
+        arc_enter_node=enter,
+        arc_leave_node=leave,
     )
 
 
@@ -188,11 +213,16 @@ def _add_line(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     """A main line or crossover: `capacity` segments separated by dummy nodes.
 
     A link shorter than `capacity` steps cannot be cut into that many whole-step
-    segments; it gets as many as fit, each holding ceil(capacity / segments) trains.
+    segments; it gets as many as fit, each holding ceil(capacity / segments) trains,
+    and where those add up to more than the capacity (3 trains on 2 segments of 2),
+    the whole link is one more resource of exactly its capacity.
     """
     a_out, a_in, z_out, z_in = ends
     n_seg = max(1, min(link.capacity, fwd, back))
     seg_cap = math.ceil(link.capacity / n_seg)
+    whole = ()
+    if n_seg * seg_cap > link.capacity:
+        whole = (b.resource(link.id, "link", link.id, link.capacity),)
     chain_out = [a_out]
     chain_in = [a_in]
     for k in range(1, n_seg):
@@ -207,8 +237,8 @@ def _add_line(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     fwd_parts, back_parts = split_steps(fwd, n_seg), split_steps(back, n_seg)
     for k in range(n_seg):
         r = b.resource(f"{link.id}#seg{k + 1}", "segment", link.id, seg_cap)
-        b.arc(chain_out[k], chain_in[k + 1], fwd_parts[k], RUN, li, +1, (r,))
-        b.arc(chain_out[k + 1], chain_in[k], back_parts[k], RUN, li, -1, (r,))
+        b.arc(chain_out[k], chain_in[k + 1], fwd_parts[k], RUN, li, +1, (r, *whole))
+        b.arc(chain_out[k + 1], chain_in[k], back_parts[k], RUN, li, -1, (r, *whole))
 
 
 def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:

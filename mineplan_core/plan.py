@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .network import LOAD, RUN, WAIT
-from .timespace import CANCEL, COMPLETE, HORIZON, MOVE, SKIP, START, TimeSpace
+from .timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, MOVING, SKIP, START, TimeSpace
 
 SCHEDULE_COLUMNS = [
     "train",
@@ -29,7 +29,13 @@ SCHEDULE_COLUMNS = [
     "activity",
 ]
 TRAINS_COLUMNS = ["train", "status", "finish_min"]
-LEG_END = {COMPLETE: "completed", HORIZON: "en_route", CANCEL: "cancelled", SKIP: "not_run"}
+LEG_END = {
+    COMPLETE: "completed",
+    HORIZON: "en_route",
+    CUT: "en_route",
+    CANCEL: "cancelled",
+    SKIP: "not_run",
+}
 
 
 @dataclass
@@ -47,6 +53,7 @@ def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
     c = ts.cand
     # zero-length arcs (start, sinks) sort around the moves that share their step
     rank = np.select([c.kind[chosen] == START, c.kind[chosen] == MOVE], [0, 1], 2)
+    # (a cut move ends its leg: it sorts with the sinks, after the moves into its place)
     order = np.lexsort((c.t1[chosen], rank, c.t0[chosen], c.leg[chosen]))
     chosen = chosen[order]
     bounds = np.searchsorted(c.leg[chosen], np.arange(len(ts.legs) + 1))
@@ -60,11 +67,11 @@ def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
     rows: list[tuple] = []
     leg_rows: list[tuple] = []
     for leg, path in zip(ts.legs, leg_paths(ts, x), strict=True):
-        moves = path[c.kind[path] == MOVE]
-        sinks = path[c.kind[path] >= COMPLETE]
+        moves = path[np.isin(c.kind[path], MOVING)]
+        sinks = path[np.isin(c.kind[path], list(LEG_END))]
         end_kind = int(c.kind[sinks[0]]) if len(sinks) else SKIP
         start = float(c.t1[path[0]] * g) if len(path) and c.kind[path[0]] == START else None
-        end = float(c.t0[sinks[0]] * g) if len(sinks) and end_kind != SKIP else None
+        end = float(c.t1[sinks[0]] * g) if len(sinks) and end_kind != SKIP else None
         leg_rows.append((leg.train, leg.number, LEG_END[end_kind], start, end))
         for seq, block in enumerate(_blocks(ts, moves), start=1):
             rows.append((leg.train, leg.number, seq, *block))
@@ -82,11 +89,13 @@ def _blocks(ts: TimeSpace, moves: np.ndarray):
     for i in moves:
         a = int(c.arc[i])
         kind, link = int(net.arc_kind[a]), int(net.arc_link[a])
-        src, dst = net.places[int(c.src[i])], net.places[int(c.dst[i])]
+        src = net.places[int(c.src[i])]
+        # a cut move (the plan ends on it) enters no place: to_node is left empty
+        to = net.places[int(c.dst[i])].node if c.kind[i] == MOVE else None
         if kind == LOAD:
             block = [src.node, src.node, src.node, c.t0[i], c.t1[i], "load"]
         elif link >= 0:  # a piece of a link, or waiting on a siding
-            block = [net.link_ids[link], src.node, dst.node, c.t0[i], c.t1[i], "run"]
+            block = [net.link_ids[link], src.node, to, c.t0[i], c.t1[i], "run"]
         else:  # waiting at a station or in a load-out loop
             block = [src.node, src.node, src.node, c.t0[i], c.t1[i], "wait"]
         if current is not None and _continues(current, block, kind):

@@ -9,16 +9,44 @@ in a file is reported as one `ScenarioError` naming each field and its problem.
 from __future__ import annotations
 
 import json
+import math
+import unicodedata
 from collections import deque
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    TypeAdapter,
+    ValidationError,
+    model_validator,
+)
 
 NodeKind = Literal["station", "junction", "loadout"]
 LinkKind = Literal["main", "siding", "crossover"]
 NonNegative = Annotated[float, Field(ge=0)]
+
+
+def _clean_id(value: str) -> str:
+    """One rule for every id and every reference to one, in every file MinePlan reads.
+
+    Ids are compared exactly (the schedule CSV, the store, the movement authorities
+    all carry them), so an id with edge spaces or a line break would name a
+    different thing in a file that trims it: such ids are refused, not trimmed.
+    """
+    if value != value.strip():
+        raise ValueError("must not start or end with spaces")
+    if any(unicodedata.category(ch) == "Cc" for ch in value):
+        raise ValueError("must not contain control characters such as a line break")
+    return value
+
+
+#: an id of a node, link or train, or a reference to one
+Id = Annotated[str, Field(min_length=1), AfterValidator(_clean_id)]
 
 
 class ScenarioError(ValueError):
@@ -30,13 +58,16 @@ class ScenarioError(ValueError):
 
 
 class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
+    # numbers must be finite: 1e400 and Infinity are typing mistakes, not horizons
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", populate_by_name=True, allow_inf_nan=False
+    )
 
 
 class Node(_Frozen):
     """A physical place: a station (waiting on `tracks`), a junction or a load-out."""
 
-    id: str = Field(min_length=1)
+    id: Id
     kind: NodeKind
     tracks: int = Field(default=1, ge=1, description="Trains a station holds at once.")
     loading_min: NonNegative = Field(default=0, description="Loading time at a load-out.")
@@ -47,9 +78,9 @@ class Node(_Frozen):
 class Link(_Frozen):
     """A track between two nodes, usable in both directions."""
 
-    id: str = Field(min_length=1)
-    from_: str = Field(alias="from", min_length=1)
-    to: str = Field(min_length=1)
+    id: Id
+    from_: Id = Field(alias="from")
+    to: Id
     kind: LinkKind = "main"
     capacity: int = Field(default=1, ge=1, description="Trains at once, same direction.")
     run_min: float = Field(gt=0)
@@ -63,16 +94,16 @@ class Link(_Frozen):
 class Train(_Frozen):
     """A real train: departs `depart_node` no earlier than `depart_min`, visits `stops`."""
 
-    id: str = Field(min_length=1)
-    depart_node: str = Field(min_length=1)
+    id: Id
+    depart_node: Id
     depart_min: NonNegative = 0
-    stops: list[str] = Field(min_length=1)
+    stops: list[Id] = Field(min_length=1)
 
 
 class Possession(_Frozen):
     """A link closed for maintenance during [start_min, end_min)."""
 
-    link: str
+    link: Id
     start_min: NonNegative
     end_min: NonNegative
 
@@ -111,6 +142,12 @@ class SolverSettings(_Frozen):
         "null keeps exact reachability pruning only.",
     )
     threads: int = Field(default=1, ge=1)
+    max_model_vars: int = Field(
+        default=20_000_000,
+        ge=1,
+        description="Refuse to build a model estimated to need more binary variables "
+        "than this (memory): the message says which setting to change.",
+    )
     parallel: bool = Field(
         default=True,
         description="Use the second core: LP beside the heuristics, a raced MIP portfolio. "
@@ -148,8 +185,17 @@ class Scenario(_Frozen):
 
     @property
     def n_steps(self) -> int:
-        """Number of time steps; instants are 0 .. n_steps (paper: |Q| - 1)."""
-        return int(self.horizon_min // self.time_step_min)
+        """Whole time steps in the horizon; instants are 0 .. n_steps (paper: |Q| - 1).
+
+        A horizon that is not a multiple of the step is planned up to its last whole
+        step (`plan_end_min`): nothing is ever planned past the horizon.
+        """
+        return int(self.horizon_min // self.time_step_min + 1e-9)
+
+    @property
+    def plan_end_min(self) -> float:
+        """Where the plan ends: the last whole step at or before `horizon_min`."""
+        return self.n_steps * self.time_step_min
 
     def to_json(self) -> str:
         return self.model_dump_json(by_alias=True, indent=2)
@@ -163,8 +209,10 @@ def _duplicates(ids: list[str]) -> set[str]:
 def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
     """Every cross-reference problem of a scenario, each as `field: problem`.
 
-    Items that failed their own validation may be None: they are skipped, so the
-    positions in messages stay those of the file.
+    On a file with field errors this runs on `_lenient` parts: an item that failed
+    its own validation is a partial one whose bad fields are None. Its id still
+    counts (a node with `tracks: 0` is still the node a link names), and checks
+    that need a missing field are skipped, so only real problems are reported.
     """
     problems: list[str] = []
     known = s.horizon_min is not None and s.time_step_min is not None
@@ -172,9 +220,9 @@ def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
         problems.append(
             f"horizon_min: {s.horizon_min:g} is shorter than one time step ({s.time_step_min:g})"
         )
-    nodes = [(i, n) for i, n in enumerate(s.nodes) if n is not None]
-    links = [(i, x) for i, x in enumerate(s.links) if x is not None]
-    trains = [(i, t) for i, t in enumerate(s.trains) if t is not None]
+    nodes = [(i, n) for i, n in enumerate(s.nodes) if n is not None and n.id is not None]
+    links = [(i, x) for i, x in enumerate(s.links) if x is not None and x.id is not None]
+    trains = [(i, t) for i, t in enumerate(s.trains) if t is not None and t.id is not None]
     for dup in sorted(_duplicates([n.id for _, n in nodes])):
         problems.append(f"nodes: duplicate id {dup!r}")
     for dup in sorted(_duplicates([x.id for _, x in links])):
@@ -184,18 +232,18 @@ def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
     kinds = {n.id: n.kind for _, n in nodes}
     for i, link in links:
         for key, end in (("from", link.from_), ("to", link.to)):
-            if end not in kinds:
+            if end is not None and end not in kinds:
                 problems.append(f"links[{i}].{key}: unknown node {end!r} (link {link.id!r})")
-        if link.from_ == link.to:
+        if link.from_ is not None and link.from_ == link.to:
             problems.append(f"links[{i}]: link {link.id!r} joins node {link.from_!r} to itself")
     for i, node in nodes:
-        if node.kind == "loadout" and node.loading_min <= 0:
+        if node.kind == "loadout" and node.loading_min is not None and node.loading_min <= 0:
             problems.append(
                 f"nodes[{i}].loading_min: load-out {node.id!r} needs a loading time > 0"
             )
     link_ids = {x.id for _, x in links}
     for i, p in enumerate(s.possessions):
-        if p is not None and p.link not in link_ids:
+        if p is not None and p.link is not None and p.link not in link_ids:
             problems.append(f"possessions[{i}].link: unknown link {p.link!r}")
     adjacency: dict[str, set[str]] = {n: set() for n in kinds}
     for _, link in links:
@@ -209,9 +257,11 @@ def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
 
 def _train_problems(i: int, t: Train, kinds, adjacency, horizon) -> list[str]:
     problems = []
-    places = [t.depart_node, *t.stops]
-    fields = ["depart_node"] + [f"stops[{j}]" for j in range(len(t.stops))]
+    places = [t.depart_node, *(t.stops or [])]
+    fields = ["depart_node"] + [f"stops[{j}]" for j in range(len(t.stops or []))]
     for fld, place in zip(fields, places, strict=True):
+        if place is None:
+            continue
         if place not in kinds:
             problems.append(f"trains[{i}].{fld}: unknown node {place!r} (train {t.id!r})")
         elif kinds[place] == "junction":
@@ -220,13 +270,15 @@ def _train_problems(i: int, t: Train, kinds, adjacency, horizon) -> list[str]:
                 "only at stations and load-outs"
             )
     for j, (a, b) in enumerate(zip(places, places[1:], strict=False)):
+        if a is None or b is None:
+            continue
         if a == b:
             problems.append(f"trains[{i}].stops[{j}]: stop {b!r} repeats the previous place")
         elif a in kinds and b in kinds and b not in _reachable(adjacency, a):
             problems.append(
                 f"trains[{i}].stops[{j}]: {b!r} is not reachable from {a!r} (train {t.id!r})"
             )
-    if horizon is not None and t.depart_min > horizon:
+    if horizon is not None and t.depart_min is not None and t.depart_min > horizon:
         problems.append(
             f"trains[{i}].depart_min: {t.depart_min:g} is after the horizon "
             f"({horizon:g}) (train {t.id!r})"
@@ -294,21 +346,17 @@ def parse_scenario(data: dict | str) -> Scenario:
 
 
 def _lenient(data: dict) -> SimpleNamespace:
-    """The parts of a raw scenario that validate on their own (None where not)."""
+    """The parts of a raw scenario that validate on their own: whole items, or
+    partial items (fields that failed are None) where an item has errors."""
 
     def each(model, key):
         items = data.get(key, [])
-        out = []
-        for item in items if isinstance(items, list) else []:
-            try:
-                out.append(model.model_validate(item))
-            except (ValidationError, TypeError):
-                out.append(None)
-        return out
+        return [_partial(model, item) for item in (items if isinstance(items, list) else [])]
 
     def number(key):
         value = data.get(key, Scenario.model_fields[key].default)
-        return value if isinstance(value, int | float) and value > 0 else None
+        ok = isinstance(value, int | float) and math.isfinite(value) and value > 0
+        return value if ok else None
 
     return SimpleNamespace(
         horizon_min=number("horizon_min"),
@@ -320,13 +368,42 @@ def _lenient(data: dict) -> SimpleNamespace:
     )
 
 
+def _partial(model: type[_Frozen], item: Any) -> _Frozen | SimpleNamespace | None:
+    """`item` as a `model`, or field by field where the whole fails (None: bad field)."""
+    try:
+        return model.model_validate(item)
+    except (ValidationError, TypeError):
+        if not isinstance(item, dict):
+            return None
+    fields = {}
+    for name, info in model.model_fields.items():
+        raw = item.get(info.alias or name, info.get_default(call_default_factory=True))
+        try:
+            adapter = TypeAdapter(Annotated[info.annotation, *info.metadata])
+            fields[name] = adapter.validate_python(raw, strict=False)
+        except (ValidationError, TypeError, ValueError):
+            fields[name] = None
+    return SimpleNamespace(**fields)
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario JSON file."""
+    return parse_scenario(read_text_file(path, "file"))
+
+
+def read_text_file(path: str | Path, field: str = "file") -> str:
+    """A UTF-8 text file's contents; `ScenarioError` naming the file and the problem."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        raw = Path(path).read_bytes()
     except OSError as exc:
-        raise ScenarioError([f"file: cannot read {path} ({exc.strerror})"]) from exc
-    return parse_scenario(text)
+        raise ScenarioError([f"{field}: cannot read {path} ({exc.strerror})"]) from exc
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            [f"{field}: {path} is not UTF-8 text (byte 0x{raw[exc.start]:02x} at position "
+             f"{exc.start}); save it as UTF-8"]
+        ) from exc
 
 
 def save_scenario(scenario: Scenario, path: str | Path) -> None:

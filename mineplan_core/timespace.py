@@ -17,17 +17,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .legs import Leg, build_legs
-from .network import WAIT, PlaceNetwork, build_place_network
+from .network import WAIT, PlaceNetwork, build_place_network, steps
 from .scenario import Scenario
 
-MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP = range(6)
-KIND_NAMES = ("move", "start", "complete", "horizon", "cancel", "skip")
+MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP, CUT = range(7)
+KIND_NAMES = ("move", "start", "complete", "horizon", "cancel", "skip", "cut")
+#: candidates that occupy their space arc's resources over (t0, t1]
+MOVING = (MOVE, CUT)
 SOURCE = SINK = -1
 
 
@@ -36,8 +37,8 @@ class Candidates:
     """Time-space arcs per leg, as parallel arrays (one entry = one binary variable)."""
 
     leg: np.ndarray
-    kind: np.ndarray  # MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP
-    arc: np.ndarray  # space arc for MOVE, else -1
+    kind: np.ndarray  # MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP, CUT
+    arc: np.ndarray  # space arc for MOVE and CUT, else -1
     src: np.ndarray  # place left (SOURCE for START/SKIP)
     dst: np.ndarray  # place entered (SINK for sink arcs)
     t0: np.ndarray  # step the arc starts
@@ -101,7 +102,7 @@ def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = Tr
     w = s.weights
     band = None if band_min is None else math.ceil(band_min / g - 1e-9)
     closed = _closed_mask(s, net, n)
-    graph = _place_graph(net)
+    dist = _node_distances(s, net)
     n_places = net.n_places
     earliest = np.full((len(legs), n_places), BIG, dtype=np.int64)
     latest = np.full((len(legs), n_places), -1, dtype=np.int64)
@@ -114,7 +115,7 @@ def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = Tr
         else:
             key = (leg.origin, leg.dest)
             if key not in corridors:
-                corridors[key] = _corridor(graph, net, leg.origin, leg.dest)
+                corridors[key] = _corridor(net, dist, leg.origin, leg.dest)
             allowed = corridors[key].copy()
         is_wait = net.arc_kind == WAIT
         # waiting at a first leg's origin duplicates a later start; at the
@@ -146,8 +147,8 @@ def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = Tr
         if nxt < len(legs) and legs[nxt].pred == leg.index:
             rest_after[leg.index] = rest_after[nxt] + min_run[nxt]
     cand = _concat(parts)
-    horizon = cand.kind == HORIZON
-    cand.cost[horizon] += w.rho * rest_after[cand.leg[horizon]]
+    unfinished = (cand.kind == HORIZON) | (cand.kind == CUT)
+    cand.cost[unfinished] += w.rho * rest_after[cand.leg[unfinished]]
     return TimeSpace(
         scenario=s,
         net=net,
@@ -173,10 +174,10 @@ def _leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w) ->
     keep = ~closed[arc_rep, t0]
     arc_rep, t0 = arc_rep[keep], t0[keep]
     t1 = t0 + net.arc_steps[arc_rep]
-    move_cost = (
-        np.where(net.arc_kind[arc_rep] == WAIT, w.alpha, w.gamma) * net.arc_steps[arc_rep] * g
-    )
+    step_cost = np.where(net.arc_kind == WAIT, w.alpha, w.gamma) * g
+    move_cost = step_cost[arc_rep] * net.arc_steps[arc_rep]
     out = [(MOVE, arc_rep, net.arc_from[arc_rep], net.arc_to[arc_rep], t0, t1, move_cost)]
+    out.append(_cut_candidates(net, arcs, e, lt, n, closed, d_to, step_cost, g, w))
 
     def window(place: int, k_lo: int) -> np.ndarray:
         return np.arange(max(k_lo, e[place]), min(lt[place], n) + 1)
@@ -188,15 +189,14 @@ def _leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w) ->
     out.append((START, None, SOURCE, leg.origin, ks, ks, start_cost))
     ks = window(leg.dest, 0)
     out.append((COMPLETE, None, leg.dest, SINK, ks, ks, np.zeros(len(ks))))
-    # where a train can make no further move inside the horizon it leaves with
-    # rho x its remaining travel time (paper: the k = |Q| case of the sink arcs)
-    steps_out = np.full(net.n_places, 1, dtype=np.int64)
-    np.minimum.at(steps_out, net.arc_from[arcs], net.arc_steps[arcs])
+    # a train still standing somewhere at the plan's end leaves with rho x its
+    # remaining travel time (paper: the k = |Q| case of the sink arcs); one still
+    # moving leaves by a cut arc, so every unfinished train's rows reach the end
     in_corridor = (e < BIG) & (lt >= 0)
     for p in np.flatnonzero(in_corridor):
         if p == leg.dest:
             continue
-        ks = window(p, n - int(steps_out[p]) + 1)
+        ks = window(p, n)
         rem = d_to[p] * g if np.isfinite(d_to[p]) else 0.0
         out.append((HORIZON, None, p, SINK, ks, ks, np.full(len(ks), w.rho * rem)))
         if net.places[p].kind == "station":
@@ -207,6 +207,29 @@ def _leg_candidates(net, leg, allowed, e, lt, e_start, n, closed, d_to, g, w) ->
         (SKIP, None, SOURCE, SINK, skip, skip, np.array([w.cancel if leg.is_first else 0.0]))
     )
     return leg.index, out
+
+
+def _cut_candidates(net, arcs, e, lt, n, closed, d_to, step_cost, g, w) -> tuple:
+    """Moves the plan's end cuts off: started by step n - 1, they would end after n.
+
+    Each becomes a CUT candidate from its place at t0 to the sink, occupying the
+    arc's resources over (t0, n], costing the minutes run inside the plan plus rho
+    x what is left from its start place after them.
+    """
+    d = net.arc_steps[arcs]
+    lo = np.maximum(e[net.arc_from[arcs]], n - d + 1)
+    hi = np.minimum(lt[net.arc_from[arcs]], n - 1)
+    counts = np.clip(hi - lo + 1, 0, None)
+    arc_rep = np.repeat(arcs, counts)
+    offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    t0 = np.repeat(lo, counts) + offsets
+    keep = ~closed[arc_rep, t0]
+    arc_rep, t0 = arc_rep[keep], t0[keep]
+    inside = (n - t0) * g
+    rest = np.nan_to_num(d_to[net.arc_from[arc_rep]], posinf=0) * g - inside
+    cost = step_cost[arc_rep] * (n - t0) + w.rho * np.maximum(rest, 0)
+    src = net.arc_from[arc_rep]
+    return (CUT, arc_rep, src, np.full(len(t0), SINK), t0, np.full(len(t0), n), cost)
 
 
 def _concat(parts) -> Candidates:
@@ -239,36 +262,87 @@ def _closed_mask(s: Scenario, net: PlaceNetwork, n: int) -> np.ndarray:
     return closed
 
 
-def _place_graph(net: PlaceNetwork) -> nx.DiGraph:
-    graph = nx.DiGraph()
-    graph.add_nodes_from(range(net.n_places))
-    for a in range(net.n_arcs):
-        if net.arc_kind[a] != WAIT:
-            graph.add_edge(int(net.arc_from[a]), int(net.arc_to[a]))
-    return graph
+def _node_distances(s: Scenario, net: PlaceNetwork) -> np.ndarray:
+    """Shortest run time in steps between physical nodes (nodes x nodes, inf: none)."""
+    index = {nid: i for i, nid in enumerate(net.node_ids)}
+    longest = s.n_steps + 1
+    u, v, w = [], [], []
+    for link in s.links:
+        a, z = index[link.from_], index[link.to]
+        u += [a, z]
+        v += [z, a]
+        w += [steps(link.run_min, s.time_step_min, longest),
+              steps(link.back_min, s.time_step_min, longest)]  # fmt: skip
+    return _shortest(np.array(u, dtype=np.int64), np.array(v, dtype=np.int64),
+                     np.array(w, dtype=float), len(index))  # fmt: skip
 
 
-def _corridor(graph: nx.DiGraph, net: PlaceNetwork, origin: int, dest: int) -> np.ndarray:
-    """Arcs u->v that can lie on a simple origin->dest path: u is reachable from the
-    origin without passing v, and the destination from v without passing u."""
-    reach_from = nx.descendants(graph, origin) | {origin}
-    reach_to = nx.ancestors(graph, dest) | {dest}
-    ok = np.zeros(net.n_arcs, dtype=bool)
-    for a in range(net.n_arcs):
-        u, v = int(net.arc_from[a]), int(net.arc_to[a])
-        if u not in reach_from or v not in reach_to:
-            continue
-        if net.arc_kind[a] == WAIT:
-            ok[a] = u in reach_to
-            continue
-        if u == dest or v == origin:
-            continue
-        without_v = nx.restricted_view(graph, [v], [])
-        without_u = nx.restricted_view(graph, [u], [])
-        ok[a] = (u == origin or nx.has_path(without_v, origin, u)) and (
-            v == dest or nx.has_path(without_u, v, dest)
-        )
-    return ok
+def _shortest(u: np.ndarray, v: np.ndarray, w: np.ndarray, n: int, indices=None) -> np.ndarray:
+    """Dijkstra over arcs u -> v of length w; parallel arcs keep their shortest."""
+    order = np.argsort(w, kind="stable")
+    _, first = np.unique((u * n + v)[order], return_index=True)
+    pick = order[first]
+    m = csr_matrix((w[pick], (u[pick], v[pick])), shape=(n, n))
+    return dijkstra(m, directed=True, indices=indices)
+
+
+def _corridor(net: PlaceNetwork, dist: np.ndarray, origin: int, dest: int) -> np.ndarray:
+    """The arcs a leg may use: no reversal anywhere, so every path is a simple path.
+
+    A train turns only at its stops, i.e. between legs. Within a leg every link is
+    run in one direction, the one that leads from the origin towards the
+    destination: physical nodes are ranked by phi(u) = d(origin, u) - d(u, dest)
+    (ties by position in the file) and a link may be run only from the lower rank
+    to the higher. phi rises strictly along every shortest path, so those all
+    survive, sidings beside the main between the same two nodes included; a
+    detour that runs back towards the origin is excluded, and with it every way
+    of entering a siding, a dummy segment or a junction and leaving it by the
+    way the train came. The ranks form a strict order, so the allowed arcs are
+    acyclic and no path can visit a place twice. What is kept is what lies on
+    some origin -> destination path of that acyclic graph.
+    """
+    o_node = _node_of(net, origin)
+    d_node = _node_of(net, dest)
+    to_o, to_d = dist[o_node], dist[:, d_node]
+    ok = np.isfinite(to_o) & np.isfinite(to_d)
+    phi = np.where(ok, np.nan_to_num(to_o - to_d, posinf=0, neginf=0), np.inf)
+    rank = np.empty(len(phi), dtype=np.int64)
+    rank[np.lexsort((np.arange(len(phi)), phi))] = np.arange(len(phi))
+    leave, enter = net.arc_leave_node, net.arc_enter_node
+    run = leave >= 0
+    allowed = np.zeros(net.n_arcs, dtype=bool)
+    allowed[run] = ok[leave[run]] & ok[enter[run]] & (rank[leave[run]] < rank[enter[run]])
+    place_ok = np.array([_place_ok(net, p, ok) for p in net.places])
+    standing = ~run  # loading and waiting: inside one place or node
+    allowed[standing] = place_ok[net.arc_from[standing]] & place_ok[net.arc_to[standing]]
+    moving = allowed & (net.arc_kind != WAIT)
+    fwd = _reach(net, moving, origin, reverse=False)
+    back = _reach(net, moving, dest, reverse=True)
+    return allowed & fwd[net.arc_from] & back[net.arc_to] & fwd[net.arc_to] & back[net.arc_from]
+
+
+def _node_of(net: PlaceNetwork, place: int) -> int:
+    return net.node_ids.index(net.places[place].node)
+
+
+def _place_ok(net: PlaceNetwork, place, ok: np.ndarray) -> bool:
+    """A place is usable when its node (or both ends of the link it lies on) are."""
+    if place.node is not None:
+        return bool(ok[net.node_ids.index(place.node)])
+    arcs = np.flatnonzero((net.arc_link == net.link_ids.index(place.link)) & (net.arc_dir != 0))
+    ends = np.concatenate([net.arc_leave_node[arcs], net.arc_enter_node[arcs]])
+    return bool(ok[ends].all())
+
+
+def _reach(net: PlaceNetwork, mask: np.ndarray, start: int, reverse: bool) -> np.ndarray:
+    """Places reachable from `start` over the arcs in `mask` (to `start`, with reverse)."""
+    u, v = net.arc_from[mask], net.arc_to[mask]
+    if reverse:
+        u, v = v, u
+    m = csr_matrix((np.ones(len(u)), (u, v)), shape=(net.n_places, net.n_places))
+    seen = np.zeros(net.n_places, dtype=bool)
+    seen[breadth_first_order(m, start, directed=True, return_predecessors=False)] = True
+    return seen
 
 
 def _distances(net: PlaceNetwork, allowed: np.ndarray, source: int, reverse=False) -> np.ndarray:
@@ -277,13 +351,7 @@ def _distances(net: PlaceNetwork, allowed: np.ndarray, source: int, reverse=Fals
     u, v = net.arc_from[mask], net.arc_to[mask]
     if reverse:
         u, v = v, u
-    w = net.arc_steps[mask].astype(float)
-    # parallel arcs between one pair of places: keep the shortest (csr would sum them)
-    order = np.argsort(w, kind="stable")
-    _, first = np.unique((u * net.n_places + v)[order], return_index=True)
-    pick = order[first]
-    m = csr_matrix((w[pick], (u[pick], v[pick])), shape=(net.n_places, net.n_places))
-    return dijkstra(m, directed=True, indices=source)
+    return _shortest(u, v, net.arc_steps[mask].astype(float), net.n_places, indices=source)
 
 
 def _unpruned_count(net: PlaceNetwork, legs: list[Leg], n: int) -> int:

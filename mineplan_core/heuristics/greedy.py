@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..formulation import Formulation
-from ..timespace import CANCEL, COMPLETE, HORIZON, MOVE, SKIP, START
+from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START
 
 
 @dataclass
@@ -135,7 +135,7 @@ def plan_train(
                 state = (succ[leg], dsts[nxt], t1s[nxt])
                 if value < best.get(state, (np.inf,))[0]:
                     best[state] = (value, -i - 1)  # negative: via this completion
-        elif (k == COMPLETE or k in (HORIZON, CANCEL)) and value < end_cost:
+        elif (k == COMPLETE or k in (HORIZON, CANCEL, CUT)) and value < end_cost:
             end_cost, end_at = value, i
     path = _backtrack(form, best, end_at, start_of)
     # legs the train never reached leave by their skip arc (source row = 1)

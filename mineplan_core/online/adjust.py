@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..network import LOAD, WAIT
-from ..timespace import CANCEL, COMPLETE, HORIZON, MOVE, START, Adjustment, TimeSpace
+from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, START, Adjustment, TimeSpace
 from .cycle_model import CycleModel, Entry
 from .pathmap import CandidateIndex, Mapped, begin_pending, begin_portal, map_rows
 from .pins import pin_forbids
@@ -73,7 +73,7 @@ def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNot
         kind = np.where(c.arc >= 0, ts.net.arc_kind[np.maximum(c.arc, 0)], -1)
         moving = (c.kind == MOVE) & (kind != WAIT)
         forbid |= mine & moving & (c.t0 < e.ready) & (c.t0 >= e.free_at)
-        forbid |= mine & np.isin(c.kind, [CANCEL, HORIZON]) & (c.t0 < e.ready)
+        forbid |= mine & np.isin(c.kind, [CANCEL, HORIZON, CUT]) & (c.t0 < e.ready)
 
 
 def _reserve(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:

@@ -24,7 +24,7 @@ import pandas as pd
 
 from ..network import WAIT
 from ..scenario import Scenario
-from ..timespace import CANCEL, COMPLETE, HORIZON, MOVE, START, TimeSpace
+from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, START, TimeSpace
 from .cycle_model import CycleModel
 from .pathmap import CandidateIndex
 
@@ -80,7 +80,7 @@ def _departure(ts, model, ix, pin: PinDeparture, forbid, notes) -> None:
             continue
         forbid |= leaving & (c.t0 != t)
         forbid |= mine & (c.kind == MOVE) & (c.src == p) & (kind_of == WAIT) & (c.t0 >= t)
-        forbid |= mine & np.isin(c.kind, [HORIZON, CANCEL]) & (c.src == p) & (c.t0 > t)
+        forbid |= mine & np.isin(c.kind, [HORIZON, CANCEL, CUT]) & (c.src == p) & (c.t0 > t)
         return
     notes.append(f"pin {pin.train} at {pin.node}: the train does not pass there")
 
@@ -102,7 +102,9 @@ def _meet(ts, model, ix, pin: PinMeet, forbid, notes) -> None:
         covers = (c.kind == MOVE) & (c.t0 <= tau) & (c.t1 > tau)
         forbid |= mine & covers & ~np.isin(link_of, links)
         forbid |= mine & (c.kind == START) & (c.leg == legs[0]) & (c.t0 > tau)
-        sinks = np.isin(c.kind, [HORIZON, CANCEL]) | ((c.kind == COMPLETE) & (c.leg == legs[-1]))
+        sinks = np.isin(c.kind, [HORIZON, CANCEL, CUT]) | (
+            (c.kind == COMPLETE) & (c.leg == legs[-1])
+        )
         forbid |= mine & sinks & (c.t0 <= tau)
 
 
