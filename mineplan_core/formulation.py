@@ -199,7 +199,7 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
     n1 = ts.n_steps + 1
     group_of = np.array([p.group for p in net.places], dtype=np.int64)
     group_cap = np.array([g.capacity for g in net.groups], dtype=np.float64)
-    first = np.array([leg.is_first for leg in ts.legs])
+    first = np.array([leg.is_first for leg in ts.legs], dtype=bool)
     inflow = np.flatnonzero(((c.kind == MOVE) | ((c.kind == START) & first[c.leg])) & (c.dst >= 0))
     keys = [group_of[c.dst[inflow]] * n1 + c.t1[inflow]]
     cols = [inflow]

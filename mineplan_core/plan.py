@@ -14,21 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from .network import LOAD, RUN, WAIT
 from .timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, MOVING, SKIP, START, TimeSpace
 
-SCHEDULE_COLUMNS = [
-    "train",
-    "leg",
-    "seq",
-    "resource",
-    "from_node",
-    "to_node",
-    "start_min",
-    "end_min",
-    "activity",
-]
-TRAINS_COLUMNS = ["train", "status", "finish_min"]
 LEG_END = {
     COMPLETE: "completed",
     HORIZON: "en_route",

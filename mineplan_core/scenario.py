@@ -143,7 +143,7 @@ class SolverSettings(_Frozen):
     )
     threads: int = Field(default=1, ge=1)
     max_model_vars: int = Field(
-        default=20_000_000,
+        default=10_000_000,
         ge=1,
         description="Refuse to build a model estimated to need more binary variables "
         "than this (memory): the message says which setting to change.",

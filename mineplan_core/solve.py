@@ -112,9 +112,18 @@ def plan_scenario(
             ts, form, result, used = ts2, form2, res2, f"{used2}, band widened to {2 * band:g} min"
             plan = extract_plan(ts, result.x)
     t_val = time.perf_counter()
-    report = validate(scenario, plan.schedule)
+    report = validate(scenario, plan.schedule, plan.trains)
+    rejected = None
+    if not report.ok:
+        # never publish a plan the validator rejects: fall back to the best one it accepts
+        rejected = {"method": used, "objective": float(result.objective),
+                    "violations": report.to_dict()["violations"]}  # fmt: skip
+        result, used, plan, report = _valid_fallback(form, result)
+        say("fallback", f"the plan failed validation; publishing {used} instead",
+            result.objective, result.bound, result.gap)  # fmt: skip
     validate_s = time.perf_counter() - t_val
     summary = _summary(scenario, ts, form, result, used, plan, report)
+    summary["rejected_plan"] = rejected
     summary.update(
         build_s=build_s,
         extract_s=extract_s,
@@ -175,6 +184,34 @@ def _run(form: Formulation, method: str, settings, deadline: float, warm, say):
     return res, used, timings
 
 
+def _valid_fallback(form: Formulation, failed: SolveResult):
+    """The best plan the validator accepts when the chosen one failed: prioritised
+    planning, else everyone cancelled (which has no rows to break a rule)."""
+    ts = form.ts
+    candidates = [(greedy_plan(form), "heuristic (prioritised planning), fallback")]
+    candidates.append((_cancel_all(form), "everyone cancelled, fallback"))
+    report = None
+    for x, name in candidates:
+        plan = extract_plan(ts, x)
+        report = validate(ts.scenario, plan.schedule, plan.trains)
+        if report.ok:
+            obj = float(form.cost @ x)
+            bound = min(failed.bound, obj)
+            res = SolveResult("feasible", x, obj, bound, relative_gap(obj, bound), 0.0)
+            return res, name, plan, report
+    # no plan validates (a validator or model bug): say so with the last one tried
+    obj = float(form.cost @ x)
+    return SolveResult("invalid", x, obj, failed.bound, np.inf, 0.0), name, plan, report
+
+
+def _cancel_all(form: Formulation) -> np.ndarray:
+    from .timespace import SKIP
+
+    x = np.zeros(form.n_vars)
+    x[np.flatnonzero(form.ts.cand.kind == SKIP)] = 1.0
+    return x
+
+
 def _build(scenario: Scenario, band, adjust) -> tuple[TimeSpace, Formulation]:
     ts = build_timespace(scenario, band_min=band)
     if adjust is not None:
@@ -189,7 +226,7 @@ def _greedy_cancels(form: Formulation) -> bool:
     x = greedy_plan(form)
     c = form.ts.cand
     chosen = np.flatnonzero(x[: form.n_x] > 0.5)
-    first = np.array([leg.is_first for leg in form.ts.legs])
+    first = np.array([leg.is_first for leg in form.ts.legs], dtype=bool)
     k = c.kind[chosen]
     return bool(np.any((k == CANCEL) | ((k == SKIP) & first[c.leg[chosen]])))
 
@@ -217,11 +254,7 @@ def _or_cancel_all(form: Formulation, res: SolveResult) -> SolveResult:
     """A solver that found nothing still yields a plan: everyone cancelled (skip arcs)."""
     if res.has_solution:
         return res
-    from .timespace import SKIP
-
-    c = form.ts.cand
-    x = np.zeros(form.n_vars)
-    x[np.flatnonzero(c.kind == SKIP)] = 1.0
+    x = _cancel_all(form)
     obj = float(form.cost @ x)
     return SolveResult(
         res.status, x, obj, res.bound, relative_gap(obj, res.bound), res.solve_s, res.handoff_s

@@ -93,8 +93,45 @@ class Adjustment:
         return ts
 
 
+class ModelTooLarge(ValueError):
+    """The model a scenario asks for would not fit in memory; the message says why."""
+
+
+def estimate_size(s: Scenario, band_min: float | None) -> tuple[float, int, int, float]:
+    """(variables, legs, space arcs, steps per arc) of the model, estimated from above
+    with arithmetic only: nothing of the size it estimates is built."""
+    g = s.time_step_min
+    n = s.horizon_min / g  # a float: a tiny step must not build a huge integer first
+    legs = sum(len(t.stops) for t in s.trains)
+    arcs = 0
+    for link in s.links:
+        ahead = min(link.run_min, link.back_min) / g
+        arcs += 5 if link.kind == "siding" else 2 * max(1, min(link.capacity, ahead))
+    stands = sum(2 if node.kind == "loadout" else 1 for node in s.nodes)
+    arcs += 2 * stands  # waiting, loading
+    window = n + 1 if band_min is None else min(n + 1, band_min / g * max(
+        (len(t.stops) for t in s.trains), default=1) + 1)  # fmt: skip
+    return float(legs) * arcs * window, legs, int(arcs), window
+
+
+def check_size(s: Scenario, band_min: float | None) -> None:
+    """Refuse, with the numbers and the settings to change, a model too large to build."""
+    total, legs, arcs, window = estimate_size(s, band_min)
+    limit = s.solver.max_model_vars
+    if total <= limit:
+        return
+    band = "none" if band_min is None else f"{band_min:g}"
+    raise ModelTooLarge(
+        f"model: the time-space model would need about {total:.3g} variables ({legs} legs x "
+        f"{arcs} arcs x {window:.3g} steps), more than solver.max_model_vars ({limit:,}); "
+        f"raise time_step_min (now {s.time_step_min:g}), shorten horizon_min (now "
+        f"{s.horizon_min:g}), narrow solver.delay_band_min (now {band}) or plan fewer trains"
+    )
+
+
 def build_timespace(s: Scenario, band_min: float | None = None, prune: bool = True) -> TimeSpace:
     """Candidate arcs per leg; `band_min` caps each leg's delay, `prune=False` is the raw model."""
+    check_size(s, band_min)
     net = build_place_network(s)
     legs = build_legs(s, net)
     n = s.n_steps
@@ -245,7 +282,12 @@ def _concat(parts) -> Candidates:
             cols["t0"].append(np.asarray(t0, dtype=np.int64))
             cols["t1"].append(np.asarray(t1, dtype=np.int64))
             cols["cost"].append(np.asarray(cost, dtype=np.float64))
-    return Candidates(**{k: np.concatenate(v) if v else np.zeros(0) for k, v in cols.items()})
+    def join(key: str, blocks: list[np.ndarray]) -> np.ndarray:
+        if blocks:
+            return np.concatenate(blocks)
+        return np.zeros(0, dtype=np.float64 if key == "cost" else np.int64)  # no trains
+
+    return Candidates(**{k: join(k, v) for k, v in cols.items()})
 
 
 def _closed_mask(s: Scenario, net: PlaceNetwork, n: int) -> np.ndarray:

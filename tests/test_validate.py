@@ -65,6 +65,15 @@ def kinds(report: ValidationReport) -> set[str]:
     return {v.kind for v in report.violations}
 
 
+#: how journeys end: a fragment of a plan (a few rows) breaks these by design
+JOURNEY_END = {"stops_short", "ends_at_junction"}
+
+
+def fragment(report: ValidationReport) -> ValidationReport:
+    """The report of a plan fragment without its journey-end findings (not under test)."""
+    return ValidationReport([v for v in report.violations if v.kind not in JOURNEY_END])
+
+
 def only(report: ValidationReport, kind: str) -> list[Violation]:
     """Assert every violation is of `kind` (at least one) and return them."""
     assert kinds(report) == {kind}, report.summary()
@@ -123,7 +132,7 @@ def test_back_to_back_runs_share_a_link_boundary():
         "T3,1,1,A,A,A,2,5,wait",
         "T3,1,2,A-J,A,J,5,10,run",
     )
-    assert validate(line(), df).ok
+    assert fragment(validate(line(), df)).ok
 
 
 # ---- one broken variant per violation kind ---------------------------------------------
@@ -141,10 +150,10 @@ def test_three_trains_on_capacity_two_link():
     trains = [{"id": f"M{i}", "depart_node": "A", "stops": ["G"]} for i in (1, 2, 3)]
     scenario = variant(case2(), trains=trains)
     df = rows("M1,1,1,A-B,A,B,0,5,run", "M2,1,1,A-B,A,B,1,6,run", "M3,1,1,A-B,A,B,2,7,run")
-    (v,) = only(validate(scenario, df), "link_capacity")
+    (v,) = only(fragment(validate(scenario, df)), "link_capacity")
     assert v.resource == "A-B" and v.train == "M1,M2,M3"
     assert (v.start_min, v.end_min) == (2, 5)
-    assert validate(scenario, df[df.train != "M3"]).ok  # two at once is within capacity
+    assert fragment(validate(scenario, df[df.train != "M3"])).ok  # two at once is within capacity
 
 
 def test_siding_capacity_counts_both_directions():
@@ -215,19 +224,21 @@ def test_negative_duration():
 
 
 def test_path_that_jumps():
-    """A B -> G row followed by a row starting at A is not a path."""
-    (v,) = only(validate(case2(), sched("case2_path_jump")), "not_a_link_path")
+    """A B -> G row followed by a row starting at A is not a path, and runs on past G."""
+    report = validate(case2(), sched("case2_path_jump"))
+    assert kinds(report) == {"not_a_link_path", "after_last_stop"}
+    (v,) = [v for v in report.violations if v.kind == "not_a_link_path"]
     assert v.train == "Mtest01" and v.start_min == 15
 
 
 def test_run_between_wrong_nodes_and_wait_elsewhere():
     """Run rows must join their link's ends, and wait rows must stand at their node."""
     df = replace_row(sched("case2_valid"), "Mtest02", 1, 1, "Mtest02,1,1,B-G-loop,G,A,0,10,run")
-    report = validate(case2(), df)
+    report = fragment(validate(case2(), df))
     assert kinds(report) == {"not_a_link_path"}
     assert [v.resource for v in report.violations] == ["B-G-loop"]
     df = rows("Mtest01,1,1,A,A,B,0,5,wait", "Mtest01,1,2,A-B,A,B,5,10,run")
-    report = validate(case2(), df)
+    report = fragment(validate(case2(), df))
     assert kinds(report) == {"not_a_link_path"}
     assert report.violations[0].resource == "A"
 
@@ -327,7 +338,8 @@ def test_legs_out_of_order():
     early = early.sort_values(["train", "leg", "seq"])
     early.loc[(early.train == "T1") & (early.leg == 2), "seq"] = range(1, 7)
     report = validate(line(), early)
-    assert kinds(report) == {"legs_out_of_order"}
+    # leg 2 now runs B -> G -> B: it also comes back to B, a reversal inside a leg
+    assert kinds(report) == {"legs_out_of_order", "reversal"}
     assert {v.train for v in report.violations} == {"T1"}
 
 
@@ -383,16 +395,19 @@ def test_five_thousand_rows_is_fast():
 
 
 def test_validator_is_independent_of_the_planner():
-    """validate.py imports only scenario.py from mineplan_core (a true second opinion)."""
-    tree = ast.parse((ROOT / "mineplan_core" / "validate.py").read_text())
-    local = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom):
-            if node.level > 0 or (node.module or "").startswith("mineplan_core"):
-                local.add(node.module)
-        elif isinstance(node, ast.Import):
-            local.update(a.name for a in node.names if a.name.startswith("mineplan_core"))
-    assert local <= {"scenario", "mineplan_core.scenario"}
+    """The validator imports only the scenario and the contract's columns (a true second
+    opinion): nothing of the network, time-space model, formulation or solvers."""
+    package = ROOT / "mineplan_core" / "validate"
+    outside = set()
+    for path in package.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (
+                node.level > 1 or (node.module or "").startswith("mineplan")
+            ):
+                outside.add(node.module)
+            elif isinstance(node, ast.Import):
+                outside.update(a.name for a in node.names if a.name.startswith("mineplan"))
+    assert outside == {"scenario", "columns"}
 
 
 def test_run_cut_off_by_the_horizon_is_valid():
@@ -408,6 +423,6 @@ def test_run_cut_off_by_the_horizon_is_valid():
 
 
 def test_run_ending_nowhere_before_the_horizon_is_flagged():
-    """An empty to_node before the horizon's end is still a broken path."""
+    """An empty to_node before the plan's end is a run cut short (only the end may cut one)."""
     report = validate(case2(), rows("Mtest02,1,1,B-G,G,,0,10,run"))
-    assert "not_a_link_path" in kinds(report)
+    assert "run_cut_short" in kinds(report)

@@ -145,18 +145,16 @@ def write_sweep(result: SweepResult, out_dir: str | Path) -> Path:
     A variant folder holds scenario.json plus, when it was solved, the solve
     command's schedule.csv, trains.csv and summary.json.
     """
-    from ..io import write_outputs
+    from ..writers import atomic_folder, write_plan_files
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    result.table().to_csv(out / "results.csv", index=False)
-    for o in result.outcomes:
-        folder = out / "variants" / f"{o.index:03d}"
-        folder.mkdir(parents=True, exist_ok=True)
-        if o.scenario is not None:
-            (folder / "scenario.json").write_text(o.scenario.to_json() + "\n", encoding="utf-8")
-        if o.ok:
-            write_outputs(
-                SimpleNamespace(schedule=o.schedule, trains=o.trains, summary=o.summary), folder
-            )
-    return out
+    with atomic_folder(out_dir) as out:
+        result.table().to_csv(out / "results.csv", index=False)
+        for o in result.outcomes:
+            folder = out / "variants" / f"{o.index:03d}"
+            folder.mkdir(parents=True, exist_ok=True)
+            if o.scenario is not None:
+                (folder / "scenario.json").write_text(o.scenario.to_json() + "\n", encoding="utf-8")
+            if o.ok:
+                plan = SimpleNamespace(schedule=o.schedule, trains=o.trains, summary=o.summary)
+                write_plan_files(plan, folder)
+    return Path(out_dir)

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS, Plan
+from ..columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from ..plan import Plan
 from ..solve import PlanResult, plan_scenario
 from ..validate import ValidationReport, validate
 from .adjust import AdjustNotes, cycle_adjustment

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from ..plan import SCHEDULE_COLUMNS
+from ..columns import SCHEDULE_COLUMNS
 from ..scenario import Scenario
 
 

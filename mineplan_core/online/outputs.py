@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..io import summary_json
-from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from ..columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from ..writers import summary_json
 from .authority import movement_authorities, write_authorities
 from .explain import why_waits
 from .replay import CycleRecord, ReplaySession

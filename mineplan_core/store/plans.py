@@ -5,8 +5,8 @@ from __future__ import annotations
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from ..columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from ..kpis import plan_kpis
-from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from ..scenario import parse_scenario
 from .models import PlanRow, ScenarioRow, VersionRow
 from .records import (

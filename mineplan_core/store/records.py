@@ -8,8 +8,8 @@ from datetime import datetime
 
 import pandas as pd
 
-from ..io import summary_json
 from ..scenario import Scenario
+from ..writers import summary_json
 
 
 class StaleScenario(Exception):
