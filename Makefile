@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cksum requirements.txt | cut -d' ' -f1)
 PORT   ?= 8501
 
-.PHONY: run test lint bench bench-sweep bench-replay screenshots system-deps clean
+.PHONY: run test fuzz lint bench bench-sweep bench-replay screenshots system-deps clean
 
 # Debian's chromium (browser tests, kaleido image export) and venv support.
 system-deps:
@@ -30,6 +30,12 @@ lint: $(STAMP)
 test: system-deps $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m pytest
+
+# Property tests with many more examples than `make test` (about ten minutes on 2 cores);
+# FUZZ_EXAMPLES sets how many per property.
+FUZZ_EXAMPLES ?= 400
+fuzz: system-deps $(STAMP)
+	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/test_properties.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

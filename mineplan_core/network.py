@@ -30,6 +30,7 @@ class Place:
     group: int  # node-capacity group (paper: node capacity constraint)
     can_wait: bool
     km: float
+    direction: int = 0  # a siding place: +1 facing from -> to, -1 facing back
 
 
 @dataclass(frozen=True)
@@ -125,9 +126,12 @@ class _Builder:
         self.groups.append(Group(gid, capacity))
         return len(self.groups) - 1
 
-    def place(self, pid: str, kind: str, node, link, group: int, can_wait: bool, km: float):
+    def place(
+        self, pid: str, kind: str, node, link, group: int, can_wait: bool, km: float,
+        direction: int = 0,
+    ):  # fmt: skip
         self.index[pid] = len(self.places)
-        self.places.append(Place(pid, kind, node, link, group, can_wait, km))
+        self.places.append(Place(pid, kind, node, link, group, can_wait, km, direction))
         return self.index[pid]
 
     def resource(self, rid: str, kind: str, link: str | None, capacity: int) -> int:
@@ -178,14 +182,16 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
                     if rr.link == p.link and rr.kind == "siding"
                 )
             link_idx = [link.id for link in s.links].index(p.link) if p.link else -1
-            b.arc(i, i, 1, WAIT, link=link_idx, res=res)
+            # waiting in a siding holds it in the direction the train faces
+            b.arc(i, i, 1, WAIT, link=link_idx, direction=p.direction, res=res)
     cols = list(zip(*b.arcs, strict=True)) if b.arcs else [()] * 7
     node_ids = [n.id for n in s.nodes]
     node_index = {nid: i for i, nid in enumerate(node_ids)}
     arc_link, arc_dir = np.asarray(cols[4], dtype=np.int64), np.asarray(cols[5], dtype=np.int64)
     leave = np.full(len(arc_link), -1, dtype=np.int64)
     enter = np.full(len(arc_link), -1, dtype=np.int64)
-    for a in np.flatnonzero(arc_dir != 0):
+    arc_kind = np.asarray(cols[3], dtype=np.int64)
+    for a in np.flatnonzero((arc_dir != 0) & (arc_kind == RUN)):
         link = s.links[arc_link[a]]
         ends = (node_index[link.from_], node_index[link.to])
         leave[a], enter[a] = ends if arc_dir[a] > 0 else ends[::-1]
@@ -197,7 +203,7 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
         arc_from=np.asarray(cols[0], dtype=np.int64),
         arc_to=np.asarray(cols[1], dtype=np.int64),
         arc_steps=np.asarray(cols[2], dtype=np.int64),
-        arc_kind=np.asarray(cols[3], dtype=np.int64),
+        arc_kind=arc_kind,
         arc_link=arc_link,
         arc_dir=arc_dir,
         arc_resources=list(cols[6]),
@@ -244,19 +250,23 @@ def _add_line(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
 def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     """A passing siding: two halves around a siding node where trains may wait.
 
-    The whole siding (both halves and the waiting) is one resource of the link's
-    capacity (paper: Iden(i, i') = Iden(i', j) = their union). It takes at least
-    two steps, one per half.
+    The siding node is two places, one per direction (`L~>` from `from` towards
+    `to`, `L~<` back), sharing one node-capacity group: a train standing in the
+    loop still faces the way it came in, so opposing trains are kept apart on a
+    siding of capacity > 1 by the direction rows while they wait, as while they
+    run. The whole siding (both halves and the waiting) is one resource of the
+    link's capacity (paper: Iden(i, i') = Iden(i', j) = their union). It takes at
+    least two steps, one per half.
     """
     a_out, a_in, z_out, z_in = ends
     g = b.group(f"{link.id}~", link.capacity)
-    mid = b.place(
-        f"{link.id}~", "siding", None, link.id, g, True, (km[link.from_] + km[link.to]) / 2
-    )
+    pos = (km[link.from_] + km[link.to]) / 2
+    ahead = b.place(f"{link.id}~>", "siding", None, link.id, g, True, pos, direction=+1)
+    back_ = b.place(f"{link.id}~<", "siding", None, link.id, g, True, pos, direction=-1)
     r = b.resource(link.id, "siding", link.id, link.capacity)
     f1, f2 = split_steps(max(2, fwd), 2)
     b1, b2 = split_steps(max(2, back), 2)
-    b.arc(a_out, mid, f1, RUN, li, +1, (r,))
-    b.arc(mid, z_in, f2, RUN, li, +1, (r,))
-    b.arc(z_out, mid, b2, RUN, li, -1, (r,))
-    b.arc(mid, a_in, b1, RUN, li, -1, (r,))
+    b.arc(a_out, ahead, f1, RUN, li, +1, (r,))
+    b.arc(ahead, z_in, f2, RUN, li, +1, (r,))
+    b.arc(z_out, back_, b2, RUN, li, -1, (r,))
+    b.arc(back_, a_in, b1, RUN, li, -1, (r,))

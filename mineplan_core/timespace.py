@@ -371,7 +371,8 @@ def _place_ok(net: PlaceNetwork, place, ok: np.ndarray) -> bool:
     """A place is usable when its node (or both ends of the link it lies on) are."""
     if place.node is not None:
         return bool(ok[net.node_ids.index(place.node)])
-    arcs = np.flatnonzero((net.arc_link == net.link_ids.index(place.link)) & (net.arc_dir != 0))
+    on_link = net.arc_link == net.link_ids.index(place.link)
+    arcs = np.flatnonzero(on_link & (net.arc_leave_node >= 0))
     ends = np.concatenate([net.arc_leave_node[arcs], net.arc_enter_node[arcs]])
     return bool(ok[ends].all())
 

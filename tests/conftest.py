@@ -4,6 +4,7 @@ import os
 import tempfile
 
 import pytest
+from hypothesis import settings
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -17,3 +18,13 @@ def _throwaway_store():
             os.environ.pop("MINEPLAN_DB", None)
         else:
             os.environ["MINEPLAN_DB"] = old
+
+
+# Property tests (tests/test_properties.py): a few dozen examples in `make test`,
+# many more under `make fuzz` (HYPOTHESIS_PROFILE=fuzz). No deadline: solve times
+# vary with the machine's load, and tests never fail on wall-clock time.
+settings.register_profile("default", max_examples=25, deadline=None, print_blob=True)
+settings.register_profile(
+    "fuzz", max_examples=int(os.environ.get("FUZZ_EXAMPLES", 400)), deadline=None, print_blob=True
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))

@@ -37,17 +37,21 @@ def test_short_capacity_two_link_keeps_one_segment_of_capacity_two():
 
 
 def test_siding_has_waiting_node_and_one_shared_resource():
-    """A siding gets a siding node with a waiting arc; halves and wait share one resource."""
+    """A siding gets a siding node per direction with a waiting arc each (a waiting train
+    faces the way it came); halves and waits share one resource and one capacity group."""
     net = build_place_network(paper_case(1))
-    mid = net.place_index["B-G-loop~"]
-    waits = [a for a in range(net.n_arcs) if net.arc_kind[a] == WAIT and net.arc_from[a] == mid]
-    assert len(waits) == 1
+    ahead, back = net.place_index["B-G-loop~>"], net.place_index["B-G-loop~<"]
+    assert net.places[ahead].group == net.places[back].group
+    for mid, direction in ((ahead, 1), (back, -1)):
+        waits = [a for a in range(net.n_arcs)
+                 if net.arc_kind[a] == WAIT and net.arc_from[a] == mid]  # fmt: skip
+        assert len(waits) == 1 and net.arc_dir[waits[0]] == direction
     siding_arcs = [
         a
         for a in range(net.n_arcs)
         if net.arc_link[a] >= 0 and net.link_ids[net.arc_link[a]] == "B-G-loop"
     ]
-    assert len(siding_arcs) == 5  # two halves each way + the wait
+    assert len(siding_arcs) == 6  # two halves each way + a wait each way
     assert len({net.arc_resources[a] for a in siding_arcs}) == 1
 
 

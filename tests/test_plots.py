@@ -197,7 +197,7 @@ def test_time_space_train_paths_pass_the_expanded_places():
     path = [(x, labels[y]) for x, y in points(main["Mtest01"])]
     assert path == [(0, "A"), (5, "B"), (10, "B-G#1"), (15, "G:in")]
     path = [(x, labels[y]) for x, y in points(main["Mtest02"])]
-    assert path == [(0, "G:out"), (5, "B-G-loop~"), (10, "B")]
+    assert path == [(0, "G:out"), (5, "B-G-loop~<"), (10, "B")]
 
 
 def test_time_space_siding_wait_stays_on_the_siding_node():
@@ -206,10 +206,10 @@ def test_time_space_siding_wait_stays_on_the_siding_node():
     fig = time_space_figure(s, sch)
     labels = list(fig.layout.yaxis.ticktext)
     main = {t.name: [(x, labels[y]) for x, y in points(t)] for t in traces(fig, "train")}
-    assert main["Mtest02"] == [(0, "G:out"), (5, "G:out"), (10, "B-G-loop~"), (20, "B-G-loop~")] + [
-        (25, "B")
-    ]
-    assert main["Mtest03"][-1] == (20, "B-G-loop~")
+    assert main["Mtest02"] == [
+        (0, "G:out"), (5, "G:out"), (10, "B-G-loop~<"), (20, "B-G-loop~<"), (25, "B")
+    ]  # fmt: skip
+    assert main["Mtest03"][-1] == (20, "B-G-loop~>")
     assert main["Mtest01"][-2:] == [(15, "G:in"), (20, "G:out")]
 
 
