@@ -54,6 +54,50 @@ class Expansion:
         d = self.d_to[leg, self.legs[leg].origin]
         return float(d * self.scenario.time_step_min) if np.isfinite(d) else 0.0
 
+    # ---- the cost of every kind of arc (paper Section 4.1): one place for all users --
+
+    @property
+    def step_cost(self) -> np.ndarray:
+        """Per space arc, the cost of one step on it: alpha waiting, gamma running/loading."""
+        w, g = self.scenario.weights, self.scenario.time_step_min
+        return np.where(self.net.arc_kind == WAIT, w.alpha, w.gamma) * g
+
+    def move_cost(self, arcs: np.ndarray) -> np.ndarray:
+        return self.step_cost[arcs] * self.net.arc_steps[arcs]
+
+    def start_cost(self, leg: int, ks: np.ndarray) -> np.ndarray:
+        """beta per minute a first leg departs after its train's departure time."""
+        lg = self.legs[leg]
+        if not lg.is_first:
+            return np.zeros(len(ks))
+        w, g = self.scenario.weights, self.scenario.time_step_min
+        return w.beta * np.maximum(np.asarray(ks) * g - lg.depart_min, 0)
+
+    def unfinished_cost(self, leg: int) -> float:
+        """rho x the minutes the train's later legs still take: added to every way of
+        leaving the plan unfinished (horizon and cut arcs)."""
+        return self.scenario.weights.rho * float(self.rest_after[leg])
+
+    def horizon_cost(self, leg: int, places: np.ndarray) -> np.ndarray:
+        """Standing at `places` at the plan's end: rho x the minutes still to run."""
+        rem = np.nan_to_num(self.d_to[leg, places], posinf=0.0) * self.scenario.time_step_min
+        return self.scenario.weights.rho * rem + self.unfinished_cost(leg)
+
+    def cut_cost(self, leg: int, arcs: np.ndarray, t0: np.ndarray) -> np.ndarray:
+        """A move the plan's end cuts off: its minutes inside the plan, then rho x what
+        is left from its start place after them."""
+        n, g = self.n_steps, self.scenario.time_step_min
+        inside = (n - t0) * g
+        left = np.nan_to_num(self.d_to[leg, self.net.arc_from[arcs]], posinf=0.0) * g - inside
+        rho = self.scenario.weights.rho
+        return self.step_cost[arcs] * (n - t0) + rho * np.maximum(left, 0) + self.unfinished_cost(
+            leg
+        )
+
+    def skip_cost(self, leg: int) -> float:
+        """A leg not run: the cancellation penalty on a train's first leg, 0 after it."""
+        return self.scenario.weights.cancel if self.legs[leg].is_first else 0.0
+
 
 def expand(s: Scenario, prune: bool = True) -> Expansion:
     """The time-free expansion of `s`; `prune=False` lets every leg use everything."""

@@ -20,7 +20,7 @@ import numpy as np
 
 from .expansion import BIG, Expansion, expand
 from .legs import Leg
-from .network import WAIT, PlaceNetwork
+from .network import PlaceNetwork
 from .scenario import Scenario
 
 MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP, CUT = range(7)
@@ -182,76 +182,54 @@ def build_timespace(
 def _leg_candidates(exp: Expansion, leg: Leg, e: np.ndarray, lt: np.ndarray) -> tuple:
     """One leg's candidates with its window [e[p], lt[p]] at each place p."""
     net, n, closed = exp.net, exp.n_steps, exp.closed
-    g, w = exp.scenario.time_step_min, exp.scenario.weights
-    d_to, e_start = exp.d_to[leg.index], int(exp.e_start[leg.index])
-    rest = w.rho * exp.rest_after[leg.index]  # the later legs still to run
-    arcs = np.flatnonzero(exp.allowed[leg.index])
-    u, v, d = net.arc_from[arcs], net.arc_to[arcs], net.arc_steps[arcs]
-    lo = e[u]
-    hi = np.minimum.reduce([lt[u], n - d, lt[v] - d])
-    counts = np.clip(hi - lo + 1, 0, None)
-    arc_rep = np.repeat(arcs, counts)
-    offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    t0 = np.repeat(lo, counts) + offsets
-    keep = ~closed[arc_rep, t0]
-    arc_rep, t0 = arc_rep[keep], t0[keep]
+    li, e_start = leg.index, int(exp.e_start[leg.index])
+    arcs = np.flatnonzero(exp.allowed[li])
+    d = net.arc_steps[arcs]
+    lo = e[net.arc_from[arcs]]
+    hi = np.minimum.reduce([lt[net.arc_from[arcs]], n - d, lt[net.arc_to[arcs]] - d])
+    arc_rep, t0 = _spread(arcs, lo, hi, closed)
     t1 = t0 + net.arc_steps[arc_rep]
-    step_cost = np.where(net.arc_kind == WAIT, w.alpha, w.gamma) * g
-    move_cost = step_cost[arc_rep] * net.arc_steps[arc_rep]
-    out = [(MOVE, arc_rep, net.arc_from[arc_rep], net.arc_to[arc_rep], t0, t1, move_cost)]
-    out.append(_cut_candidates(net, arcs, e, lt, n, closed, d_to, step_cost, g, w, rest))
+    out = [(MOVE, arc_rep, net.arc_from[arc_rep], net.arc_to[arc_rep], t0, t1,
+            exp.move_cost(arc_rep))]  # fmt: skip
+    # moves the plan's end cuts off: started by n - 1, they would end after n
+    lo = np.maximum(e[net.arc_from[arcs]], n - d + 1)
+    hi = np.minimum(lt[net.arc_from[arcs]], n - 1)
+    arc_rep, t0 = _spread(arcs, lo, hi, closed)
+    out.append((CUT, arc_rep, net.arc_from[arc_rep], np.full(len(t0), SINK), t0,
+                np.full(len(t0), n), exp.cut_cost(li, arc_rep, t0)))  # fmt: skip
 
     def window(place: int, k_lo: int) -> np.ndarray:
         return np.arange(max(k_lo, e[place]), min(lt[place], n) + 1)
 
     ks = window(leg.origin, e_start)
-    start_cost = (
-        w.beta * np.maximum(ks * g - leg.depart_min, 0) if leg.is_first else np.zeros(len(ks))
-    )
-    out.append((START, None, SOURCE, leg.origin, ks, ks, start_cost))
+    out.append((START, None, SOURCE, leg.origin, ks, ks, exp.start_cost(li, ks)))
     ks = window(leg.dest, 0)
     out.append((COMPLETE, None, leg.dest, SINK, ks, ks, np.zeros(len(ks))))
     # a train still standing somewhere at the plan's end leaves with rho x its
     # remaining travel time (paper: the k = |Q| case of the sink arcs); one still
     # moving leaves by a cut arc, so every unfinished train's rows reach the end
-    in_corridor = (e < BIG) & (lt >= 0)
-    for p in np.flatnonzero(in_corridor):
+    for p in np.flatnonzero((e < BIG) & (lt >= 0)):
         if p == leg.dest:
             continue
         ks = window(p, n)
-        rem = d_to[p] * g if np.isfinite(d_to[p]) else 0.0
-        out.append((HORIZON, None, p, SINK, ks, ks, np.full(len(ks), w.rho * rem + rest)))
+        out.append((HORIZON, None, p, SINK, ks, ks, exp.horizon_cost(li, np.full(len(ks), p))))
         if net.places[p].kind == "station":
             ks = window(p, 0)
-            out.append((CANCEL, None, p, SINK, ks, ks, np.full(len(ks), w.cancel)))
+            cancel = np.full(len(ks), exp.scenario.weights.cancel)
+            out.append((CANCEL, None, p, SINK, ks, ks, cancel))
     skip = np.array([e_start])
-    out.append(
-        (SKIP, None, SOURCE, SINK, skip, skip, np.array([w.cancel if leg.is_first else 0.0]))
-    )
+    out.append((SKIP, None, SOURCE, SINK, skip, skip, np.array([exp.skip_cost(li)])))
     return leg.index, out
 
 
-def _cut_candidates(net, arcs, e, lt, n, closed, d_to, step_cost, g, w, rest) -> tuple:
-    """Moves the plan's end cuts off: started by step n - 1, they would end after n.
-
-    Each becomes a CUT candidate from its place at t0 to the sink, occupying the
-    arc's resources over (t0, n], costing the minutes run inside the plan plus rho
-    x what is left from its start place after them.
-    """
-    d = net.arc_steps[arcs]
-    lo = np.maximum(e[net.arc_from[arcs]], n - d + 1)
-    hi = np.minimum(lt[net.arc_from[arcs]], n - 1)
+def _spread(arcs: np.ndarray, lo: np.ndarray, hi: np.ndarray, closed: np.ndarray):
+    """(arc, start step) for every step in [lo, hi] of each arc, minus the closed ones."""
     counts = np.clip(hi - lo + 1, 0, None)
     arc_rep = np.repeat(arcs, counts)
     offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
     t0 = np.repeat(lo, counts) + offsets
     keep = ~closed[arc_rep, t0]
-    arc_rep, t0 = arc_rep[keep], t0[keep]
-    inside = (n - t0) * g
-    left = np.nan_to_num(d_to[net.arc_from[arc_rep]], posinf=0) * g - inside
-    cost = step_cost[arc_rep] * (n - t0) + w.rho * np.maximum(left, 0) + rest
-    src = net.arc_from[arc_rep]
-    return (CUT, arc_rep, src, np.full(len(t0), SINK), t0, np.full(len(t0), n), cost)
+    return arc_rep[keep], t0[keep]
 
 
 def _concat(parts) -> Candidates:
