@@ -34,14 +34,19 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _register_optional(sub) -> None:
-    """Commands that live with their feature: `replay` (online/), `sweep` (experiments/).
+    """Commands that live with their feature: `replay` (online/), `sweep` (experiments/),
+    `roles` and `audit` (store/).
 
     Each such module has `register(subparsers)` adding its parser with
     `set_defaults(func=handler)`, handler(args) -> exit code.
     """
     import importlib
 
-    for module in ("mineplan_core.online.cli", "mineplan_core.experiments.cli"):
+    for module in (
+        "mineplan_core.online.cli",
+        "mineplan_core.experiments.cli",
+        "mineplan_core.store.cli",
+    ):
         try:
             importlib.import_module(module).register(sub)
         except ModuleNotFoundError as exc:

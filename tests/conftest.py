@@ -5,6 +5,9 @@ import tempfile
 
 import pytest
 
+# the real PostgreSQL server and the store on both backends (tests/pg.py), for any test
+from tests.pg import pg_server, store  # noqa: F401
+
 
 @pytest.fixture(autouse=True, scope="session")
 def _throwaway_store():

@@ -131,3 +131,18 @@ def pg_server():
     server = start_server()
     yield server
     server.stop()
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def store(request, tmp_path):
+    """An empty scenario store on each backend: an SQLite file, and a fresh database on
+    the session's PostgreSQL server."""
+    from mineplan_core.store import Store
+
+    if request.param == "sqlite":
+        url = f"sqlite:///{tmp_path / 'store.db'}"
+    else:
+        url = request.getfixturevalue("pg_server").new_database()
+    s = Store(url)
+    yield s
+    s.close()

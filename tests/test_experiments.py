@@ -261,14 +261,18 @@ def test_cli_bad_vary_is_one_line_and_exit_2(tmp_path):
 
 
 def test_cli_save_stores_the_experiment(tmp_path):
-    """--save puts the base, the experiment and each variant's plan in MINEPLAN_DB."""
+    """--save puts the base, the experiment and each variant's plan in MINEPLAN_DB, and
+    the audit trail names the operating-system user (also on a served installation)."""
+    import getpass
+
+    from mineplan_core.access import os_user
     from mineplan_core.store import Store
 
     db = tmp_path / "mineplan.db"
     proc = _cli(
         "sweep", str(SAMPLE), "--vary", "siding:B-G=0,1", "--out", str(tmp_path / "o"),
         "--save", "--name", "sidings", "--time-limit", "5", "--workers", "1",
-        env={"MINEPLAN_DB": str(db)},
+        env={"MINEPLAN_DB": str(db), "MINEPLAN_SERVE": "1"},
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     store = Store(str(db))
@@ -277,6 +281,9 @@ def test_cli_save_stores_the_experiment(tmp_path):
     assert (info.name, info.n_variants, info.base.name) == ("sidings", 2, "Paper sample network")
     plan = store.load_plan(saved.plan_ids[1])
     assert [x.id for x in plan.scenario.links] == ["A-B", "B-G"]
+    log = store.audit_log(user=os_user())[::-1]
+    assert list(log["object_type"]) == ["scenario", "experiment"]
+    assert set(log["actor"]) == {getpass.getuser()} and set(log["source"]) == {"cli"}
     store.close()
 
 

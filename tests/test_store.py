@@ -12,19 +12,6 @@ from mineplan_core.solve import plan_scenario
 from mineplan_core.store import NotFound, StaleScenario, Store
 from mineplan_core.store.db import resolve_url
 from tests.helpers import paper_case
-from tests.pg import pg_server  # noqa: F401  (session fixture, used via getfixturevalue)
-
-
-@pytest.fixture(params=["sqlite", "postgresql"])
-def store(request, tmp_path):
-    """An empty store on each backend."""
-    if request.param == "sqlite":
-        url = f"sqlite:///{tmp_path / 'store.db'}"
-    else:
-        url = request.getfixturevalue("pg_server").new_database()
-    s = Store(url)
-    yield s
-    s.close()
 
 
 @pytest.fixture(scope="module")
@@ -271,18 +258,25 @@ def test_a_store_of_another_schema_version_is_refused_clearly(store):
     from sqlalchemy import text
 
     from mineplan_core.store import StoreSchemaError
+    from mineplan_core.store.models import SCHEMA_VERSION
 
-    with store.engine.begin() as conn:
-        conn.execute(text("UPDATE mineplan_meta SET value = '0' WHERE key = 'schema_version'"))
-    with pytest.raises(StoreSchemaError, match="has schema 0, this MinePlan needs 1"):
-        Store(store.url)
+    for other in ("0", str(SCHEMA_VERSION + 1)):
+        with store.engine.begin() as conn:
+            conn.execute(
+                text("UPDATE mineplan_meta SET value = :v WHERE key = 'schema_version'"),
+                {"v": other},
+            )
+        with pytest.raises(
+            StoreSchemaError, match=f"has schema {other}, this MinePlan needs {SCHEMA_VERSION}"
+        ):
+            Store(store.url)
     with store.engine.begin() as conn:
         conn.execute(text("DROP TABLE mineplan_meta"))
     with pytest.raises(StoreSchemaError, match="unversioned"):
         Store(store.url)
 
 
-def test_the_test_server_listens_on_its_socket_only(pg_server):  # noqa: F811 (the fixture)
+def test_the_test_server_listens_on_its_socket_only(pg_server):
     """The PostgreSQL fixture serves a unix socket in its temp dir and no TCP port."""
     import psycopg
 

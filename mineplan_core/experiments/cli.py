@@ -84,10 +84,11 @@ def sweep_command(args: argparse.Namespace) -> int:
         f"{len(bad)} failed or timed out, {result.wall_s:.1f} s on {result.engine}"
     )
     if args.save:
+        from ..access import os_user
         from ..store import default_store
         from .persist import save_sweep
 
-        store = default_store()
+        store = default_store().as_user(os_user())  # recorded in the audit trail
         exp_id = save_sweep(store, result, name=args.name or f"Sweep of {base.name}")
         print(f"saved as experiment {exp_id} in {store.url}")
     return 1 if bad else 0

@@ -9,6 +9,9 @@ minute it may enter and the latest minute by which it must have left (format
 
 A train's list starts with what it is doing now and ends where it can stand (a
 station or load-out): a movement the plan's horizon cuts off is not authorised.
+
+`publish_authorities` issues them: a dispatcher's act (the acting user's role is
+checked first), recorded in the store with the plan, who and when.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..access import User, require
+from ..plan import SCHEDULE_COLUMNS
 from ..scenario import Scenario
 
 FORMAT = "mineplan-movement-authority/1"
@@ -63,3 +68,31 @@ def write_authorities(table: pd.DataFrame, now_min: float, out_dir: str | Path) 
     table.to_csv(out / "authorities.csv", index=False)
     doc = authorities_document(table, now_min)
     (out / "authorities.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+
+
+def publish_authorities(
+    store,
+    scenario: Scenario,
+    schedule: pd.DataFrame,
+    now_min: float,
+    *,
+    user: User | None = None,
+    version_id: int | None = None,
+) -> int:
+    """Issue the authorities of `schedule` from `now_min` on; the publication id.
+
+    Needs the dispatcher role (`access.AccessDenied` before anything is computed or
+    written); the store records the document, the plan, who and when (`store` is a
+    `mineplan_core.store.Store`; `user` defaults to the one it acts as).
+    """
+    require(store.acting(user), "publish")
+    table = movement_authorities(scenario, schedule, now_min)
+    columns = [c for c in SCHEDULE_COLUMNS if c in schedule.columns]
+    return store.publish_authorities(
+        scenario_name=scenario.name,
+        document=authorities_document(table, now_min),
+        schedule=schedule[columns],
+        issued_min=now_min,
+        version_id=version_id,
+        user=user,
+    )

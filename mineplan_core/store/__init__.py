@@ -3,11 +3,15 @@
 SQLAlchemy 2 over an SQLite file by default (`MINEPLAN_DB`, default `var/mineplan.db`)
 or any SQLAlchemy URL (PostgreSQL is tested). `Store(db)` opens one; `default_store()`
 opens the configured one; `list_plans()` / `load_plan(id)` read it directly.
+Every change is checked against the acting user's role and recorded in the audit
+trail (`audit.py`); `store.as_user(user)` binds the acting user.
 """
 
 from __future__ import annotations
 
+from .audit import AUDIT_COLUMNS, audit_csv
 from .db import resolve_url
+from .people import PeopleStore, PublicationInfo, RoleAssignment
 from .records import (
     ExperimentInfo,
     NotFound,
@@ -23,7 +27,7 @@ from .records import (
 from .sweeps import SweepStore
 
 
-class Store(SweepStore):
+class Store(SweepStore, PeopleStore):
     """The whole store API; every method is one transaction. See docs/store.md."""
 
 
@@ -49,9 +53,12 @@ def load_plan(plan_id: int) -> SavedPlan:
 
 
 __all__ = [
+    "AUDIT_COLUMNS",
     "ExperimentInfo",
     "NotFound",
     "PlanInfo",
+    "PublicationInfo",
+    "RoleAssignment",
     "SavedExperiment",
     "SavedPlan",
     "ScenarioInfo",
@@ -60,6 +67,7 @@ __all__ = [
     "Store",
     "StoreSchemaError",
     "StoredScenario",
+    "audit_csv",
     "default_store",
     "list_plans",
     "load_plan",

@@ -5,13 +5,28 @@ solved from, and versions are never updated (editing writes a new one). Experime
 own their variant scenarios and plans; deleting a parent deletes what it owns
 (ON DELETE CASCADE in the database, so SQLite and PostgreSQL behave the same; an
 experiment's variant scenarios are the one link the store deletes itself).
+
+Schema 2 adds, and changes nothing else: `audit_log` (who did what, when),
+`tombstones` (what a deletion removed), `user_roles` (roles assigned in the store)
+and `publications` (movement authorities issued). These hold no foreign keys, so a
+deletion never takes its own record with it.
 """
 
 from __future__ import annotations
 
 from datetime import UTC, datetime
 
-from sqlalchemy import JSON, DateTime, ForeignKey, Integer, String, Text, UniqueConstraint
+from sqlalchemy import (
+    JSON,
+    DateTime,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    String,
+    Text,
+    UniqueConstraint,
+)
 from sqlalchemy.dialects.postgresql import JSONB
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 from sqlalchemy.types import TypeDecorator
@@ -40,7 +55,10 @@ class Base(DeclarativeBase):
 
 
 #: bump on any change to the tables (and add a migration); checked when a store opens
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+#: older schemas this code upgrades in place when it opens them: version -> what changed
+#: (only added tables: `create_all` adds them, nothing existing is touched)
+UPGRADES = {1: "added audit_log, tombstones, user_roles and publications"}
 
 
 class MetaRow(Base):
@@ -138,3 +156,64 @@ class RunRow(Base):
     summary: Mapped[dict] = mapped_column(Json)
     tables: Mapped[dict] = mapped_column(Json)
     created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
+
+
+class AuditRow(Base):
+    """One thing someone did to the store: who (id, role, how identified), what, when.
+
+    `action` is save, rename, delete, publish or assign_role; the object is named by
+    kind (scenario, plan, experiment, replay_run, publication, user), id and name;
+    `detail` holds the rest (version number, old and new name, tombstone id ...).
+    """
+
+    __tablename__ = "audit_log"
+    __table_args__ = (Index("ix_audit_object", "object_type", "object_id"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    at: Mapped[datetime] = mapped_column(UtcDateTime, default=now, index=True)
+    actor: Mapped[str] = mapped_column(String(200), index=True)
+    actor_role: Mapped[str] = mapped_column(String(20))
+    source: Mapped[str] = mapped_column(String(20))  # oidc | local | cli
+    action: Mapped[str] = mapped_column(String(40))
+    object_type: Mapped[str] = mapped_column(String(40))
+    object_id: Mapped[str] = mapped_column(String(200))
+    object_name: Mapped[str] = mapped_column(String(200), default="")
+    detail: Mapped[dict] = mapped_column(Json, default=dict)
+
+
+class TombstoneRow(Base):
+    """What a deletion removed: the object's own rows as JSON, who and when."""
+
+    __tablename__ = "tombstones"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    object_type: Mapped[str] = mapped_column(String(40))
+    object_id: Mapped[int] = mapped_column(Integer)
+    name: Mapped[str] = mapped_column(String(200))
+    deleted_by: Mapped[str] = mapped_column(String(200))
+    deleted_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
+    content: Mapped[dict] = mapped_column(Json)
+
+
+class RoleRow(Base):
+    """A role assigned in the store to a signed-in user (by e-mail or subject)."""
+
+    __tablename__ = "user_roles"
+    user_id: Mapped[str] = mapped_column(String(200), primary_key=True)
+    role: Mapped[str] = mapped_column(String(20))
+    assigned_by: Mapped[str] = mapped_column(String(200))
+    assigned_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
+
+
+class PublicationRow(Base):
+    """Movement authorities issued to the trains: the document, the plan behind it."""
+
+    __tablename__ = "publications"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    scenario_name: Mapped[str] = mapped_column(String(200))
+    # the stored scenario version, when the plan came from one; no foreign key: the
+    # record of what trains were told outlives a deleted scenario
+    version_id: Mapped[int | None] = mapped_column(Integer)
+    issued_min: Mapped[float] = mapped_column(Float)
+    document: Mapped[dict] = mapped_column(Json)  # the authorities JSON (authority.py)
+    schedule: Mapped[dict] = mapped_column(Json)  # the published plan's timetable
+    published_by: Mapped[str] = mapped_column(String(200))
+    published_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)

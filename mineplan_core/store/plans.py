@@ -5,6 +5,7 @@ from __future__ import annotations
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from ..access import User
 from ..kpis import plan_kpis
 from ..plan import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from ..scenario import parse_scenario
@@ -26,14 +27,21 @@ class PlanStore(StoreBase):
     """Save, list, load, rename and delete plans (a plan refers to one version)."""
 
     def save_plan(
-        self, result, *, version_id: int, name: str | None = None, settings: dict | None = None
+        self,
+        result,
+        *,
+        version_id: int,
+        name: str | None = None,
+        settings: dict | None = None,
+        user: User | None = None,
     ) -> int:
         """Save a solved plan (a `PlanResult`) of scenario version `version_id`; its id.
 
         The plan's scenario must be exactly that version: anything else is refused.
         """
+        actor = self._allow(user, "save")
         with self._tx(write=True) as s:
-            return self._add_plan(s, result, version_id, name, settings)
+            return self._saved_plan(s, actor, self._add_plan(s, result, version_id, name, settings))
 
     def save_solved(
         self,
@@ -44,6 +52,7 @@ class PlanStore(StoreBase):
         scenario_name: str | None = None,
         plan_name: str | None = None,
         settings: dict | None = None,
+        user: User | None = None,
     ) -> tuple[ScenarioRef, int]:
         """Save a plan together with its scenario, in one transaction.
 
@@ -51,9 +60,23 @@ class PlanStore(StoreBase):
         unchanged version it already is; `StaleScenario` if someone saved meanwhile),
         then the plan against exactly that version. Returns (version ref, plan id).
         """
+        actor = self._allow(user, "save")
         with self._tx(write=True) as s:
-            ref = self._save_scenario(s, result.scenario, scenario_name, scenario_id, base_version)
-            return ref, self._add_plan(s, result, ref.version_id, plan_name, settings)
+            ref = self._save_scenario(
+                s, actor, result.scenario, scenario_name, scenario_id, base_version
+            )
+            plan_id = self._add_plan(s, result, ref.version_id, plan_name, settings)
+            return ref, self._saved_plan(s, actor, plan_id)
+
+    def _saved_plan(self, s: Session, actor: User, plan_id: int) -> int:
+        """Record a saved plan (with its scenario version) in the audit trail."""
+        p = s.get(PlanRow, plan_id)
+        v = s.get(VersionRow, p.version_id)
+        self._record(
+            s, actor, "save", "plan", plan_id, p.name,
+            scenario_id=v.scenario_id, version=v.number, status=p.summary.get("status"),
+        )  # fmt: skip
+        return plan_id
 
     def _add_plan(self, s: Session, result, version_id, name, settings) -> int:
         version = s.get(VersionRow, version_id)
@@ -131,8 +154,9 @@ class PlanStore(StoreBase):
                 created_at=p.created_at,
             )
 
-    def rename_plan(self, plan_id: int, name: str) -> None:
-        self._rename(PlanRow, plan_id, name)
+    def rename_plan(self, plan_id: int, name: str, *, user: User | None = None) -> None:
+        self._rename(PlanRow, "plan", plan_id, name, user)
 
-    def delete_plan(self, plan_id: int) -> None:
-        self._delete(PlanRow, plan_id)
+    def delete_plan(self, plan_id: int, *, user: User | None = None) -> int:
+        """Delete a plan; its tombstone keeps the whole plan. Returns the tombstone id."""
+        return self._delete(PlanRow, "plan", plan_id, user)

@@ -4,6 +4,8 @@ Every public method is one transaction. Saving an edited scenario names the vers
 it was based on; if another session saved a newer version meanwhile, the save fails
 with `StaleScenario` (nothing written, the edits kept on the exception) — an atomic
 `UPDATE ... WHERE head = base` makes this hold under truly concurrent writers too.
+Changes take the acting user (`user=`, see `audit.py`), are refused unless their role
+allows them, and are recorded in the audit trail in the same transaction.
 """
 
 from __future__ import annotations
@@ -17,14 +19,18 @@ from sqlalchemy import delete, func, inspect, select, update
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session
 
+from ..access import User
 from ..scenario import Scenario, parse_scenario
+from .audit import Audited, row_data
 from .db import WRITE, make_engine, resolve_url
 from .models import (
     SCHEMA_VERSION,
+    UPGRADES,
     Base,
     ExperimentRow,
     MetaRow,
     PlanRow,
+    RunRow,
     ScenarioRow,
     VersionRow,
     now,
@@ -50,7 +56,16 @@ def digest(data: dict) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
-class StoreBase:
+def upgradable(version: str) -> bool:
+    """Whether this code upgrades a store of schema `version` in place (tables added)."""
+    try:
+        have = int(version)
+    except ValueError:
+        return False
+    return have < SCHEMA_VERSION and all(v in UPGRADES for v in range(have, SCHEMA_VERSION))
+
+
+class StoreBase(Audited):
     """Engine, sessions and the scenario half of the store API."""
 
     def __init__(self, db: str | None = None):
@@ -66,12 +81,15 @@ class StoreBase:
             raise
 
     def _create(self) -> None:
-        """Create missing tables; refuse tables of another schema version."""
+        """Create missing tables; upgrade an older schema that only lacks tables (see
+        `models.UPGRADES`); refuse any other schema version."""
         names = set(inspect(self.engine).get_table_names())
         with self._tx(write=True) as s:
             found = s.get(MetaRow, "schema_version") if "mineplan_meta" in names else None
             if (found is None and "scenarios" in names) or (
-                found is not None and found.value != str(SCHEMA_VERSION)
+                found is not None
+                and found.value != str(SCHEMA_VERSION)
+                and not upgradable(found.value)
             ):
                 have = found.value if found is not None else "unversioned (pre-release)"
                 raise StoreSchemaError(
@@ -80,8 +98,11 @@ class StoreBase:
                 )
         Base.metadata.create_all(self.engine)
         with self._tx(write=True) as s:
-            if s.get(MetaRow, "schema_version") is None:
+            row = s.get(MetaRow, "schema_version")
+            if row is None:
                 s.add(MetaRow(key="schema_version", value=str(SCHEMA_VERSION)))
+            elif row.value != str(SCHEMA_VERSION):  # upgraded: the missing tables were added
+                row.value = str(SCHEMA_VERSION)
 
     def close(self) -> None:
         self.engine.dispose()
@@ -103,6 +124,7 @@ class StoreBase:
         scenario_id: int | None = None,
         base_version: int | None = None,
         note: str = "",
+        user: User | None = None,
     ) -> ScenarioRef:
         """Save a new scenario (no `scenario_id`) or a new version of one.
 
@@ -110,18 +132,20 @@ class StoreBase:
         longer the latest, raise `StaleScenario`. Saving a scenario identical to the
         latest version writes nothing and returns that version.
         """
+        actor = self._allow(user, "save")
         with self._tx(write=True) as s:
-            return self._save_scenario(s, scenario, name, scenario_id, base_version, note)
+            return self._save_scenario(s, actor, scenario, name, scenario_id, base_version, note)
 
     def _save_scenario(
-        self, s: Session, scenario: Scenario, name, scenario_id, base_version, note=""
-    ) -> ScenarioRef:
+        self, s: Session, actor: User, scenario: Scenario, name, scenario_id, base_version,
+        note="",
+    ) -> ScenarioRef:  # fmt: skip
         data = scenario_data(scenario)
         if scenario_id is None:
             row = ScenarioRow(name=name or scenario.name, head=1)
             s.add(row)
             s.flush()
-            return self._add_version(s, row.id, row.name, 1, data, note)
+            return self._saved(s, actor, self._add_version(s, row.id, row.name, 1, data, note))
         if base_version is None:
             raise ValueError("saving a new version needs the base_version it was edited from")
         row = s.get(ScenarioRow, scenario_id)
@@ -140,7 +164,16 @@ class StoreBase:
         if moved != 1:  # read the head as committed now, not as first seen
             current = s.scalar(select(ScenarioRow.head).where(ScenarioRow.id == scenario_id))
             raise StaleScenario(scenario_id, row.name, base_version, current or 0, scenario)
-        return self._add_version(s, row.id, name or row.name, base_version + 1, data, note)
+        ref = self._add_version(s, row.id, name or row.name, base_version + 1, data, note)
+        return self._saved(s, actor, ref)
+
+    def _saved(self, s: Session, actor: User, ref: ScenarioRef) -> ScenarioRef:
+        """Record a new scenario version in the audit trail."""
+        self._record(
+            s, actor, "save", "scenario", ref.id, ref.name,
+            version=ref.version, version_id=ref.version_id,
+        )  # fmt: skip
+        return ref
 
     @staticmethod
     def _add_version(s: Session, sid: int, name: str, number: int, data, note) -> ScenarioRef:
@@ -215,18 +248,48 @@ class StoreBase:
                 for v in s.scalars(q.order_by(VersionRow.number))
             ]
 
-    def rename_scenario(self, scenario_id: int, name: str) -> None:
+    def rename_scenario(self, scenario_id: int, name: str, *, user: User | None = None) -> None:
         """Rename a scenario (its label only: versions and plans are unchanged)."""
-        self._rename(ScenarioRow, scenario_id, name)
+        self._rename(ScenarioRow, "scenario", scenario_id, name, user)
 
-    def delete_scenario(self, scenario_id: int) -> None:
-        """Delete a scenario with its versions, their plans and experiments based on them."""
+    def delete_scenario(self, scenario_id: int, *, user: User | None = None) -> int:
+        """Delete a scenario with its versions, their plans and experiments based on them.
+
+        Its tombstone keeps the scenario, every version's JSON and the ids and names
+        of the plans, experiments and replay runs that went with it; returns its id.
+        """
+        actor = self._allow(user, "delete")
         with self._tx(write=True) as s:
-            versions = select(VersionRow.id).where(VersionRow.scenario_id == scenario_id)
-            based = select(ExperimentRow.id).where(ExperimentRow.base_version_id.in_(versions))
-            self._drop_variants(s, list(s.scalars(based)))
+            row = s.get(ScenarioRow, scenario_id)
+            if row is None:
+                raise NotFound(f"scenario {scenario_id} does not exist (deleted?)")
+            versions = s.scalars(
+                select(VersionRow).where(VersionRow.scenario_id == scenario_id)
+            ).all()
+            ids = [v.id for v in versions]
+            short = ("id", "name", "version_id", "created_at")
+            content = {
+                "scenario": row_data(row),
+                "versions": [row_data(v) for v in versions],
+                "plans": [
+                    row_data(p, short)
+                    for p in s.scalars(select(PlanRow).where(PlanRow.version_id.in_(ids)))
+                ],
+                "experiments": [
+                    row_data(e, ("id", "name", "base_version_id", "created_at"))
+                    for e in s.scalars(
+                        select(ExperimentRow).where(ExperimentRow.base_version_id.in_(ids))
+                    )
+                ],
+                "replay_runs": [
+                    row_data(r, short)
+                    for r in s.scalars(select(RunRow).where(RunRow.version_id.in_(ids)))
+                ],
+            }
+            self._drop_variants(s, [e["id"] for e in content["experiments"]])
             if s.execute(delete(ScenarioRow).where(ScenarioRow.id == scenario_id)).rowcount != 1:
                 raise NotFound(f"scenario {scenario_id} does not exist (deleted?)")
+            return self._bury(s, actor, "scenario", scenario_id, row.name, content)
 
     @staticmethod
     def _drop_variants(s: Session, experiment_ids: list[int]) -> None:
@@ -234,14 +297,28 @@ class StoreBase:
         if experiment_ids:
             s.execute(delete(ScenarioRow).where(ScenarioRow.experiment_id.in_(experiment_ids)))
 
-    def _rename(self, model, row_id: int, name: str) -> None:
+    def _rename(self, model, kind: str, row_id: int, name: str, user: User | None) -> None:
+        actor = self._allow(user, "save")
         if not name.strip():
             raise ValueError("a name cannot be empty")
         with self._tx(write=True) as s:
+            old = s.scalar(select(model.name).where(model.id == row_id))
             if s.execute(update(model).where(model.id == row_id).values(name=name)).rowcount != 1:
                 raise NotFound(f"{model.__tablename__} {row_id} does not exist (deleted?)")
+            self._record(s, actor, "rename", kind, row_id, name, old_name=old)
 
-    def _delete(self, model, row_id: int) -> None:
+    def _delete(self, model, kind: str, row_id: int, user: User | None, extra=None) -> int:
+        """Delete one row (and what cascades from it), leaving its tombstone; its id.
+
+        `extra(s, row)` adds to the tombstone what belongs to the row (an
+        experiment's variants)."""
+        actor = self._allow(user, "delete")
         with self._tx(write=True) as s:
+            row = s.get(model, row_id)
+            if row is None:
+                raise NotFound(f"{model.__tablename__} {row_id} does not exist (deleted?)")
+            content = {kind: row_data(row), **(extra(s, row) if extra else {})}
+            name = row.name
             if s.execute(delete(model).where(model.id == row_id)).rowcount != 1:
                 raise NotFound(f"{model.__tablename__} {row_id} does not exist (deleted?)")
+            return self._bury(s, actor, kind, row_id, name, content)

@@ -5,8 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import pandas as pd
-from sqlalchemy import delete, func, select
+from sqlalchemy import func, select
 
+from ..access import User
+from .audit import row_data
 from .models import ExperimentRow, RunRow, ScenarioRow, VariantRow, VersionRow
 from .plans import PlanStore
 from .records import ExperimentInfo, NotFound, SavedExperiment, ScenarioRef, to_json_safe
@@ -24,6 +26,7 @@ class SweepStore(PlanStore):
         params: list[dict],
         settings: dict,
         variants: Iterable,
+        user: User | None = None,
     ) -> int:
         """Save an experiment and every variant in one transaction; the experiment id.
 
@@ -32,6 +35,7 @@ class SweepStore(PlanStore):
         variant's scenario is stored as a version owned by the experiment, and its plan
         refers to that version.
         """
+        actor = self._allow(user, "save")
         with self._tx(write=True) as s:
             if s.get(VersionRow, base_version_id) is None:
                 raise NotFound(f"scenario version {base_version_id} does not exist (deleted?)")
@@ -43,6 +47,7 @@ class SweepStore(PlanStore):
             )
             s.add(exp)
             s.flush()
+            n_variants = n_plans = 0
             for v in variants:
                 plan_id = None
                 if getattr(v, "schedule", None) is not None and v.scenario is not None:
@@ -62,6 +67,11 @@ class SweepStore(PlanStore):
                         plan_id=plan_id,
                     )
                 )
+                n_variants, n_plans = n_variants + 1, n_plans + (plan_id is not None)
+            self._record(
+                s, actor, "save", "experiment", exp.id, name,
+                base_version_id=base_version_id, variants=n_variants, plans=n_plans,
+            )  # fmt: skip
             return exp.id
 
     def list_experiments(self) -> list[ExperimentInfo]:
@@ -110,27 +120,39 @@ class SweepStore(PlanStore):
                 plan_ids={r.idx: r.plan_id for r in rows},
             )
 
-    def rename_experiment(self, experiment_id: int, name: str) -> None:
-        self._rename(ExperimentRow, experiment_id, name)
+    def rename_experiment(self, experiment_id: int, name: str, *, user: User | None = None) -> None:
+        self._rename(ExperimentRow, "experiment", experiment_id, name, user)
 
-    def delete_experiment(self, experiment_id: int) -> None:
-        """Delete an experiment with its variants, their scenarios and plans."""
-        with self._tx(write=True) as s:
-            self._drop_variants(s, [experiment_id])
-            if (
-                s.execute(delete(ExperimentRow).where(ExperimentRow.id == experiment_id)).rowcount
-                != 1
-            ):
-                raise NotFound(f"experiment {experiment_id} does not exist (deleted?)")
+    def delete_experiment(self, experiment_id: int, *, user: User | None = None) -> int:
+        """Delete an experiment with its variants, their scenarios and plans.
+
+        Its tombstone keeps the experiment and every variant's outcome and results
+        row (the variants' plans go); returns its id."""
+
+        def variants(s, exp) -> dict:
+            rows = s.scalars(select(VariantRow).where(VariantRow.experiment_id == exp.id))
+            kept = {"variants": [row_data(r) for r in rows]}
+            self._drop_variants(s, [exp.id])  # variant scenarios and so their plans
+            return kept
+
+        return self._delete(ExperimentRow, "experiment", experiment_id, user, variants)
 
     # ---- replay runs -------------------------------------------------------------
 
     def save_run(
-        self, *, version_id: int, name: str, settings: dict, summary: dict, tables: dict
+        self,
+        *,
+        version_id: int,
+        name: str,
+        settings: dict,
+        summary: dict,
+        tables: dict,
+        user: User | None = None,
     ) -> int:
         """Save a replay run of a scenario version; `tables` maps names to DataFrames."""
         from .records import table_to_json
 
+        actor = self._allow(user, "save")
         with self._tx(write=True) as s:
             if s.get(VersionRow, version_id) is None:
                 raise NotFound(f"scenario version {version_id} does not exist (deleted?)")
@@ -143,6 +165,7 @@ class SweepStore(PlanStore):
             )
             s.add(row)
             s.flush()
+            self._record(s, actor, "save", "replay_run", row.id, name, version_id=version_id)
             return row.id
 
     def load_run(self, run_id: int) -> dict:
@@ -171,5 +194,6 @@ class SweepStore(PlanStore):
             q = select(RunRow.id, RunRow.name, RunRow.version_id).order_by(RunRow.id.desc())
             return [tuple(r) for r in s.execute(q)]
 
-    def delete_run(self, run_id: int) -> None:
-        self._delete(RunRow, run_id)
+    def delete_run(self, run_id: int, *, user: User | None = None) -> int:
+        """Delete a replay run; its tombstone keeps the whole run. The tombstone id."""
+        return self._delete(RunRow, "replay_run", run_id, user)
