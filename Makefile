@@ -1,12 +1,14 @@
 # Two commands for a fresh Debian machine with Python 3.11, as root:
 #   make run   -> set up and open the dashboard on the bundled sample scenario
 #   make test  -> set up and run the whole test suite
+# Serving the dashboard to a team (sign-in, roles, audit): make serve, see the README.
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cksum requirements.txt | cut -d' ' -f1)
 PORT   ?= 8501
+ADDRESS ?= 0.0.0.0
 
-.PHONY: run test lint bench bench-sweep bench-replay screenshots system-deps clean
+.PHONY: run serve test lint bench bench-sweep bench-replay screenshots system-deps clean
 
 # Debian's chromium (browser tests, kaleido image export) and venv support.
 system-deps:
@@ -21,8 +23,13 @@ $(STAMP): requirements.txt
 	rm -f $(VENV)/.installed-*
 	touch $(STAMP)
 
+# one local dispatcher, no sign-in: this computer only
 run: system-deps $(STAMP)
-	$(VENV)/bin/streamlit run app.py --server.port $(PORT)
+	$(VENV)/bin/streamlit run app.py --server.address 127.0.0.1 --server.port $(PORT)
+
+# served to a team on ADDRESS: sign-in from .streamlit/secrets.toml, roles, audit trail
+serve: system-deps $(STAMP)
+	MINEPLAN_SERVE=1 $(VENV)/bin/streamlit run app.py --server.address $(ADDRESS) --server.port $(PORT)
 
 lint: $(STAMP)
 	$(PY) -m ruff check .

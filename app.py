@@ -3,16 +3,21 @@
 Run with `make run` (or `.venv/bin/streamlit run app.py`). The pages live in
 `pages/`; each lays out one view and calls `mineplan_core`, sharing the user's
 session through `mineplan_core.ui.state` (set up by `mineplan_core.ui.shell`).
+Served to a team (`make serve`), it signs the user in first and lists only the pages
+their role may use (`mineplan_core.ui.auth`).
 """
 
 from pathlib import Path
 
 import streamlit as st
 
-from mineplan_core.ui import state
+from mineplan_core.access import AccessDenied
+from mineplan_core.ui import auth, state
 
 PAGES = Path(__file__).resolve().parent / "pages"
+NEEDS = {"Live": "run_live", "Audit": "audit"}  # every other page: "view"
 
+auth.gate()  # served: sign in first (a sign-in screen and stop); single user: the OS user
 state.init(st.session_state)
 pages = [
     st.Page(
@@ -31,10 +36,16 @@ pages = [
 for pattern, title, icon in (
     ("*Live*.py", "Live", ":material/sensors:"),
     ("*Experiment*.py", "Experiments", ":material/science:"),
+    ("*Audit*.py", "Audit", ":material/policy:"),
 ):
     for path in sorted(PAGES.glob(pattern))[:1]:
         pages.append(st.Page(f"pages/{path.name}", title=title, icon=icon))
 
+pages = [p for p in pages if auth.can(NEEDS.get(p.title, "view"))]  # the role's pages
+
 # presentation mode hides the sidebar, so the pages are listed along the top then
 position = "top" if st.session_state["presentation"] else "sidebar"
-st.navigation(pages, position=position).run()
+try:
+    st.navigation(pages, position=position).run()
+except AccessDenied as exc:  # the core refused (a role changed since the page was drawn)
+    st.error(str(exc), icon=":material/lock:")

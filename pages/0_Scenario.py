@@ -58,7 +58,7 @@ def load_upload() -> None:
         ss["flash"] = f"Loaded {file.name}."
 
 
-if not present:
+if not present and shell.can("edit"):  # viewers read the current scenario only
     bundled, generated, uploaded = st.tabs(
         ["Bundled scenarios", "Generate a scenario", "Upload a scenario file"]
     )

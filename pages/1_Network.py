@@ -20,7 +20,7 @@ shift = state.shift_start(ss)
 clock = clock_ok(ss["meta"].get("horizon_min"))
 
 st.title("Network")
-if not present:
+if not present and shell.can("edit"):
     st.caption(
         "Edit a cell and the scenario is checked at once: a problem names its table, row "
         "and column, your other edits stay, and solving uses the last valid version. "
@@ -35,7 +35,7 @@ def ids(name: str) -> list[str]:
 
 
 tables = ss["tables"]
-if present:
+if present or not shell.can("edit"):  # read-only tables: slides, or a viewer
     node_ids, link_ids = ids("nodes"), ids("links")
     left, right = st.columns(2)
     left.subheader("Nodes")

@@ -43,7 +43,7 @@ def fill() -> None:
     ss["fill_done"] = f"Created {len(new)} trains."
 
 
-if present:
+if present or not shell.can("edit"):  # read-only table: slides, or a viewer
     table = ss["tables"]["trains"]
     st.dataframe(
         to_clock("trains", table, shift) if clock else table,

@@ -169,7 +169,7 @@ def solve_now() -> None:
     state.add_plan(ss, scenario, solved, label=ss.pop("pending_label", None), from_cache=cached)
 
 
-if not present:
+if not present and shell.can("solve"):  # viewers read plans, they do not solve
     if settings_form():
         if ss.get("problems"):
             st.error(

@@ -7,13 +7,17 @@ import streamlit as st
 from mineplan_core.generate import generate_scenario
 from mineplan_core.kpis import fmt_time
 from mineplan_core.online import OnlineSettings, PinDeparture, PinMeet, ReplaySession, find_meets
-from mineplan_core.online.authority import authorities_document, movement_authorities
+from mineplan_core.online.authority import (
+    authorities_document,
+    movement_authorities,
+    publish_authorities,
+)
 from mineplan_core.online.explain import why_waits
 from mineplan_core.online.plots import cycle_figure, live_figure
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.present import figure_height, sized
 
-ss = shell.start()
+ss = shell.start(need="run_live")  # dispatchers (and admins) only
 present = ss["presentation"]
 shift = state.shift_start(ss)
 
@@ -166,6 +170,11 @@ with auth:
     st.dataframe(table, hide_index=True, width="stretch")
     doc = json.dumps(authorities_document(table, now_min), indent=2)
     st.download_button("Authorities (JSON)", doc, "authorities.json", "application/json")
+    if shell.can("publish") and st.button(
+        "Publish to the trains", icon=":material/send:", disabled=table.empty, key="publish"
+    ):  # recorded in the store: the authorities, the plan, who and when
+        pid = publish_authorities(shell.store(), scenario, planned, now_min)
+        st.success(f"Published as #{pid} by {shell.user().label}.", icon=":material/send:")
 with log:
     st.dataframe(cycles, hide_index=True, width="stretch")
 

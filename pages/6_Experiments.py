@@ -20,7 +20,7 @@ from mineplan_core.ui.solving import plan_figure
 
 ss = shell.start()
 try:
-    store = default_store()
+    store = default_store().as_user(shell.user())  # every change checked and recorded
 except StoreSchemaError as exc:
     st.error(f"The scenario store cannot be opened: {exc}", icon=":material/database:")
     st.stop()
@@ -50,6 +50,8 @@ def store_ref():
 
 def confirm_delete(key: str, what: str, action) -> None:
     """A Delete button that asks once more before calling `action`."""
+    if not shell.can("delete"):  # admins only
+        return
     if ss.get("confirm") != key:
         if st.button("Delete…", key=f"del_{key}", icon=":material/delete:"):
             ss["confirm"] = key
@@ -70,6 +72,8 @@ def confirm_delete(key: str, what: str, action) -> None:
 
 
 def rename(key: str, current: str, action) -> None:
+    if not shell.can("save"):  # planners and up
+        return
     c = st.columns([3, 1], vertical_alignment="bottom")
     name = c[0].text_input("Name", current, key=f"name_{key}")
     if c[1].button("Rename", key=f"ren_{key}") and name.strip() and name != current:
@@ -234,6 +238,8 @@ def open_scenario(scenario, ref) -> None:
 def save_current() -> None:
     """Save the current scenario: a new version of where it came from, or a new one."""
     ref, scenario = store_ref(), ss["scenario"]
+    if not shell.can("save"):  # planners and up
+        return
     st.markdown(f"**Current scenario:** {scenario.name}")
     c = st.columns(2, vertical_alignment="bottom")
     if ref and ref["scenario"] == scenario:
@@ -295,7 +301,7 @@ def library() -> None:
 def plans_section() -> None:
     st.markdown("**Saved plans**")
     session = ss.get("plans", [])
-    if session:
+    if session and shell.can("save"):
         labels = {p["id"]: p["label"] for p in session}
         pid = st.selectbox("Plan of this session", list(labels), format_func=labels.get)
         if st.button("Save this plan", icon=":material/save:"):
@@ -357,7 +363,8 @@ def saved_experiments() -> None:
 if ss.get("flash"):
     st.success(ss.pop("flash"), icon=":material/check:")
 # the chosen tab is kept across reruns (a save or delete reruns), and only it runs
-TABS = {"New experiment": new_experiment, "Saved experiments": saved_experiments}
+TABS = {"New experiment": new_experiment} if shell.can("sweep") else {}
+TABS["Saved experiments"] = saved_experiments
 TABS["Library"] = library
 tabs = st.tabs(list(TABS), key="exp_tab", on_change="rerun")
 for tab, show in zip(tabs, TABS.values(), strict=True):

@@ -5,25 +5,36 @@ however Streamlit runs it: through `app.py`'s navigation, or on its own (with a
 `pages/` folder Streamlit may run a page file directly, e.g. for the first
 request of a fresh server, or in `AppTest`). The sidebar comes last because the
 page may change the scenario (an edit, a load) that it summarises.
+
+`start` also signs the user in when the dashboard is served (`auth.gate`), and a
+page's controls ask `can(action)` before they show what the role may not do.
 """
 
 from __future__ import annotations
 
 import streamlit as st
 
-from . import state
+from . import auth, state
+from .auth import can, store, user
 from .describe import scenario_size
 from .present import css
 
+__all__ = ["can", "exit_presentation", "sidebar", "start", "store", "user"]
 
-def start():
-    """Page config, the session's state and the CSS; returns `st.session_state`."""
+
+def start(need: str = "view"):
+    """Page config, sign-in, the session's state and the CSS; returns `st.session_state`.
+
+    A user whose role may not `need` (an `access.ACTIONS` name) sees why, and the
+    page stops."""
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
         page_icon=":material/train:",
         layout="wide",
         initial_sidebar_state="expanded",
     )
+    auth.gate()
+    auth.require_page(need)
     ss = st.session_state
     state.init(ss)
     st.html(css(ss["presentation"]))
@@ -54,6 +65,7 @@ def sidebar() -> None:
     """The current scenario, its problems, the shift start and presentation mode."""
     ss = st.session_state
     with st.sidebar:
+        auth.identity()
         scenario = ss["scenario"]
         size = scenario_size(scenario)
         st.markdown(f"**{scenario.name}**")

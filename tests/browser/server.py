@@ -55,12 +55,15 @@ def wait_healthy(url: str, proc: subprocess.Popen, log: Path, timeout_s: float =
 
 
 @contextlib.contextmanager
-def streamlit_server(log_path: Path) -> Iterator[str]:
+def streamlit_server(
+    log_path: Path, *, port: int | None = None, args: tuple = (), env: dict | None = None
+) -> Iterator[str]:
     """Run the app on a free 127.0.0.1 port, output to `log_path`; yields its base URL.
 
     The scenario store (`MINEPLAN_DB`) is a fresh SQLite file beside the log, never the
-    repository's `var/`."""
-    port = free_port()
+    repository's `var/`. `args` and `env` add to the command line and the environment
+    (the sign-in tests serve it with `MINEPLAN_SERVE=1` and their secrets file)."""
+    port = port or free_port()
     cmd = [
         sys.executable, "-m", "streamlit", "run", "app.py",
         "--server.headless", "true",
@@ -68,11 +71,13 @@ def streamlit_server(log_path: Path) -> Iterator[str]:
         "--server.address", "127.0.0.1",
         "--browser.gatherUsageStats", "false",
         "--server.fileWatcherType", "none",
+        *args,
     ]  # fmt: skip
     env = {
         **os.environ,
         "PYTHONUNBUFFERED": "1",
         "MINEPLAN_DB": str(Path(log_path).with_name("mineplan.db")),
+        **(env or {}),
     }
     log = open(log_path, "wb")  # noqa: SIM115 - closed below, after the server
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
