@@ -15,7 +15,7 @@ from mineplan_core.access import AccessDenied
 from mineplan_core.ui import auth, state
 
 PAGES = Path(__file__).resolve().parent / "pages"
-NEEDS = {"Live": "run_live", "Audit": "audit"}  # every other page: "view"
+NEEDS = {"Live": "run_live", "Audit": "audit"}  # every other page: "view" (every role)
 
 auth.gate()  # served: sign in first (a sign-in screen and stop); single user: the OS user
 state.init(st.session_state)
@@ -39,9 +39,8 @@ for pattern, title, icon in (
     ("*Audit*.py", "Audit", ":material/policy:"),
 ):
     for path in sorted(PAGES.glob(pattern))[:1]:
-        pages.append(st.Page(f"pages/{path.name}", title=title, icon=icon))
-
-pages = [p for p in pages if auth.can(NEEDS.get(p.title, "view"))]  # the role's pages
+        if auth.can(NEEDS.get(title, "view")):  # only the pages the user's role may use
+            pages.append(st.Page(f"pages/{path.name}", title=title, icon=icon))
 
 # presentation mode hides the sidebar, so the pages are listed along the top then
 position = "top" if st.session_state["presentation"] else "sidebar"

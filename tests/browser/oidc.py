@@ -19,7 +19,7 @@ import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
-from .server import free_port
+from .server import free_port, stop
 
 ROLES_CLAIM = "mineplan_roles"
 
@@ -51,12 +51,7 @@ def oidc_provider(users: list[dict], log_path: Path) -> Iterator[str]:
                 time.sleep(0.2)
         yield issuer
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop(proc)
         log.close()
 
 
