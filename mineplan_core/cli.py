@@ -37,6 +37,13 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--loadouts", type=COUNT, default=2)
     g.add_argument("--cycles", type=COUNT, default=1)
     g.add_argument("--interval", type=MINUTES, default=None, help="minutes between departures")
+    g.add_argument(
+        "--congestion",
+        type=number(above=0),
+        default=None,
+        help="departures this many times faster than the single track clears them "
+        "(uneven sections, fast and slow load-outs); --interval overrides the spacing",
+    )
     g.add_argument("--seed", type=WHOLE, default=0)
     _register_optional(sub)
     return p
@@ -133,6 +140,7 @@ def _generate(args) -> int:
         seed=args.seed,
         cycles=args.cycles,
         interval_min=args.interval,
+        congestion=args.congestion,
     )
     print(scenario.to_json())
     return 0

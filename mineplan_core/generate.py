@@ -4,6 +4,13 @@ A single-track main line between two depots (A at km 0, Z at the far end),
 junctions along it, `loops` passing sidings on some of its sections and
 `loadouts` load-outs at the end of short spurs. Trains start alternately from
 either depot and cycle depot -> load-out -> depot.
+
+`congestion` makes the shift a dispatcher's hard one: departures come `congestion`
+times faster than the single track can clear them (1: about what the line's
+longest single-track block lets through, both directions taking turns; 2: twice
+that), sections are unevenly long, and the load-outs load at clearly different
+speeds — so trains meet at every loop, queue at the load-outs and wait at the
+depots, some for hours.
 """
 
 from __future__ import annotations
@@ -11,6 +18,18 @@ from __future__ import annotations
 import numpy as np
 
 from .scenario import Scenario, parse_scenario
+
+
+def _longest_block(section_min: np.ndarray, loop_sections) -> float:
+    """Minutes of the longest stretch of single track between two passing points
+    (the depots, the middle station and the ends of every loop): one train per
+    direction per that long is about what the line clears."""
+    n_mid = len(section_min) - 1
+    loops = {int(k) for k in loop_sections}  # section k joins line nodes k and k + 1
+    points = sorted({0, n_mid + 1, n_mid // 2 + 1} | loops | {k + 1 for k in loops})
+    blocks = [section_min[a:b].sum() for a, b in zip(points, points[1:], strict=False)
+              if not (b == a + 1 and a in loops)]  # a looped section is no single track
+    return float(max(blocks, default=section_min.max()))
 
 
 def generate_scenario(
@@ -23,6 +42,7 @@ def generate_scenario(
     cycles: int = 1,
     interval_min: float | None = None,
     name: str | None = None,
+    congestion: float | None = None,
 ) -> Scenario:
     """A scenario of `trains` trains, each running `cycles` depot -> load-out -> depot cycles."""
     if trains < 1 or loadouts < 1 or loops < 0 or hours <= 0 or step_min <= 0 or cycles < 1:
@@ -30,9 +50,12 @@ def generate_scenario(
             "generate needs trains >= 1, loadouts >= 1, loops >= 0, cycles >= 1, "
             "hours > 0 and step > 0"
         )
+    if congestion is not None and not congestion > 0:
+        raise ValueError("generate needs congestion > 0")
     rng = np.random.default_rng(seed)
     n_mid = max(loops, loadouts) + 2  # line nodes between the depots
-    section_min = rng.integers(4, 9, size=n_mid + 1)
+    low, high = (3, 13) if congestion is not None else (4, 9)  # uneven when congested
+    section_min = rng.integers(low, high, size=n_mid + 1)
     km_per_min = 0.5
     kms = np.concatenate([[0.0], np.cumsum(section_min) * km_per_min])
     line = ["A"] + [f"X{i + 1}" for i in range(n_mid)] + ["Z"]
@@ -58,6 +81,9 @@ def generate_scenario(
         links.append({"id": f"{a}-{z}-loop", "from": a, "to": z, "kind": "siding", "run_min": run})
     spur_at = np.linspace(1, n_mid, num=loadouts).round().astype(int)
     loadout_ids = []
+    # a fast and a slow load-out when congested (drawn as before otherwise: the same
+    # seed keeps giving the same scenario)
+    slow_fast = np.linspace(5.0, 15.0, num=len(spur_at)).round()
     for j, i in enumerate(spur_at):
         g = f"G{j + 1}"
         loadout_ids.append(g)
@@ -65,7 +91,9 @@ def generate_scenario(
             {
                 "id": g,
                 "kind": "loadout",
-                "loading_min": float(rng.integers(5, 11)),
+                "loading_min": float(rng.integers(5, 11))
+                if congestion is None
+                else float(slow_fast[j]),
                 "loop_capacity": int(rng.integers(1, 3)),
                 "km": float(kms[i]) + 0.5,
             }
@@ -77,6 +105,8 @@ def generate_scenario(
     # departures every `interval_min` (default: half the horizon spread, at most 15 min,
     # which keeps the first hours congested: meets, queues at the load-outs)
     spacing = interval_min if interval_min is not None else min(horizon * 0.5 / trains, 15.0)
+    if congestion is not None and interval_min is None:
+        spacing = _longest_block(section_min, loop_sections) / congestion
     train_list = []
     for t in range(trains):
         depot = "A" if t % 2 == 0 else "Z"

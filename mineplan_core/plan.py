@@ -10,13 +10,18 @@ Candidates are mapped back by their index arrays, never by parsing names.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
-from .network import LOAD, RUN, WAIT
-from .timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, MOVING, SKIP, START, TimeSpace
+from .expansion import Expansion
+from .network import LOAD, RUN, WAIT, PlaceNetwork
+from .timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START, TimeSpace
+
+if TYPE_CHECKING:
+    from .routes import Route
 
 LEG_END = {
     COMPLETE: "completed",
@@ -51,42 +56,51 @@ def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
 
 def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
     """Turn a 0/1 solution vector into schedule, legs and trains tables."""
-    g = ts.scenario.time_step_min
-    c = ts.cand
+    from .routes import routes_from_vector
+
+    return plan_tables(ts.expansion, routes_from_vector(ts, x))
+
+
+def plan_tables(exp: Expansion, routes: list[Route]) -> Plan:
+    """Each leg's route as schedule rows, and how each leg and train ended."""
+    g, n = exp.scenario.time_step_min, exp.n_steps
     rows: list[tuple] = []
     leg_rows: list[tuple] = []
-    for leg, path in zip(ts.legs, leg_paths(ts, x), strict=True):
-        moves = path[np.isin(c.kind[path], MOVING)]
-        sinks = path[np.isin(c.kind[path], list(LEG_END))]
-        end_kind = int(c.kind[sinks[0]]) if len(sinks) else SKIP
-        start = float(c.t1[path[0]] * g) if len(path) and c.kind[path[0]] == START else None
-        end = float(c.t1[sinks[0]] * g) if len(sinks) and end_kind != SKIP else None
+    for leg, r in zip(exp.legs, routes, strict=True):
+        end_kind = r.end if r.start is not None else SKIP
+        start = None if r.start is None else float(r.start * g)
+        end = None
+        if end_kind != SKIP:
+            end = float((n if end_kind in (CUT, HORIZON) else r.end_step) * g)
         leg_rows.append((leg.train, leg.number, LEG_END[end_kind], start, end))
-        for seq, block in enumerate(_blocks(ts, moves), start=1):
+        moves = [(a, t0, t0 + int(exp.net.arc_steps[a]), False)
+                 for a, t0 in zip(r.arcs.tolist(), r.t0.tolist(), strict=True)]  # fmt: skip
+        if end_kind == CUT:
+            moves.append((r.end_arc, r.end_step, n, True))
+        for seq, block in enumerate(_blocks(exp.net, moves), start=1):
             rows.append((leg.train, leg.number, seq, *block))
     schedule = pd.DataFrame(rows, columns=SCHEDULE_COLUMNS)
     schedule["start_min"] = schedule["start_min"] * g
     schedule["end_min"] = schedule["end_min"] * g
     legs = pd.DataFrame(leg_rows, columns=["train", "leg", "status", "start_min", "end_min"])
-    return Plan(schedule=schedule, legs=legs, trains=_train_status(ts, legs))
+    return Plan(schedule=schedule, legs=legs, trains=_train_status(exp, legs))
 
 
-def _blocks(ts: TimeSpace, moves: np.ndarray):
-    """Merge a leg's moves into occupations (resource, from, to, t0, t1, activity)."""
-    c, net = ts.cand, ts.net
+def _blocks(net: PlaceNetwork, moves: list[tuple[int, int, int, bool]]):
+    """Merge a leg's moves (arc, t0, t1, cut off) into occupations
+    (resource, from, to, t0, t1, activity)."""
     current: list | None = None
-    for i in moves:
-        a = int(c.arc[i])
+    for a, t0, t1, cut in moves:
         kind, link = int(net.arc_kind[a]), int(net.arc_link[a])
-        src = net.places[int(c.src[i])]
+        src = net.places[int(net.arc_from[a])]
         # a cut move (the plan ends on it) enters no place: to_node is left empty
-        to = net.places[int(c.dst[i])].node if c.kind[i] == MOVE else None
+        to = None if cut else net.places[int(net.arc_to[a])].node
         if kind == LOAD:
-            block = [src.node, src.node, src.node, c.t0[i], c.t1[i], "load"]
+            block = [src.node, src.node, src.node, t0, t1, "load"]
         elif link >= 0:  # a piece of a link, or waiting on a siding
-            block = [net.link_ids[link], src.node, to, c.t0[i], c.t1[i], "run"]
+            block = [net.link_ids[link], src.node, to, t0, t1, "run"]
         else:  # waiting at a station or in a load-out loop
-            block = [src.node, src.node, src.node, c.t0[i], c.t1[i], "wait"]
+            block = [src.node, src.node, src.node, t0, t1, "wait"]
         if current is not None and _continues(current, block, kind):
             current[2], current[4] = block[2] or current[2], block[4]
             continue
@@ -107,9 +121,9 @@ def _continues(current: list, block: list, kind: int) -> bool:
     return kind in (WAIT, RUN)
 
 
-def _train_status(ts: TimeSpace, legs: pd.DataFrame) -> pd.DataFrame:
+def _train_status(exp: Expansion, legs: pd.DataFrame) -> pd.DataFrame:
     out = []
-    for train in ts.scenario.trains:
+    for train in exp.scenario.trains:
         mine = legs[legs["train"] == train.id]
         statuses = set(mine["status"])
         first = mine.iloc[0]["status"] if len(mine) else "not_run"
@@ -121,11 +135,3 @@ def _train_status(ts: TimeSpace, legs: pd.DataFrame) -> pd.DataFrame:
             status, finish = "completed", mine.iloc[-1]["end_min"]
         out.append((train.id, status, finish))
     return pd.DataFrame(out, columns=TRAINS_COLUMNS)
-
-
-def plan_to_vector(ts: TimeSpace, paths: list[np.ndarray], n_vars: int) -> np.ndarray:
-    """0/1 vector of length n_vars with the candidates of `paths` set (a warm start)."""
-    x = np.zeros(n_vars)
-    if paths:
-        x[np.concatenate(paths)] = 1.0
-    return x

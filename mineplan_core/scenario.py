@@ -132,14 +132,24 @@ class SolverSettings(_Frozen):
     mip_rel_gap: float = Field(default=0.0, ge=0)
     method: Literal["auto", "mip", "lp_guided", "heuristic"] = Field(
         default="auto",
-        description="auto = heuristic warm start, LP-guided improvement, then MIP.",
+        description="auto = prioritised planning, better priority orders, then "
+        "large-neighbourhood search on a model around the plan (a small model is solved "
+        "whole); mip = the whole MIP alone; lp_guided = LP-guided planning and MIP; "
+        "heuristic = prioritised planning only.",
     )
     delay_band_min: float | None = Field(
         default=60,
         ge=0,
-        description="No leg is held more than this many minutes past its earliest "
-        "possible time at any place (widened automatically when a train would not fit); "
-        "null keeps exact reachability pruning only.",
+        description="Methods mip and lp_guided: no leg is held more than this many minutes "
+        "past its earliest possible time at any place (widened automatically when a train "
+        "would not fit); null keeps exact reachability pruning only.",
+    )
+    trust_region_min: float = Field(
+        default=15,
+        gt=0,
+        description="Method auto: each leg keeps the model's candidates within this many "
+        "minutes of where the current plan puts it (doubled for a leg whose plan sits at "
+        "the edge); the model follows the plan instead of the earliest times.",
     )
     threads: int = Field(default=1, ge=1)
     max_model_vars: int = Field(

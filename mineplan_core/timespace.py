@@ -173,7 +173,7 @@ def build_timespace(
         cand=_concat(parts),
         earliest=lo,
         latest=hi,
-        n_unpruned=_unpruned_count(exp.net, exp.legs, exp.n_steps),
+        n_unpruned=unpruned_count(exp.net, exp.legs, exp.n_steps),
         band_steps=band if windows is None else None,
         expansion=exp,
     )
@@ -253,7 +253,7 @@ def _concat(parts) -> Candidates:
     return Candidates(**{k: join(k, v) for k, v in cols.items()})
 
 
-def _unpruned_count(net: PlaceNetwork, legs: list[Leg], n: int) -> int:
+def unpruned_count(net: PlaceNetwork, legs: list[Leg], n: int) -> int:
     """Variables of the model without pre-processing: every leg on every arc at every time."""
     moves = int(np.clip(n + 1 - net.arc_steps, 0, None).sum())
     stations = sum(1 for p in net.places if p.kind == "station")

@@ -165,10 +165,11 @@ def test_too_tight_a_band_is_widened_instead_of_cancelling():
         trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1, interval_min=5
     )
     tight = build_formulation(build_timespace(s, band_min=5))
-    from mineplan_core.solve import _greedy_cancels
+    from mineplan_core.solve.model_path import _greedy_cancels
 
     assert _greedy_cancels(tight)
-    result = plan_scenario(s, time_limit_s=60, band_min=5)
+    # the band is the model of record's (methods mip and lp_guided); auto has no band
+    result = plan_scenario(s, time_limit_s=60, band_min=5, method="lp_guided")
     assert result.summary["trains_cancelled"] == 0
     assert result.summary["delay_band_min"] > 5
     assert result.validation.ok

@@ -101,23 +101,26 @@ def test_zero_trains_is_an_empty_plan():
     assert result.summary["objective"] == 0
 
 
-def test_a_plan_that_fails_validation_is_never_published(monkeypatch):
+@pytest.mark.parametrize(("method", "writer"), [("heuristic", "plan_tables"),
+                                                 ("auto", "plan_tables"),
+                                                 ("mip", "extract_plan")])  # fmt: skip
+def test_a_plan_that_fails_validation_is_never_published(monkeypatch, method, writer):
     """When the chosen plan breaks a rule the answer is the best plan that validates, and
-    the summary names the rejected plan and what was wrong with it."""
-    import mineplan_core.solve as solve
+    the summary names the rejected plan and what was wrong with it (both solve paths)."""
+    import mineplan_core.solve.pipeline as pipeline
 
-    real = solve.extract_plan
+    real = getattr(pipeline, writer)
     calls = {"n": 0}
 
-    def corrupt_first(ts, x):  # the first extraction is the strategy's answer
-        plan = real(ts, x)
+    def corrupt_first(*args):  # the first timetable written is the strategy's answer
+        plan = real(*args)
         calls["n"] += 1
         if calls["n"] == 1:
             plan.schedule.loc[plan.schedule.index[0], "end_min"] += 100.0
         return plan
 
-    monkeypatch.setattr(solve, "extract_plan", corrupt_first)
-    result = solve.plan_scenario(paper_case(4), method="heuristic")
+    monkeypatch.setattr(pipeline, writer, corrupt_first)
+    result = pipeline.plan_scenario(paper_case(4), method=method)
     assert result.validation.ok
     rejected = result.summary["rejected_plan"]
     assert rejected is not None and rejected["violations"]

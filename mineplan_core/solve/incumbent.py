@@ -1,0 +1,67 @@
+"""The incumbent: one best plan through the whole solve, only ever replaced by a better one.
+
+Every stage offers its plans here; a plan replaces the incumbent only when it is
+cheaper and the independent validator accepts it, so the objective after a
+budget T is never worse than after any shorter budget: stages only add to it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ..backends import relative_gap
+from ..expansion import Expansion
+from ..plan import plan_tables
+from ..routes import Plan, plan_cost
+from ..validate import validate
+from .params import BoundKind
+
+#: progress callback: (phase, message, objective, bound, gap); values may be nan
+Progress = Callable[[str, str, float, float, float], None]
+
+
+class Incumbent:
+    """The best validated plan so far, the stage that found it, and the bound."""
+
+    def __init__(self, exp: Expansion, say: Progress, t_start: float):
+        self.exp, self.say, self.t_start = exp, say, t_start
+        self.plan: Plan | None = None
+        self.objective = float("inf")
+        self.method = "none"
+        self.bound = -float("inf")
+        self.bound_kind = BoundKind.NONE
+        self.improvements: list[tuple[float, float]] = []
+        self.rejected = 0  # cheaper plans the validator turned down (a bug if ever > 0)
+        self.first_plan_s: float | None = None
+
+    def offer(self, plan: Plan, method: str, cost: float | None = None) -> bool:
+        """Take `plan` if it is cheaper and valid; True when it became the incumbent."""
+        cost = plan_cost(self.exp, plan) if cost is None else cost
+        if cost >= self.objective - 1e-6:
+            return False
+        tables = plan_tables(self.exp, plan)
+        if not validate(self.exp.scenario, tables.schedule, tables.trains).ok:
+            self.rejected += 1
+            return False
+        self.plan, self.objective, self.method = plan, cost, method
+        now = time.perf_counter() - self.t_start
+        self.improvements.append((round(now, 3), cost))
+        if self.first_plan_s is None:
+            self.first_plan_s = now
+        self.say("improve", f"{method}: a better plan", cost, self.bound, self.gap)
+        return True
+
+    def raise_bound(self, bound: float, kind: BoundKind) -> None:
+        """A valid lower bound arrived: keep it if it is higher (never above the plan)."""
+        if np.isfinite(bound) and bound > self.bound + 1e-9:
+            self.bound, self.bound_kind = min(bound, self.objective), kind
+
+    @property
+    def gap(self) -> float:
+        return relative_gap(self.objective, self.bound)
+
+    def proven(self, target: float) -> bool:
+        return self.gap <= target + 1e-9

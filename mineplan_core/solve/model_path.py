@@ -1,0 +1,181 @@
+"""The model of record, solved on its own candidates: methods mip and lp_guided, other
+solvers through Pyomo, and callers that adjust the candidates (online re-planning).
+
+The model is built with the scenario's delay band (widened while prioritised
+planning has to cancel a train inside it), the caller's adjustment applied,
+and solved from a first plan (prioritised planning on the model's own rows, or
+the caller's warm start when it is feasible and better).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..backends import SolveResult, relative_gap
+from ..formulation import Formulation, build_formulation
+from ..heuristics.greedy import greedy_plan
+from ..heuristics.improve import improve
+from ..plan import Plan, extract_plan
+from ..scenario import Scenario
+from ..timespace import CANCEL, SKIP, TimeSpace, build_timespace
+from ..validate import validate
+from ..warmstart import map_solution
+from .params import Method, SolveParams
+
+
+def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, warm_start,
+                   adjust, say):  # fmt: skip
+    """(timespace, formulation, result, method name, timings) on the model of record."""
+    band = params.band_min
+    say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
+    ts, form = _build(scenario, band, adjust)
+    while band is not None and band < scenario.horizon_min and _greedy_cancels(form):
+        # the band is too tight for this shift: a train cannot be planned inside it
+        band *= 2
+        say("build", f"a train does not fit its delay band: widening it to {band:g} min",
+            np.nan, np.nan, np.nan)  # fmt: skip
+        ts, form = _build(scenario, band, adjust)
+    if callable(warm_start):
+        warm_start = warm_start(form)
+    result, used, timings = _run(form, params, deadline, warm_start, say)
+    wider = band is not None and band < scenario.horizon_min
+    if wider and time.perf_counter() < deadline - 1:
+        plan = extract_plan(ts, result.x)
+        if _needs_wider_band(ts, plan, result.x):
+            # a cancelled train, or one held to its band's edge: widen the band once and
+            # re-solve from the same plan; keep whichever plan is better
+            say("build", f"widening the delay band to {2 * band:g} min", result.objective,
+                np.nan, np.nan)  # fmt: skip
+            ts2, form2 = _build(scenario, 2 * band, adjust)
+            res2, used2, _ = _run(form2, params, deadline, map_solution(ts, result.x, form2), say)
+            if res2.objective < result.objective - 1e-9:
+                ts, form, result = ts2, form2, res2
+                used = f"{used2}, band widened to {2 * band:g} min"
+    return ts, form, result, used, timings
+
+
+def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
+    """Run the chosen method; returns (best SolveResult, method name, timings)."""
+    timings = {"heuristic_s": 0.0, "lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
+    gap_target = params.mip_rel_gap
+    method = params.method.value
+    if params.solver != "highs":
+        from ..backends.pyomo import solve_pyomo
+
+        say("mip", f"solving with {params.solver} through Pyomo", np.nan, np.nan, np.nan)
+        res = solve_pyomo(
+            form,
+            solver=params.solver,
+            time_limit_s=max(deadline - time.perf_counter(), 0.1),
+            mip_rel_gap=gap_target,
+            warm_start=warm,
+        )
+        timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
+        return _or_cancel_all(form, res), f"mip ({params.solver})", timings
+    if method == "mip":
+        from ..backends.highs import solve_highs
+
+        say("mip", "solving the MIP with HiGHS", np.nan, np.nan, np.nan)
+        res = solve_highs(
+            form,
+            time_limit_s=max(deadline - time.perf_counter(), 0.1),
+            mip_rel_gap=gap_target,
+            threads=params.threads,
+            seed=params.seed,
+            warm_start=warm,
+            on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, b, g),
+        )
+        timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
+        return _or_cancel_all(form, res), "mip", timings
+    t0 = time.perf_counter()
+    say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
+    x0 = greedy_plan(form)
+    if warm is not None and _feasible(form, warm) and form.cost @ warm < form.cost @ x0:
+        x0 = warm
+    timings["heuristic_s"] = time.perf_counter() - t0
+    obj0 = float(form.cost @ x0)
+    base = SolveResult("feasible", x0, obj0, -np.inf, np.inf, timings["heuristic_s"], 0.0, "greedy")
+    say("heuristic", "first plan found", obj0, np.nan, np.nan)
+    if params.method == Method.HEURISTIC:
+        return base, "heuristic (prioritised planning)", timings
+    res, used, t_more = improve(form, x0, deadline, params, say, full_mip=(method == "auto"))
+    for key, value in t_more.items():
+        timings[key] += value
+    return res, used, timings
+
+
+def valid_fallback(form: Formulation, failed: SolveResult):
+    """The best plan the validator accepts when the chosen one failed: prioritised
+    planning, else everyone cancelled (which has no rows to break a rule)."""
+    ts = form.ts
+    candidates = [(greedy_plan(form), "heuristic (prioritised planning), fallback")]
+    candidates.append((_cancel_all(form), "everyone cancelled, fallback"))
+    report = None
+    for x, name in candidates:
+        plan = extract_plan(ts, x)
+        report = validate(ts.scenario, plan.schedule, plan.trains)
+        if report.ok:
+            obj = float(form.cost @ x)
+            bound = min(failed.bound, obj)
+            res = SolveResult("feasible", x, obj, bound, relative_gap(obj, bound), 0.0)
+            return res, name, plan, report
+    # no plan validates (a validator or model bug): say so with the last one tried
+    obj = float(form.cost @ x)
+    return SolveResult("invalid", x, obj, failed.bound, np.inf, 0.0), name, plan, report
+
+
+def _cancel_all(form: Formulation) -> np.ndarray:
+    x = np.zeros(form.n_vars)
+    x[np.flatnonzero(form.ts.cand.kind == SKIP)] = 1.0
+    return x
+
+
+def _build(scenario: Scenario, band, adjust) -> tuple[TimeSpace, Formulation]:
+    ts = build_timespace(scenario, band_min=band)
+    if adjust is not None:
+        ts = adjust(ts).apply(ts)
+    return ts, build_formulation(ts)
+
+
+def _greedy_cancels(form: Formulation) -> bool:
+    """Does prioritised planning have to cancel a train in this model? (milliseconds)"""
+    x = greedy_plan(form)
+    c = form.ts.cand
+    chosen = np.flatnonzero(x[: form.n_x] > 0.5)
+    first = np.array([leg.is_first for leg in form.ts.legs], dtype=bool)
+    k = c.kind[chosen]
+    return bool(np.any((k == CANCEL) | ((k == SKIP) & first[c.leg[chosen]])))
+
+
+def _needs_wider_band(ts: TimeSpace, plan: Plan, x: np.ndarray) -> bool:
+    """Is a train cancelled, or any leg's path at the latest step its band allows?"""
+    if (plan.trains["status"] == "cancelled").any():
+        return True
+    c = ts.cand
+    chosen = np.flatnonzero(x[: len(c)] > 0.5)
+    moves = chosen[c.dst[chosen] >= 0]
+    edge = ts.latest[c.leg[moves], c.dst[moves]]
+    return bool(np.any((c.t1[moves] >= edge) & (edge < ts.n_steps)))
+
+
+def _feasible(form: Formulation, x: np.ndarray, tol: float = 1e-6) -> bool:
+    """Does 0/1 vector x satisfy every row? (A caller's warm start may not.)"""
+    if len(x) != form.n_vars:
+        return False
+    ax = form.matrix @ x
+    return bool(np.all(ax <= form.row_hi + tol) and np.all(ax >= form.row_lo - tol))
+
+
+def _or_cancel_all(form: Formulation, res: SolveResult) -> SolveResult:
+    """A solver that found nothing still yields a plan: everyone cancelled (skip arcs)."""
+    if res.has_solution:
+        return res
+    x = _cancel_all(form)
+    obj = float(form.cost @ x)
+    return SolveResult(
+        res.status, x, obj, res.bound, relative_gap(obj, res.bound), res.solve_s, res.handoff_s
+    )
+
+

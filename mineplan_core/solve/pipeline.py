@@ -1,0 +1,254 @@
+"""The pipeline: scenario -> model -> stages -> plan -> validation -> summary.
+
+`plan_scenario` is the one entry point the CLI, the dashboard, the online loop
+and the experiments call. Methods auto and heuristic run the route-based
+strategy (`strategy.py`): prioritised planning, better orders, then search on a
+model that follows the plan. Methods mip and lp_guided, other solvers, and
+callers that adjust the model's candidates (online re-planning) solve the model
+of record on its own candidates (`model_path.py`). Either way the plan goes
+through the independent validator, and a plan it rejects is never the answer.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..backends import SolveResult, relative_gap
+from ..expansion import expand
+from ..formulation import Formulation
+from ..plan import Plan, extract_plan, plan_tables
+from ..routes import CandidateLookup, Route, plan_cost
+from ..scenario import Scenario
+from ..timespace import Adjustment, TimeSpace, check_size, unpruned_count
+from ..validate import ValidationReport, validate
+from .incumbent import Incumbent, Progress
+from .model_path import solve_on_model, valid_fallback
+from .params import KEEP, BoundKind, Method, SolveParams, SolveStatus, SolveSummary
+from .prioritised import prioritised_plan
+from .stages import Context
+from .strategy import run_stages
+
+
+@dataclass
+class PlanResult:
+    """A solved scenario: the plan, its validation and the solver summary.
+
+    `timespace` and `x` are the last model built and the plan in it (None when
+    no model was needed, e.g. prioritised planning alone).
+    """
+
+    scenario: Scenario
+    plan: Plan
+    validation: ValidationReport
+    summary: dict
+    x: np.ndarray | None = field(default=None, repr=False)
+    timespace: TimeSpace | None = field(default=None, repr=False)
+
+    @property
+    def schedule(self):
+        return self.plan.schedule
+
+    @property
+    def trains(self):
+        return self.plan.trains
+
+    def summary_text(self) -> str:
+        s = self.summary
+        return (
+            f"{s['status']} by {s['method']}: objective {s['objective']:.1f}, bound "
+            f"{s['bound']:.1f} ({s['bound_kind']}), gap {100 * s['gap']:.2f} %, "
+            f"{s['trains_completed']} completed, {s['trains_cancelled']} cancelled, "
+            f"{s['trains_en_route']} en route, {s['total_s']:.2f} s; {self.validation.summary()}"
+        )
+
+
+def _noop(*_args) -> None:
+    return None
+
+
+def plan_scenario(
+    scenario: Scenario,
+    *,
+    time_limit_s: float | None = None,
+    method: str | None = None,
+    band_min=KEEP,
+    warm_start: np.ndarray | Callable[[Formulation], np.ndarray] | None = None,
+    adjust: Callable[[TimeSpace], Adjustment] | None = None,
+    on_progress: Progress | None = None,
+) -> PlanResult:
+    """Solve a scenario with its solver settings (arguments override them).
+
+    `band_min` overrides the delay band of the model of record (None: no band);
+    `warm_start` is a 0/1 vector over that model's variables, or a function
+    building one from it (online re-planning maps the last plan); `adjust` may
+    add costs to or forbid candidates before the model is built.
+    """
+    t_start = time.perf_counter()
+    params = SolveParams.from_scenario(
+        scenario, time_limit_s=time_limit_s, method=method, band_min=band_min
+    )
+    say = on_progress or _noop
+    deadline = t_start + params.time_limit_s
+    route_based = params.method in (Method.AUTO, Method.HEURISTIC) and params.solver == "highs"
+    if route_based and adjust is None and warm_start is None:
+        return _route_based(scenario, params, t_start, deadline, say)
+    return _model_based(scenario, params, t_start, deadline, warm_start, adjust, say)
+
+
+def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanResult:
+    # the search's own tables are steps x arcs: refuse a shift too long to hold them
+    check_size(scenario, 4 * params.trust_region_min)
+    say("build", "expanding the network in time", np.nan, np.nan, np.nan)
+    exp = expand(scenario)
+    build_s = time.perf_counter() - t_start
+    inc = Incumbent(exp, say, t_start)
+    ctx = Context(exp, params, say, t_start)
+    run_stages(ctx, inc, deadline)
+    t_extract = time.perf_counter()
+    routes = inc.plan
+    plan = plan_tables(exp, routes)
+    extract_s = time.perf_counter() - t_extract
+    t_val = time.perf_counter()
+    report = validate(scenario, plan.schedule, plan.trains)
+    rejected = None
+    method = inc.method
+    if not report.ok:  # never publish a plan the validator rejects
+        rejected = _rejected(method, inc.objective, report)
+        routes, method, plan, report = _route_fallback(exp)
+        inc.objective = plan_cost(exp, routes)
+        say("fallback", f"the plan failed validation; publishing {method} instead",
+            inc.objective, inc.bound, inc.gap)  # fmt: skip
+    validate_s = time.perf_counter() - t_val
+    ts, form = ctx.model if ctx.model is not None else (None, None)
+    x = None
+    if ts is not None:
+        arcs = CandidateLookup(ts).vector(routes)
+        x = None if arcs is None else np.concatenate([arcs, np.zeros(form.n_vars - form.n_x)])
+    timed_out = time.perf_counter() >= deadline - 0.05 and not ctx.stop.is_set()
+    status = _status(report, inc.proven(params.mip_rel_gap), timed_out)
+    summary = SolveSummary(
+        scenario=scenario.name,
+        status=status,
+        method=method,
+        objective=float(inc.objective),
+        bound=float(inc.bound),
+        gap=float(inc.gap),
+        bound_kind=inc.bound_kind,
+        n_vars=int(form.n_vars) if form is not None else 0,
+        n_constraints=int(form.n_rows) if form is not None else 0,
+        n_nonzeros=int(form.nnz) if form is not None else 0,
+        n_vars_unpruned=unpruned_count(exp.net, exp.legs, exp.n_steps),
+        vars_removed_by_pruning=unpruned_count(exp.net, exp.legs, exp.n_steps)
+        - (int(form.n_x) if form is not None else 0),
+        delay_band_min=None,
+        trust_region_min=params.trust_region_min,
+        **_counts(plan),
+        validation=report.to_dict(),
+        build_s=build_s,
+        extract_s=extract_s,
+        validate_s=validate_s,
+        first_plan_s=inc.first_plan_s or 0.0,
+        plan_end_min=scenario.plan_end_min,
+        rejected_plan=rejected,
+        stages=ctx.records,
+        improvements=inc.improvements,
+        **ctx.timings,
+    )
+    summary.total_s = time.perf_counter() - t_start
+    say("done", status.value, inc.objective, inc.bound, inc.gap)
+    return PlanResult(scenario, plan, report, summary.to_dict(), x, ts)
+
+
+def _route_fallback(exp) -> tuple[list[Route], str, Plan, ValidationReport]:
+    """The best plan the validator accepts: prioritised planning, else nobody runs."""
+    options = [(prioritised_plan(exp), "heuristic (prioritised planning), fallback"),
+               ([Route.skipped(i) for i in range(len(exp.legs))],
+                "everyone cancelled, fallback")]  # fmt: skip
+    for routes, name in options:
+        plan = plan_tables(exp, routes)
+        report = validate(exp.scenario, plan.schedule, plan.trains)
+        if report.ok:
+            return routes, name, plan, report
+    return routes, name, plan, report
+
+
+def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -> PlanResult:
+    check_size(scenario, params.band_min)
+    ts, form, result, used, timings = solve_on_model(
+        scenario, params, deadline, warm_start, adjust, say
+    )
+    build_s = 0.0  # building is part of the model path's own timings below
+    t_extract = time.perf_counter()
+    plan = extract_plan(ts, result.x)
+    extract_s = time.perf_counter() - t_extract
+    t_val = time.perf_counter()
+    report = validate(scenario, plan.schedule, plan.trains)
+    rejected = None
+    if not report.ok:  # never publish a plan the validator rejects
+        rejected = _rejected(used, result.objective, report)
+        result, used, plan, report = valid_fallback(form, result)
+        say("fallback", f"the plan failed validation; publishing {used} instead",
+            result.objective, result.bound, result.gap)  # fmt: skip
+    validate_s = time.perf_counter() - t_val
+    bound_kind = BoundKind.MIP if np.isfinite(result.bound) else BoundKind.NONE
+    status = SolveStatus(result.status) if result.status in SolveStatus._value2member_map_ else (
+        SolveStatus.FEASIBLE)  # fmt: skip
+    if not report.ok:
+        status = SolveStatus.INVALID
+    summary = SolveSummary(
+        scenario=scenario.name,
+        status=status,
+        method=used,
+        objective=float(result.objective),
+        bound=float(result.bound),
+        gap=float(relative_gap(result.objective, result.bound)),
+        bound_kind=bound_kind,
+        n_vars=int(form.n_vars),
+        n_constraints=int(form.n_rows),
+        n_nonzeros=int(form.nnz),
+        n_vars_unpruned=int(ts.n_unpruned),
+        vars_removed_by_pruning=int(ts.n_unpruned - form.n_x),
+        delay_band_min=None if ts.band_steps is None else ts.band_steps * scenario.time_step_min,
+        trust_region_min=None,
+        **_counts(plan),
+        validation=report.to_dict(),
+        build_s=build_s,
+        extract_s=extract_s,
+        validate_s=validate_s,
+        plan_end_min=scenario.plan_end_min,
+        rejected_plan=rejected,
+        **timings,
+    )
+    summary.first_plan_s = timings.get("heuristic_s", 0.0)
+    summary.total_s = time.perf_counter() - t_start
+    say("done", status.value, result.objective, result.bound, result.gap)
+    return PlanResult(scenario, plan, report, summary.to_dict(), result.x, ts)
+
+
+def _status(report: ValidationReport, proven: bool, timed_out: bool) -> SolveStatus:
+    if not report.ok:
+        return SolveStatus.INVALID
+    if proven:
+        return SolveStatus.OPTIMAL
+    return SolveStatus.TIME_LIMIT if timed_out else SolveStatus.FEASIBLE
+
+
+def _rejected(method: str, objective: float, report: ValidationReport) -> dict:
+    return {"method": method, "objective": float(objective),
+            "violations": report.to_dict()["violations"]}  # fmt: skip
+
+
+def _counts(plan: Plan) -> dict:
+    counts = plan.trains["status"].value_counts()
+    return {
+        "trains_completed": int(counts.get("completed", 0)),
+        "trains_cancelled": int(counts.get("cancelled", 0)),
+        "trains_en_route": int(counts.get("en_route", 0)),
+    }
+
+
+__all__ = ["PlanResult", "SolveResult", "plan_scenario"]

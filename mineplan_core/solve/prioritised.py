@@ -1,0 +1,257 @@
+"""Prioritised planning: trains one at a time, each on its cheapest path around the others.
+
+Paper Section 5.2 asks for warm-start hints; this is the constructive heuristic
+that provides the first plan in milliseconds and the answer of last resort.
+Each train, in priority order, takes a cheapest path through its own
+time-expanded network — all its legs chained, every step of the horizon — using
+only moves that still fit around the trains placed before it (`Occupancy`,
+which counts exactly as the formulation's rows do). The search is a shortest
+path in C (scipy's Dijkstra) over a graph built with numpy, so a whole shift
+plans in well under a second and needs no model: the trust region is built
+around its result, not the other way round.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from ..expansion import Expansion
+from ..network import WAIT
+from ..routes import Plan, Route, plan_cost
+from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START
+from .occupancy import Occupancy
+
+#: between equally cheap paths a train waits where it blocks nobody (at its depot,
+#: not on the line) and keeps off passing sidings, which the trains after it may need
+#: for their meets: each such step costs this much more in the search only
+_TIE = 1e-4
+
+
+def trains_of(exp: Expansion) -> list[list[int]]:
+    """Each train's leg indices, in the scenario's train order."""
+    out: dict[str, list[int]] = {}
+    for leg in exp.legs:
+        out.setdefault(leg.train, []).append(leg.index)
+    return list(out.values())
+
+
+def departure_order(exp: Expansion, rng: np.random.Generator | None = None) -> list[list[int]]:
+    """Trains by requested departure (first come, first served); ties in file order, or
+    shuffled by `rng`."""
+    trains = trains_of(exp)
+    ties = rng.random(len(trains)) if rng is not None else np.arange(len(trains))
+    keys = [(exp.legs[t[0]].depart_min, ties[i]) for i, t in enumerate(trains)]
+    return [trains[i] for i in sorted(range(len(trains)), key=keys.__getitem__)]
+
+
+@dataclass
+class _Edges:
+    """A train's time-expanded graph as parallel arrays: u -> v, cost, and what it is."""
+
+    u: list
+    v: list
+    cost: list
+    kind: list
+    leg: list
+    arc: list
+    t0: list
+    place: list
+
+    def add(self, u, v, cost, kind, leg, arc, t0, place) -> None:
+        values = (u, v, cost, arc, t0, place)
+        if any(np.ndim(x) > 0 and np.size(x) == 0 for x in values):
+            return  # no edges of this kind
+        m = max(np.size(x) for x in values)
+        for name, val in (("u", u), ("v", v), ("cost", cost), ("arc", arc), ("t0", t0),
+                          ("place", place)):  # fmt: skip
+            getattr(self, name).append(np.broadcast_to(np.asarray(val), (m,)).astype(
+                np.float64 if name == "cost" else np.int64))  # fmt: skip
+        self.kind.append(np.full(m, kind, dtype=np.int64))
+        self.leg.append(np.full(m, leg, dtype=np.int64))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: np.concatenate(getattr(self, k)) for k in _Edges.__dataclass_fields__}
+
+
+def plan_train(
+    exp: Expansion,
+    legs: list[int],
+    occ: Occupancy,
+    windows: tuple[np.ndarray, np.ndarray] | None = None,
+    step_costs: np.ndarray | None = None,
+) -> Plan:
+    """The cheapest routes for one train's legs that fit `occ` (not booked).
+
+    `windows` = (lo, hi) per leg and place restricts when each leg may be where
+    (default: from its earliest step to the plan's end); `step_costs` replaces
+    the per-step cost of every space arc in the search (the objective of record
+    is still the model's, see `route_cost`).
+    """
+    net, n = exp.net, exp.n_steps
+    n1 = n + 1
+    P = net.n_places
+    per_leg = P * n1
+    source, sink = len(legs) * per_leg, len(legs) * per_leg + 1
+    base_cost = exp.step_cost if step_costs is None else step_costs
+    e = _Edges([], [], [], [], [], [], [], [])
+    full = occ.full_prefix()
+
+    def node(k: int, place, t):
+        return k * per_leg + np.asarray(place) * n1 + np.asarray(t)
+
+    for k, li in enumerate(legs):
+        leg = exp.legs[li]
+        lo, hi = _window(exp, windows, li)
+        arcs = np.flatnonzero(exp.allowed[li])
+        if len(arcs) == 0 and leg.origin != leg.dest:
+            continue
+        d = net.arc_steps[arcs]
+        u, v = net.arc_from[arcs], net.arc_to[arcs]
+        t = np.arange(n1)[None, :]
+        cost = base_cost[arcs] * d
+        on_siding = np.array([p.kind == "siding" for p in net.places])[np.r_[u, v]].reshape(2, -1)
+        tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
+        # moves inside the plan
+        inside = (t >= lo[u][:, None]) & (t <= hi[u][:, None])
+        ok = ~occ.blocked(arcs, prefix=full) & inside
+        ok &= t + d[:, None] <= np.minimum(hi[v], n)[:, None]
+        ai, ti = np.nonzero(ok)
+        e.add(node(k, u[ai], ti), node(k, v[ai], ti + d[ai]), cost[ai] + tie[ai] * d[ai], MOVE,
+              li, arcs[ai], ti, u[ai])  # fmt: skip
+        # moves the plan's end cuts off
+        ok = ~occ.blocked(arcs, cut=True, prefix=full) & inside
+        ok &= (t < n) & (t + d[:, None] > n)
+        ai, ti = np.nonzero(ok)
+        if len(ai):
+            e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
+                  ti, u[ai])  # fmt: skip
+        # standing somewhere at the plan's end, or cancelled at a station
+        places = np.flatnonzero(exp.reach[li] & (lo <= n) & (hi >= n))
+        places = places[places != leg.dest]
+        if len(places):
+            e.add(node(k, places, n), sink, exp.horizon_cost(li, places), HORIZON, li, -1, n,
+                  places)  # fmt: skip
+        stations = [p for p in np.flatnonzero(exp.reach[li]) if net.places[p].kind == "station"]
+        for p in stations:
+            ks = np.arange(max(lo[p], 0), min(hi[p], n) + 1)
+            e.add(node(k, p, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, p)
+        # arriving: the next leg starts where and when this one completes
+        ks = np.arange(max(lo[leg.dest], 0), min(hi[leg.dest], n) + 1)
+        if k + 1 < len(legs):
+            nxt = legs[k + 1]
+            nlo, nhi = _window(exp, windows, nxt)
+            origin = exp.legs[nxt].origin
+            ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
+            e.add(node(k, leg.dest, ks), node(k + 1, origin, ks), 0.0, COMPLETE, li, -1, ks,
+                  leg.dest)  # fmt: skip
+        else:
+            e.add(node(k, leg.dest, ks), sink, 0.0, COMPLETE, li, -1, ks, leg.dest)
+    first = legs[0]
+    origin = exp.legs[first].origin
+    lo0, hi0 = _window(exp, windows, first)
+    ks = np.arange(max(int(exp.e_start[first]), lo0[origin]), min(hi0[origin], n) + 1)
+    ks = ks[~occ.start_blocked(origin)[ks]]
+    e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
+    e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
+    return _shortest_routes(exp, legs, e.arrays(), source, sink, len(legs) * per_leg + 2)
+
+
+def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
+    """A leg's [lo, hi] per place: the given windows (never before its earliest
+    steps), or everything from its earliest steps to the plan's end."""
+    if windows is None:
+        return exp.earliest[li], np.where(exp.reach[li], exp.n_steps, -1)
+    return np.maximum(windows[0][li], exp.earliest[li]), windows[1][li]
+
+
+def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int) -> Plan:
+    """Dijkstra from source to sink; the edges on the path, read back into routes."""
+    # one edge per (u, v): the cheapest (parallel arcs, several ways to the sink)
+    key = E["u"] * n_nodes + E["v"]
+    order = np.lexsort((E["cost"], key))
+    ks = key[order]
+    first = np.r_[True, ks[1:] != ks[:-1]]
+    pick, ks = order[first], ks[first]
+    g = csr_matrix((E["cost"][pick], (E["u"][pick], E["v"][pick])), shape=(n_nodes, n_nodes))
+    _, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
+    nodes, at = [sink], sink
+    while at != source:
+        at = pred[at]
+        if at < 0:
+            raise RuntimeError("prioritised planning found no path (the skip arc is missing)")
+        nodes.append(at)
+    nodes = np.array(nodes[::-1], dtype=np.int64)
+    chosen = pick[np.searchsorted(ks, nodes[:-1] * n_nodes + nodes[1:])]
+    return _routes(exp, legs, E, chosen.tolist())
+
+
+def _routes(exp, legs, E, chosen: list[int]) -> Plan:
+    by_leg: dict[int, dict] = {li: {"start": None, "arcs": [], "t0": [], "end": None}
+                               for li in legs}  # fmt: skip
+    current = legs[0]
+    for i in chosen:
+        kind, li = int(E["kind"][i]), int(E["leg"][i])
+        rec = by_leg[li]
+        if kind == START:
+            rec["start"] = int(E["t0"][i])
+        elif kind == MOVE:
+            rec["arcs"].append(int(E["arc"][i]))
+            rec["t0"].append(int(E["t0"][i]))
+        elif kind == SKIP:
+            break
+        else:
+            rec["end"] = (kind, int(E["place"][i]), int(E["t0"][i]), int(E["arc"][i]))
+            if kind == COMPLETE and li != legs[-1]:
+                nxt = legs[legs.index(li) + 1]
+                by_leg[nxt]["start"] = int(E["t0"][i])
+                current = nxt
+    del current
+    plan = []
+    for li in legs:
+        rec = by_leg[li]
+        if rec["start"] is None or rec["end"] is None:
+            plan.append(Route.skipped(li))
+            continue
+        kind, place, t0, arc = rec["end"]
+        plan.append(Route(li, rec["start"], np.array(rec["arcs"], dtype=np.int64),
+                          np.array(rec["t0"], dtype=np.int64), kind, place, t0,
+                          arc if kind == CUT else -1))  # fmt: skip
+    return plan
+
+
+def prioritised_plan(
+    exp: Expansion,
+    order: list[list[int]] | None = None,
+    occ: Occupancy | None = None,
+    fixed: Plan | None = None,
+    step_costs: np.ndarray | None = None,
+) -> Plan:
+    """Every train of `order` (default: by departure) on its cheapest route around those
+    before it and around `fixed` (routes kept as they are, booked first)."""
+    occ = occ if occ is not None else Occupancy(exp)
+    plan: list[Route | None] = [None] * len(exp.legs)
+    for r in fixed or []:
+        plan[r.leg] = r
+        occ.book(r)
+    for legs in order or departure_order(exp):
+        if all(plan[li] is not None for li in legs):
+            continue
+        for r in plan_train(exp, legs, occ, step_costs=step_costs):
+            plan[r.leg] = r
+            occ.book(r)
+    return [r if r is not None else Route.skipped(i) for i, r in enumerate(plan)]
+
+
+def uncoupled_bound(exp: Expansion) -> float:
+    """A lower bound: every train on its cheapest route as if it were alone.
+
+    Dropping all capacity rows leaves independent shortest-path problems, so the
+    sum of their optima bounds the model from below (weak on a congested shift,
+    where trains must wait for each other, but ready in milliseconds).
+    """
+    empty = Occupancy(exp)
+    return float(sum(plan_cost(exp, plan_train(exp, legs, empty)) for legs in trains_of(exp)))
