@@ -41,7 +41,7 @@ def load_generated() -> None:
         ss["flash_error"] = f"Cannot generate that scenario: {exc}"
     else:
         state.load(ss, s, "Generated")
-        ss["flash"] = f"Generated {s.name}."
+        ss["flash"] = f"Loaded {s.name}."
 
 
 def load_upload() -> None:

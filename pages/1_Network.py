@@ -9,6 +9,7 @@ from mineplan_core.ui.editors import (
     node_columns,
     possession_columns,
     show_problems,
+    show_problems_elsewhere,
     table_editor,
 )
 from mineplan_core.ui.present import figure_height, sized
@@ -67,6 +68,8 @@ else:
 
 with general:
     show_problems(state.problems_for(ss, None))
+    if not present:
+        show_problems_elsewhere(ss, "Network")
 map_slot.plotly_chart(
     sized(network_map_figure(ss["scenario"]), figure_height(present, "map"), presentation=present),
     key="network_map",

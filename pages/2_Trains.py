@@ -4,7 +4,12 @@ import pandas as pd
 import streamlit as st
 
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.editors import show_problems, table_editor, train_columns
+from mineplan_core.ui.editors import (
+    show_problems,
+    show_problems_elsewhere,
+    table_editor,
+    train_columns,
+)
 from mineplan_core.ui.tables import clock_ok, fill_shift, minutes_of, to_clock
 
 ss = shell.start()
@@ -58,13 +63,14 @@ else:
         + "Add a row at the bottom; select rows and press Delete to remove them."
     )
     show_problems(state.problems_for(ss, None))
+    show_problems_elsewhere(ss, "Trains")
     table_editor(
         ss,
         "trains",
         train_columns(starts, clock),
         shift=shift,
         clock=clock,
-        height=min(600, 38 + 35 * (len(ss["tables"]["trains"]) + 1)),
+        fit=True,
     )
 
     with st.expander("Fill a shift: create trains cycling at a fixed interval", expanded=False):

@@ -15,15 +15,18 @@ from mineplan_core.ui.describe import (
     train_status_table,
     verdict,
 )
-from mineplan_core.ui.editors import show_problems
+from mineplan_core.ui.editors import show_problems, show_problems_elsewhere
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import (
     available_solver_names,
+    begin,
+    collect,
+    current_job,
     excel_cached,
+    follow,
     plan_figure,
     png_cached,
     scenario_of,
-    solve_live,
 )
 
 ss = shell.start()
@@ -39,8 +42,10 @@ METHODS = {
 st.title("Plan")
 
 
-def settings_form() -> bool:
-    """Solver settings and the Solve button; True when Solve was pressed."""
+def settings_form(blocked: bool) -> bool:
+    """Solver settings and the Solve button (off while `blocked`); True when pressed.
+
+    Enter in a field only confirms it (no accidental second solve): Solve solves."""
     meta = ss["meta"]
     solver = {"name": "highs", "time_limit_s": 60.0, "mip_rel_gap": 0.0, "method": "auto"}
     solver |= meta.get("solver") or {}
@@ -50,7 +55,7 @@ def settings_form() -> bool:
     names = available_solver_names()
     if solver["name"] not in names:
         names = [*names, solver["name"]]
-    with st.form(f"settings_{v}", border=True):
+    with st.form(f"settings_{v}", border=True, enter_to_submit=False):
         c = st.columns([1, 1, 1, 1, 1.3, 2.2])
         step = c[0].number_input(
             "Time step (min)",
@@ -112,7 +117,12 @@ def settings_form() -> bool:
             key=f"plan_name_{v}",
         )
         pressed = b[1].form_submit_button(
-            "Solve", type="primary", icon=":material/play_arrow:", width="stretch"
+            "Solve", type="primary", icon=":material/play_arrow:", width="stretch",
+            disabled=blocked,
+        )  # fmt: skip
+        st.caption(
+            "Enter only confirms a field; **Solve** starts solving. A solve goes on when "
+            "you open another page, and its plan is added to this session when it ends."
         )
     if pressed:
         ss["pending_label"] = label
@@ -126,13 +136,12 @@ def settings_form() -> bool:
     return pressed
 
 
-def solve_now() -> None:
-    """Solve the current scenario with a live status box; keep the plan in the session."""
-    scenario = ss["scenario"]
+def show_solve(job) -> None:
+    """The session's solve in a live status box, until it ends; then its plan is kept."""
     log: list[str] = []
     title = {"label": "Solving …"}
-    limit = scenario.solver.time_limit_s
-    with st.status("Solving …", expanded=True) as box:
+    limit = job.scenario.solver.time_limit_s
+    with st.status(f"Solving (started {job.started_at}) …", expanded=True) as box:
         lines = st.empty()
 
         def report(phase, message, objective, bound, gap) -> None:
@@ -150,10 +159,10 @@ def solve_now() -> None:
             )
 
         try:
-            solved, cached = solve_live(scenario, report, tick)
-        except Exception as exc:  # a solver failure is a message, not a traceback
+            solved, cached = follow(job, report, tick)
+        except Exception:  # a solver failure is a message, not a traceback
             box.update(label="The solver failed", state="error", expanded=True)
-            st.error(f"The solver stopped with an error: {exc}")
+            collect(ss)
             return
         summary = solved["summary"]
         level, _ = verdict(summary)
@@ -166,21 +175,28 @@ def solve_now() -> None:
         )
         if cached:
             lines.markdown("Same scenario and settings as an earlier solve: plan reused.")
-    state.add_plan(ss, scenario, solved, label=ss.pop("pending_label", None), from_cache=cached)
+    collect(ss)
 
 
 if not present:
-    if settings_form():
+    job = current_job(ss)
+    if settings_form(blocked=job is not None):
         if ss.get("problems"):
-            st.error(
-                "Not solved: the scenario has problems (fix them or undo the edit).",
-                icon=":material/error:",
-            )
-            show_problems(ss["problems"])
+            st.error("Not solved: the scenario has problems.", icon=":material/error:")
         else:
-            solve_now()
-    else:
+            job = begin(ss, ss["scenario"], ss.pop("pending_label", None) or None)
+    if ss.get("problems"):
+        st.warning(
+            "Plan solves only a scenario without problems: fix the ones below (or undo "
+            "the edit), then press Solve. The other pages show the last valid version.",
+            icon=":material/block:",
+        )
         show_problems(state.problems_for(ss, None))
+        show_problems_elsewhere(ss, "Plan")
+    if job is not None:
+        show_solve(job)
+    if ss.get("solve_error"):
+        st.error(ss.pop("solve_error"))
 
 plans = ss["plans"]
 if not plans:

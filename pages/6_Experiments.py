@@ -14,7 +14,7 @@ from mineplan_core.generate import generate_scenario
 from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.store import NotFound, StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import verdict
+from mineplan_core.ui.describe import plural, verdict
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import plan_figure
 
@@ -36,10 +36,6 @@ st.caption(
     "Vary one or two parameters of a scenario — a passing siding, a loop's capacity, a "
     "loading time — solve every combination in parallel and see the KPIs against them."
 )
-
-
-def plural(n: int, word: str) -> str:
-    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
 def store_ref():

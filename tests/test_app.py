@@ -178,6 +178,59 @@ def test_a_bad_cell_names_its_row_and_field_and_other_edits_stay(at):
     assert (s.link("A-B").capacity, s.link("B-G").run_min) == (3, 12)
 
 
+def test_text_in_a_number_cell_is_a_named_problem_and_the_last_value_stays(at):
+    """'abc' typed as B-G's capacity is named by row and column; the scenario keeps
+    capacity 2 (no silent default of 1) and the typed text stays in the table."""
+    load_case(at, 4)
+    go(at, "Network")
+    edit(at, "links", {1: {"capacity": "abc"}})
+    assert "Links row 2 (B-G), capacity:" in texts(at.error)
+    assert at.session_state["scenario"].link("B-G").capacity == 2
+    assert at.session_state["tables"]["links"]["capacity"].tolist()[1] == "abc"
+    edit(at, "links", {1: {"capacity": "3"}})
+    assert not at.error and at.session_state["scenario"].link("B-G").capacity == 3
+
+
+def listed(elements) -> int:
+    """Problem lines ("- ...") in the page's error and warning boxes."""
+    return sum(line.startswith("- ") for e in elements for line in e.value.splitlines())
+
+
+def test_the_sidebar_counts_the_problems_each_editing_page_lists(at):
+    """Problems on two pages: the sidebar's count is the number of problems the Network
+    page and the Trains page each list (their own and the other page's)."""
+    load_case(at, 2)
+    go(at, "Network")
+    edit(at, "links", {1: {"run_min": 0}})
+    go(at, "Trains")
+    edit(at, "trains", {0: {"stops": "Q"}})
+    [warning] = [w.value for w in at.sidebar.warning]
+    count = int(warning.split()[0])
+    assert count == 2 == len(at.session_state["problems"])
+    assert listed([*at.error, *at.warning]) == count
+    go(at, "Network")
+    assert listed([*at.error, *at.warning]) == count
+    assert "On the **Trains** page" in texts(at.warning)
+
+
+def test_a_problem_found_twice_is_counted_once(at, monkeypatch):
+    """The same sentence from two checks is one problem in the session's list (which
+    the sidebar counts and the pages show); different ones all stay."""
+    from mineplan_core.scenario import ScenarioError
+    from mineplan_core.ui import state
+
+    said = ["trains[0].stops[0]: 'Q' is not reachable from 'A'"] * 2
+    said.append("links[1].run_min: Input should be greater than 0")
+
+    def parse(_data):
+        raise ScenarioError(said)
+
+    monkeypatch.setattr(state, "parse_scenario", parse)
+    ss = {"meta": at.session_state["meta"], "tables": at.session_state["tables"]}
+    assert not state.rebuild(ss)
+    assert [p.table for p in ss["problems"]] == ["trains", "links"]
+
+
 def test_edits_survive_a_visit_to_another_page(at):
     """Streamlit forgets an editor's state off its page; the edited table does not."""
     load_case(at, 2)
@@ -186,7 +239,8 @@ def test_edits_survive_a_visit_to_another_page(at):
     go(at, "Trains")
     go(at, "Network")
     assert at.session_state["scenario"].link("B-G-loop").capacity == 2
-    assert at.data_editor(key=editor_key(at, "links")).value["capacity"].tolist() == [2, 2, 2]
+    shown = at.data_editor(key=editor_key(at, "links")).value["capacity"].tolist()
+    assert shown == ["2", "2", "2"]  # number cells are text cells (a non-number is named)
 
 
 def test_a_link_edit_reaches_the_solver(at):

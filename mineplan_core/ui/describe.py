@@ -33,6 +33,11 @@ STATUS_WORDS = MappingProxyType(
 )
 
 
+def plural(n: int, word: str) -> str:
+    """'1 train', '3 trains'."""
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
 def scenario_size(s: Scenario) -> dict:
     """Counts a dispatcher checks first."""
     kinds = [n.kind for n in s.nodes]

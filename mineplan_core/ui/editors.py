@@ -7,16 +7,16 @@ import hashlib
 import streamlit as st
 
 from . import state
-from .tables import LABELS, from_clock, to_clock, typed
+from .tables import LABELS, as_text, from_clock, to_clock, typed
 
 NODE_KINDS = ("station", "junction", "loadout")
 LINK_KINDS = ("main", "siding", "crossover")
 
 
-def _num(field: str, help: str, *, step=None, fmt=None, width=None):
-    return st.column_config.NumberColumn(
-        LABELS[field], help=help, step=step, format=fmt, width=width
-    )
+def _num(field: str, help: str, width=None):
+    """A number cell as a right-aligned text cell: whatever is typed reaches the
+    validator (which names a non-number), where a number cell would drop it."""
+    return st.column_config.TextColumn(LABELS[field], help=help, width=width, alignment="right")
 
 
 def _text(field: str, help: str, width=None, required: bool = False):
@@ -32,17 +32,17 @@ def _pick(field: str, options, help: str, width=None):
 def _clock(field: str, help: str, clock: bool):
     if clock:
         return st.column_config.TimeColumn(LABELS[field], help=help, format="HH:mm", step=60)
-    return _num(field, help + " (minutes from the horizon start)", step=0.5)
+    return _num(field, help + " (minutes from the horizon start)")
 
 
 def node_columns() -> dict:
     return {
         "id": _text("id", "Unique name of the place", required=True),
         "kind": _pick("kind", NODE_KINDS, "station (trains wait here), junction, load-out"),
-        "tracks": _num("tracks", "Trains a station holds at once", step=1),
-        "loading_min": _num("loading_min", "Loading time at a load-out (min)", step=0.5),
-        "loop_capacity": _num("loop_capacity", "Trains a load-out loop holds at once", step=1),
-        "km": _num("km", "Position along the line, for the diagrams", step=0.1, fmt="%.1f"),
+        "tracks": _num("tracks", "Trains a station holds at once"),
+        "loading_min": _num("loading_min", "Loading time at a load-out (min)"),
+        "loop_capacity": _num("loop_capacity", "Trains a load-out loop holds at once"),
+        "km": _num("km", "Position along the line, for the diagrams"),
     }
 
 
@@ -52,9 +52,9 @@ def link_columns(node_ids: list[str]) -> dict:
         "from": _pick("from", node_ids, "One end of the link"),
         "to": _pick("to", node_ids, "The other end"),
         "kind": _pick("kind", LINK_KINDS, "main line, siding (passing loop) or crossover"),
-        "capacity": _num("capacity", "Trains at once in the same direction", step=1),
-        "run_min": _num("run_min", "Running time from → to (min)", step=0.5),
-        "run_min_back": _num("run_min_back", "Running time to → from; empty: same", step=0.5),
+        "capacity": _num("capacity", "Trains at once in the same direction"),
+        "run_min": _num("run_min", "Running time from → to (min)"),
+        "run_min_back": _num("run_min_back", "Running time to → from; empty: same"),
     }
 
 
@@ -84,18 +84,26 @@ def fingerprint(*parts) -> str:
     return hashlib.sha1(repr(parts).encode()).hexdigest()[:8]
 
 
-def table_editor(ss, name: str, columns: dict, *, shift=None, clock: bool = False, height=None):
+#: px of the editors' header and rows (Streamlit's defaults), and the cap of `fit`
+HEADER_PX, ROW_PX, MAX_FIT_PX = 38, 35, 600
+
+
+def table_editor(ss, name: str, columns: dict, *, shift=None, clock: bool = False, fit=False):
     """An editable table bound to the session's table `name`; returns the edited table.
 
     Every edit is stored (valid or not) and revalidated; the table's problems are
-    listed under it, each naming its row and column.
+    listed under it, each naming its row and column. `fit`: tall enough for every
+    row and a few new ones. The height comes from the editor's starting table, never
+    from the rows as edited: an editor whose height changes is a new editor to
+    Streamlit, which then drops the edits made in it (a new row would vanish).
     """
 
     def view(df):
-        return to_clock(name, df, shift) if clock else df
+        return as_text(name, to_clock(name, df, shift) if clock else df)
 
     tag = fingerprint(sorted((k, repr(v)) for k, v in columns.items()), clock, str(shift))
     key, base = state.editor_base(ss, name, view, tag=tag)
+    height = min(MAX_FIT_PX, HEADER_PX + ROW_PX * (len(base) + 4)) if fit else "auto"
     edited = st.data_editor(
         base,
         key=key,
@@ -103,7 +111,7 @@ def table_editor(ss, name: str, columns: dict, *, shift=None, clock: bool = Fals
         num_rows="dynamic",
         hide_index=True,
         width="stretch",
-        height=height or "auto",
+        height=height,
         placeholder="—",
     )
     table = typed(name, from_clock(name, edited, shift) if clock else edited)
@@ -117,3 +125,13 @@ def show_problems(problems) -> None:
     """One red box listing problems (nothing when there are none)."""
     if problems:
         st.error("\n".join(f"- {p.text}" for p in problems), icon=":material/error:")
+
+
+def show_problems_elsewhere(ss, page: str) -> None:
+    """The problems of tables on other pages, so every problem the sidebar counts is
+    listed on the page as well."""
+    for where, problems in state.problems_elsewhere(ss, page).items():
+        st.warning(
+            f"On the **{where}** page:\n" + "\n".join(f"- {p.text}" for p in problems),
+            icon=":material/error:",
+        )

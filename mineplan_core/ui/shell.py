@@ -12,8 +12,9 @@ from __future__ import annotations
 import streamlit as st
 
 from . import state
-from .describe import scenario_size
+from .describe import plural, scenario_size
 from .present import css
+from .solving import collect, current_job
 
 
 def start():
@@ -26,6 +27,9 @@ def start():
     )
     ss = st.session_state
     state.init(ss)
+    finished = collect(ss)  # a solve that ended while the user was on another page
+    if finished is not None:
+        ss["solve_finished"] = finished["label"]
     st.html(css(ss["presentation"]))
     if ss["presentation"]:
         _, right = st.columns([5, 1])
@@ -58,16 +62,25 @@ def sidebar() -> None:
         size = scenario_size(scenario)
         st.markdown(f"**{scenario.name}**")
         st.caption(
-            f"{size['nodes']} nodes · {size['links']} links · {size['trains']} trains · "
+            f"{plural(size['nodes'], 'node')} · {plural(size['links'], 'link')} · "
+            f"{plural(size['trains'], 'train')} · "
             f"{size['horizon_min']:g} min in {size['time_step_min']:g}-min steps"
         )
         if ss.get("problems"):
-            n = len(ss["problems"])
             st.warning(
-                f"{n} problem{'s' if n > 1 else ''} in your edits: solving uses the last "
-                "valid version.",
+                f"{plural(len(ss['problems']), 'problem')} in your edits (listed on the "
+                "Network and Trains pages): Plan solves again once they are fixed; the "
+                "pages show the last valid version.",
                 icon=":material/warning:",
             )
+        job = current_job(ss)
+        if job is not None:
+            st.info(
+                f"Solving since {job.started_at} … (the Plan page shows its progress)",
+                icon=":material/hourglass_top:",
+            )
+        if ss.get("solve_finished"):
+            st.success(f"Solved: {ss.pop('solve_finished')} (see Plan).", icon=":material/check:")
         # widget keys differ from the state keys, so the values survive pages without
         # this sidebar (Streamlit forgets the state of widgets not on the page)
         st.time_input(
@@ -89,4 +102,4 @@ def sidebar() -> None:
         )
         if ss["plans"]:
             n = len(ss["plans"])
-            st.caption(f"{n} plan{'s' if n > 1 else ''} solved in this session — see Compare.")
+            st.caption(f"{plural(n, 'plan')} solved in this session — see Compare.")

@@ -1,10 +1,11 @@
 """Solving from the dashboard: cached by scenario JSON, with live progress.
 
 The scenario JSON holds every setting (time step, horizon, weights, solver, time
-limit, gap, method), so it alone is the cache key. `solve_live` runs the cached
-solve in a worker thread and hands each progress event to `report` on the calling
-(script) thread, where it may update Streamlit elements; a cache hit reports
-nothing and returns at once.
+limit, gap, method), so it alone is the cache key. A `SolveJob` runs the cached
+solve in a worker thread kept in the user's session (`begin`): `follow` hands each
+progress event to `report` on the calling (script) thread, where it may update
+Streamlit elements, and `collect` adds the finished plan to the session's plans,
+on whatever page the user is by then. A cache hit reports nothing.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import queue
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from datetime import datetime
 
 import pandas as pd
@@ -25,6 +27,7 @@ from ..export import figure_png_bytes, timetable_excel_bytes
 from ..plots import gantt_figure, network_map_figure, time_distance_figure, time_space_figure
 from ..scenario import Scenario, parse_scenario
 from ..solve import plan_scenario
+from . import state
 
 
 @st.cache_data(max_entries=32, show_spinner=False)
@@ -34,48 +37,88 @@ def solve_cached(scenario_json: str, _on_progress: Callable | None = None) -> di
     return {"schedule": result.schedule, "trains": result.trains, "summary": result.summary}
 
 
-def solve_live(
-    scenario: Scenario,
+@dataclass
+class SolveJob:
+    """A solve running in a worker thread of its own, kept in the user's session.
+
+    It outlives the page that started it: a user who leaves the Plan page mid-solve
+    finds the plan in the session's plans when the solve ends (`collect`), and a
+    Plan page opened meanwhile follows its progress again (`follow`).
+    """
+
+    scenario: Scenario
+    label: str | None
+    started: float = field(default_factory=time.perf_counter)
+    started_at: str = field(default_factory=lambda: datetime.now().strftime("%H:%M:%S"))
+    events: queue.SimpleQueue = field(default_factory=queue.SimpleQueue, repr=False)
+    #: every progress event so far, (phase, message, objective, bound, gap)
+    seen: list = field(default_factory=list, repr=False)
+    box: dict = field(default_factory=dict, repr=False)
+    thread: threading.Thread | None = field(default=None, repr=False)
+
+    @property
+    def done(self) -> bool:
+        return self.thread is not None and not self.thread.is_alive()
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.started
+
+    def drain(self) -> list:
+        """Progress events that arrived since the last call."""
+        new = []
+        while not self.events.empty():
+            new.append(self.events.get())
+        self.seen += new
+        return new
+
+
+def start_solve(scenario: Scenario, label: str | None = None) -> SolveJob:
+    """Start solving `scenario` (cached by its JSON) in a worker thread."""
+    job = SolveJob(scenario, label)
+    text = scenario.to_json()
+
+    def work() -> None:
+        try:
+            job.box["result"] = solve_cached(text, _on_progress=lambda *e: job.events.put(e))
+        except BaseException as exc:  # handed to the session's thread
+            job.box["error"] = exc
+
+    job.thread = threading.Thread(target=work, name="mineplan-solve", daemon=True)
+    ctx = get_script_run_ctx(suppress_warning=True)
+    if ctx is not None:
+        add_script_run_ctx(job.thread, ctx)
+    job.thread.start()
+    return job
+
+
+def follow(
+    job: SolveJob,
     report: Callable[..., None],
     tick: Callable[[float], None] | None = None,
     poll_s: float = 0.05,
     tick_s: float = 0.5,
 ) -> tuple[dict, bool]:
-    """(solved, from_cache). `report(phase, message, objective, bound, gap)` is called
-    on this thread for every progress event while the solver works in another, and
-    `tick(seconds so far)` every `tick_s` (the solver may be quiet for a while)."""
-    events: queue.SimpleQueue = queue.SimpleQueue()
-    box: dict = {}
-    text = scenario.to_json()
-
-    def work() -> None:
-        try:
-            box["result"] = solve_cached(text, _on_progress=lambda *e: events.put(e))
-        except BaseException as exc:  # handed to the caller's thread
-            box["error"] = exc
-
-    worker = threading.Thread(target=work, name="mineplan-solve", daemon=True)
-    ctx = get_script_run_ctx(suppress_warning=True)
-    if ctx is not None:
-        add_script_run_ctx(worker, ctx)
-    started = time.perf_counter()
-    worker.start()
-    fresh, last_tick = False, started
+    """Wait for `job`: (solved, from_cache). `report(phase, message, objective, bound,
+    gap)` is called on this thread for every progress event (the earlier ones too),
+    `tick(seconds so far)` every `tick_s`. A Streamlit rerun (the user went to another
+    page) interrupts the wait, never the solve."""
+    for event in [*job.seen, *job.drain()]:
+        report(*event)
+    last_tick = 0.0
     while True:
-        alive = worker.is_alive()
-        while not events.empty():
-            fresh = True
-            report(*events.get())
-        if not alive:
+        finished = job.done
+        for event in job.drain():
+            report(*event)
+        if finished:
             break
-        now = time.perf_counter()
-        if tick is not None and fresh and now - last_tick >= tick_s:
-            tick(now - started)
-            last_tick = now
-        worker.join(poll_s)
-    if "error" in box:
-        raise box["error"]
-    return box["result"], not fresh
+        if tick is not None and job.elapsed_s - last_tick >= tick_s:
+            last_tick = job.elapsed_s
+            tick(last_tick)
+        job.thread.join(poll_s)
+    if "error" in job.box:
+        raise job.box["error"]
+    return job.box["result"], not job.seen
 
 
 @st.cache_data(max_entries=8, show_spinner=False)
@@ -143,4 +186,35 @@ def excel_cached(
     """The timetable workbook of a plan, cached."""
     return timetable_excel_bytes(
         parse_scenario(scenario_json), schedule, trains, summary, shift_start=shift_start
+    )
+
+
+# --- the session's solve ------------------------------------------------------------
+JOB_KEY = "solve_job"
+
+
+def current_job(ss) -> SolveJob | None:
+    """The session's solve, running or finished but not yet collected."""
+    return ss.get(JOB_KEY)
+
+
+def begin(ss, scenario: Scenario, label: str | None = None) -> SolveJob:
+    """Start the session's solve (one at a time: the Plan page offers Solve only then)."""
+    job = start_solve(scenario, label)
+    ss[JOB_KEY] = job
+    return job
+
+
+def collect(ss) -> dict | None:
+    """Add the plan of the session's finished solve to its plans (once); the plan, or
+    None when no solve finished (a failed one leaves its message in `solve_error`)."""
+    job = ss.get(JOB_KEY)
+    if job is None or not job.done:
+        return None
+    del ss[JOB_KEY]
+    if "error" in job.box:
+        ss["solve_error"] = f"The solver stopped with an error: {job.box['error']}"
+        return None
+    return state.add_plan(
+        ss, job.scenario, job.box["result"], label=job.label, from_cache=not job.seen
     )

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, MutableMapping
 from datetime import date, datetime, time
 from pathlib import Path
+from types import MappingProxyType
 
 import pandas as pd
 
@@ -71,7 +72,9 @@ def rebuild(ss: MutableMapping) -> bool:
     try:
         scenario = parse_scenario(data)
     except ScenarioError as exc:
-        ss["problems"] = locate_problems(exc.problems, ss["tables"], rows)
+        found = locate_problems(exc.problems, ss["tables"], rows)
+        # one problem said twice (by two checks) is one problem, on the page and in the count
+        ss["problems"] = list({p.text: p for p in found}.values())
         return False
     ss["scenario"], ss["problems"] = scenario, []
     return True
@@ -131,6 +134,22 @@ def editor_base(
 def problems_for(ss: MutableMapping, table: str | None) -> list:
     """The current problems of one table (None: those of the scenario as a whole)."""
     return [p for p in ss.get("problems", []) if p.table == table]
+
+
+#: the page whose editor holds each table (None: the scenario as a whole)
+TABLE_PAGE = MappingProxyType(
+    {"nodes": "Network", "links": "Network", "possessions": "Network", "trains": "Trains"}
+)
+
+
+def problems_elsewhere(ss: MutableMapping, page: str) -> dict[str, list]:
+    """The problems of tables edited on other pages than `page`, by page."""
+    out: dict[str, list] = {}
+    for p in ss.get("problems", []):
+        where = TABLE_PAGE.get(p.table)
+        if where is not None and where != page:
+            out.setdefault(where, []).append(p)
+    return out
 
 
 def add_plan(ss: MutableMapping, scenario: Scenario, solved: dict, **extra) -> dict:

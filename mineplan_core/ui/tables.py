@@ -104,15 +104,18 @@ def split_scenario(data: dict) -> tuple[dict, dict[str, pd.DataFrame]]:
 
 
 def typed(name: str, df: pd.DataFrame) -> pd.DataFrame:
-    """Column dtypes the editors handle well: nullable ints, floats, text (object)."""
+    """Column dtypes the editors handle well: nullable ints, floats, text (object).
+
+    A number cell holding text that is no number ("abc", "2.5" for a whole number)
+    keeps that text (the column is then of object dtype), so validation names it as
+    a problem instead of the cell silently becoming empty, i.e. the default.
+    """
     out = df.reset_index(drop=True).copy()
     for c in COLUMNS[name]:
         if c not in out:
             out[c] = None
-        if c in INTEGER_FIELDS:
-            out[c] = pd.to_numeric(out[c], errors="coerce").round().astype("Int64")
-        elif c in NUMBER_FIELDS and not _holds_times(out[c]):
-            out[c] = pd.to_numeric(out[c], errors="coerce").astype(float)
+        if c in INTEGER_FIELDS or (c in NUMBER_FIELDS and not _holds_times(out[c])):
+            out[c] = _numbers(out[c], integer=c in INTEGER_FIELDS)
         elif c not in NUMBER_FIELDS:
             out[c] = out[c].astype(object).where(out[c].notna(), None)
     return out[list(COLUMNS[name])]
@@ -120,6 +123,50 @@ def typed(name: str, df: pd.DataFrame) -> pd.DataFrame:
 
 def _holds_times(col: pd.Series) -> bool:
     return any(isinstance(v, time) for v in col)
+
+
+def parse_number(value, integer: bool = False):
+    """A cell as a number (int for whole-number fields), None when empty, or the cell's
+    own text when it is no such number."""
+    value = _plain(value)
+    if _missing(value):
+        return None
+    if isinstance(value, str):
+        try:
+            value = float(value.strip().replace("\u2212", "-"))
+        except ValueError:
+            return value.strip()
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return str(value)
+    if integer:
+        return int(value) if float(value).is_integer() else _number_text(value)
+    return float(value)
+
+
+def _numbers(col: pd.Series, integer: bool) -> pd.Series:
+    values = [parse_number(v, integer) for v in col]
+    if any(isinstance(v, str) for v in values):  # keep the text: a named problem
+        return pd.Series(values, index=col.index, dtype=object)
+    return pd.Series(values, index=col.index, dtype="Int64" if integer else float)
+
+
+def _number_text(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def as_text(name: str, df: pd.DataFrame) -> pd.DataFrame:
+    """The table with its number columns as text, for editors whose number cells are
+    text cells: a text cell keeps whatever is typed (a number cell drops letters and
+    sends an empty value, which would silently mean "the default")."""
+    out = df.copy()
+    for c in COLUMNS[name]:
+        if c in INTEGER_FIELDS or (c in NUMBER_FIELDS and not _holds_times(out[c])):
+            out[c] = pd.Series(
+                [None if _missing(v) else _number_text(_plain(v)) for v in out[c]],
+                index=out.index,
+                dtype=object,
+            )
+    return out
 
 
 def _cell(field: str, value):
