@@ -67,11 +67,43 @@ def wait_per_row(scenario: Scenario, schedule: pd.DataFrame) -> pd.Series:
     return out
 
 
+DELAY_COLUMNS = ["train", "requested_min", "departs_min", "delay_min"]
+
+
+def departure_delays(
+    scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame | None = None
+) -> pd.DataFrame:
+    """Per train of the scenario: requested departure, its first movement in the plan
+    and how late that is (never negative).
+
+    The first movement is the train's first schedule row: a plan that holds a train
+    at its depot with a `wait` row counts that as waiting, not again as a delay. A
+    train the plan has not moved by the horizon's end (not cancelled) is late by at
+    least the time from its requested departure to the horizon's end (`departs_min`
+    None); a cancelled one has no delay (None): cancelling is counted on its own.
+    """
+    first = schedule.groupby("train")["start_min"].min() if len(schedule) else pd.Series()
+    status = {} if trains is None else dict(zip(trains["train"], trains["status"], strict=True))
+    rows = []
+    for t in scenario.trains:
+        departs = first.get(t.id)
+        if departs is not None:
+            late = max(0.0, float(departs) - t.depart_min)
+        elif status.get(t.id, "cancelled") != "cancelled" and t.depart_min < scenario.horizon_min:
+            late = float(scenario.horizon_min - t.depart_min)
+        else:
+            late = None
+        rows.append((t.id, float(t.depart_min), None if departs is None else float(departs), late))
+    return pd.DataFrame(rows, columns=DELAY_COLUMNS)
+
+
 def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) -> dict:
-    """Counts by status, loads per load-out, waiting (total and per train), mean cycle time.
+    """Counts by status, loads per load-out, waiting (total and per train), departure
+    delays, mean cycle time.
 
     `mean_cycle_min` is the mean over completed trains of (last end - first start)
-    of their schedule rows; None when no train completed.
+    of their schedule rows; None when no train completed. `total_delay_min` is all
+    the time trains lose: waiting on the way plus leaving after the requested time.
     """
     status = trains["status"].value_counts() if len(trains) else pd.Series(dtype=int)
     loadouts = [n.id for n in scenario.nodes if n.kind == "loadout"]
@@ -91,6 +123,8 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
         for t, g in schedule.groupby("train")
         if t in completed
     ]
+    delays = departure_delays(scenario, schedule, trains)
+    late = delays["delay_min"].fillna(0.0).astype(float)
     return {
         "trains_completed": int(status.get("completed", 0)),
         "trains_cancelled": int(status.get("cancelled", 0)),
@@ -99,6 +133,11 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
         "loads_total": int(sum(loads_by.values())),
         "total_wait_min": float(wait.sum()),
         "wait_by_train": wait_by_train,
+        "total_departure_delay_min": float(late.sum()),
+        "trains_departed_late": int((late > 1e-9).sum()),
+        "max_departure_delay_min": float(late.max()) if len(late) else 0.0,
+        "departure_delay_by_train": delays,
+        "total_delay_min": float(wait.sum()) + float(late.sum()),
         "mean_cycle_min": sum(cycles) / len(cycles) if cycles else None,
     }
 

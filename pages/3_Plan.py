@@ -242,9 +242,10 @@ else:
     getattr(st, level)(text)
 
     kpis = plan_kpis(sc, schedule, trains)
-    metrics = plan_metrics(kpis, summary)
-    per_row = 6
-    for group in (metrics[:6], metrics[6:]):  # the operation, then the solver's account
+    operation, solver = plan_metrics(kpis, summary)
+    per_row = 7
+    # the operation, then the solver's account (not on a manager's slide)
+    for group in (operation,) if present else (operation, solver):
         for i in range(0, len(group), per_row):
             cols = st.columns(per_row)
             for col, (label, value, hint) in zip(cols, group[i : i + per_row], strict=False):
@@ -253,29 +254,32 @@ else:
     left, right = st.columns([3, 2])
     with left:
         per_train = train_status_table(trains, kpis, shift)
+        names = {
+            "train": "Train",
+            "status": "Status",
+            "departs": "Departs",
+            "late_min": "Late (min)",
+            "finishes": "Finishes",
+            "waiting_min": "Waiting (min)",
+        }
         if present:
-            shown = per_train.rename(
-                columns={
-                    "train": "Train",
-                    "status": "Status",
-                    "finishes": "Finishes",
-                    "waiting_min": "Waiting (min)",
-                }
+            shown = per_train.rename(columns=names)
+            st.table(
+                shown.style.format({"Waiting (min)": "{:.0f}", "Late (min)": "{:.0f}"}),
+                hide_index=True,
             )
-            st.table(shown.style.format({"Waiting (min)": "{:.0f}"}), hide_index=True)
         else:
+            most = max(1.0, float(per_train[["waiting_min", "late_min"]].max().max() or 0))
             st.dataframe(
                 per_train,
                 hide_index=True,
                 column_config={
-                    "train": "Train",
-                    "status": "Status",
-                    "finishes": "Finishes",
+                    **names,
+                    "late_min": st.column_config.ProgressColumn(
+                        names["late_min"], format="%.0f", min_value=0, max_value=most
+                    ),
                     "waiting_min": st.column_config.ProgressColumn(
-                        "Waiting (min)",
-                        format="%.0f",
-                        min_value=0,
-                        max_value=max(1.0, float(per_train["waiting_min"].max() or 0)),
+                        names["waiting_min"], format="%.0f", min_value=0, max_value=most
                     ),
                 },
             )

@@ -391,6 +391,35 @@ def test_time_limited_solve_says_so_and_shows_the_best_plan(at):
     assert len(train_traces(charts(at)["time_distance"])) == 8
 
 
+def test_late_departures_show_in_the_kpis_the_train_table_and_compare(at):
+    """Case 4 with B-G closed 06:10-06:30: trains leave late though none waits on the
+    way; the Plan page counts those minutes and never says nobody waits; Compare too."""
+    load_case(at, 4)
+    go(at, "Plan")
+    solve(at)
+    go(at, "Network")
+    added = [{"link": "B-G", "start_min": "06:10:00", "end_min": "06:30:00"}]
+    edit(at, "possessions", {}, added_rows=added)
+    go(at, "Plan")
+    at.number_input[1].set_value(60.0)  # horizon (min): room for every trip
+    solve(at)
+    plan = at.session_state["plans"][-1]
+    sched = plan["schedule"]
+    first = sched.groupby("train")["start_min"].min()
+    asked = {t.id: t.depart_min for t in at.session_state["scenario"].trains}
+    late = sum(max(0.0, first[t] - asked[t]) for t in first.index)
+    assert late > 0  # the closure holds trains at their depots
+    assert metrics(at)["Late departures"] == f"{late:g} min"
+    shown = texts(at.markdown)
+    assert "No train waits anywhere" not in shown and "Late departures: **" in shown
+    table = at.dataframe[0].value
+    assert table["late_min"].sum() == late
+    go(at, "Compare")
+    [row] = [r for r in at.dataframe if "KPI" in r.value.columns]
+    kpis = row.value.set_index("KPI")
+    assert kpis.loc["Late departures (min)", "Plan B"] == f"{late:g}"
+
+
 # --- compare and presentation ----------------------------------------------------------
 
 

@@ -122,3 +122,51 @@ def test_timetable_formats_clock_and_elapsed_times():
     elapsed = timetable(schedule)
     assert elapsed.iloc[1]["start"] == "T+0:05" and elapsed.iloc[1]["duration_min"] == 10
     assert len(elapsed) == len(schedule)
+
+
+def case4_held():
+    """Paper case 4 with B-G closed 10-30 and a 60-min horizon: Mtest03 leaves A at 10
+    (10 min late), Mtest02 leaves G at 25 (15 min late); nobody waits on the way."""
+    data = json.loads((DATA / "paper_case4.json").read_text())
+    data |= {"horizon_min": 60, "possessions": [{"link": "B-G", "start_min": 10, "end_min": 30}]}
+    rows = [
+        ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
+        ("Mtest01", 1, 2, "B-G-loop", "B", "G", 5, 15, "run"),
+        ("Mtest02", 1, 1, "B-G-loop", "G", "B", 25, 35, "run"),
+        ("Mtest03", 1, 1, "A-B", "A", "B", 10, 15, "run"),
+        ("Mtest03", 1, 2, "B-G-loop", "B", "G", 15, 25, "run"),
+    ]
+    trains = pd.DataFrame(
+        [("Mtest01", "completed", 15.0), ("Mtest02", "completed", 35.0),
+         ("Mtest03", "completed", 25.0)],
+        columns=["train", "status", "finish_min"],
+    )  # fmt: skip
+    return parse_scenario(data), pd.DataFrame(rows, columns=[*COLS, "activity"]), trains
+
+
+def test_late_departures_are_counted_against_the_requested_time():
+    """Departure delay per train = first movement - requested departure: 0, 15, 10;
+    25 min in all, 2 trains late, and in the total delay though no train waits."""
+    s, schedule, trains = case4_held()
+    k = plan_kpis(s, schedule, trains)
+    delays = k["departure_delay_by_train"].set_index("train")["delay_min"].to_dict()
+    assert delays == {"Mtest01": 0.0, "Mtest02": 15.0, "Mtest03": 10.0}
+    assert k["total_wait_min"] == 0.0
+    assert (k["total_departure_delay_min"], k["trains_departed_late"]) == (25.0, 2)
+    assert k["max_departure_delay_min"] == 15.0 and k["total_delay_min"] == 25.0
+
+
+def test_a_train_not_moved_by_the_horizon_end_is_late_until_then():
+    """A train the plan has not moved by the horizon end is late by at least the time
+    from its requested departure to then; a cancelled one is not counted as late."""
+    s, schedule, trains = case4_held()
+    s = s.model_copy(update={"horizon_min": 20.0})
+    schedule = schedule[schedule["train"] != "Mtest02"]
+    held = trains.assign(status=["completed", "en_route", "completed"])
+    k = plan_kpis(s, schedule, held)
+    row = k["departure_delay_by_train"].set_index("train").loc["Mtest02"]
+    assert row["delay_min"] == 10.0 and pd.isna(row["departs_min"])
+    cancelled = trains.assign(status=["completed", "cancelled", "completed"])
+    k = plan_kpis(s, schedule, cancelled)
+    assert pd.isna(k["departure_delay_by_train"].set_index("train").loc["Mtest02", "delay_min"])
+    assert k["total_departure_delay_min"] == 10.0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from datetime import datetime
 from pathlib import Path
 
 import plotly.graph_objects as go
@@ -139,4 +140,31 @@ def test_plan_highlights_name_the_last_train_the_longest_wait_and_the_missing():
     assert "most T2 (9 min)" in lines[1]
     assert "Cancelled: **T3**." in lines and "Still running at the end: **T4**." in lines
     no_wait = plan_highlights({**kpis, "total_wait_min": 0.0}, trains)
-    assert "No train waits anywhere." in no_wait
+    assert "No train waits anywhere, and every train leaves on time." in no_wait
+
+
+def test_highlights_name_late_departures_even_when_no_train_waits():
+    """Two trains leaving 10 and 15 min late with no wait on the way: the highlights
+    never say nobody waits, and name both with their clock times and minutes."""
+    import pandas as pd
+
+    from mineplan_core.ui.describe import plan_highlights
+
+    trains = pd.DataFrame(
+        {"train": ["T1", "T2", "T3"], "status": ["completed"] * 3, "finish_min": [15.0, 35, 25]}
+    )
+    delays = pd.DataFrame(
+        {"train": ["T1", "T2", "T3"], "requested_min": [0.0, 10, 0],
+         "departs_min": [0.0, 25, 10], "delay_min": [0.0, 15, 10]}
+    )  # fmt: skip
+    kpis = {
+        "wait_by_train": pd.DataFrame({"train": ["T1", "T2", "T3"], "wait_min": [0.0] * 3}),
+        "total_wait_min": 0.0,
+        "departure_delay_by_train": delays,
+        "loads_by_loadout": {},
+    }
+    lines = plan_highlights(kpis, trains, datetime(2026, 1, 5, 6, 0))
+    assert not any("anywhere" in line for line in lines)
+    [late] = [line for line in lines if line.startswith("Late departures")]
+    assert "**2 trains, 25 min**" in late
+    assert late.index("T2 leaves 06:25 (15 min late)") < late.index("T3 leaves 06:10 (10 min")

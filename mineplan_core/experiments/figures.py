@@ -18,6 +18,8 @@ KPI_LABELS = {
     "trains_cancelled": "trains cancelled",
     "mean_cycle_min": "mean train cycle time (min)",
     "total_wait_min": "total waiting (min)",
+    "departure_delay_min": "late departures (min)",
+    "trains_departed_late": "trains leaving late",
     "solve_s": "solve time (s)",
     "gap": "MIP gap",
     "objective": "objective",

@@ -101,6 +101,9 @@ def run_variant(task: VariantTask) -> VariantOutcome:
         "peak_rss_mb": peak_rss_mb(),
         "wall_s": time.perf_counter() - t0,
         "cpu_s": time.process_time() - cpu0,  # all threads of the solve (LP, seed race)
+        # added later: appended, so the earlier columns keep their places
+        "departure_delay_min": kpis["total_departure_delay_min"],
+        "trains_departed_late": kpis["trains_departed_late"],
     }
     return VariantOutcome(
         task.index,

@@ -209,6 +209,9 @@ COMPARED = (
     ("trains_en_route", "En route at horizon end", 0, False),
     ("loads_total", "Loads delivered", 1, False),
     ("total_wait_min", "Total waiting (min)", -1, False),
+    ("total_departure_delay_min", "Late departures (min)", -1, False),
+    ("trains_departed_late", "Trains leaving late", -1, False),
+    ("total_delay_min", "Total delay (min)", -1, False),
     ("mean_cycle_min", "Mean trip time (min)", -1, False),
     ("objective", "Objective", -1, False),
     ("bound", "Bound", 0, False),
@@ -270,22 +273,30 @@ def number_text(v, signed: bool = False) -> str:
     return text.replace("-", "−")
 
 
-def plan_metrics(kpis: dict, summary: dict) -> list[tuple[str, str, str | None]]:
-    """(label, value, help) of the headline numbers of a plan: the operation first,
-    then the solver's account of it."""
+def plan_metrics(kpis: dict, summary: dict) -> tuple[list, list]:
+    """(label, value, help) of the headline numbers of a plan: the operation's, and
+    the solver's account of it (left out in presentation mode)."""
     violations = (summary.get("validation") or {}).get("violations") or []
     cycle = kpis.get("mean_cycle_min")
-    return [
+    late = kpis.get("trains_departed_late", 0)
+    operation = [
         ("Trains completed", f"{kpis['trains_completed']}", None),
         ("Cancelled", f"{kpis['trains_cancelled']}", "Trains the plan does not run at all"),
         ("En route", f"{kpis['trains_en_route']}", "Still running when the horizon ends"),
         ("Loads delivered", f"{kpis['loads_total']}", "Loading visits at the load-outs"),
-        ("Total waiting", f"{number_text(kpis['total_wait_min'])} min", None),
+        ("Total waiting", f"{number_text(kpis['total_wait_min'])} min", "On the way"),
+        (
+            "Late departures",
+            f"{number_text(kpis.get('total_departure_delay_min', 0.0))} min",
+            f"{plural(late, 'train')} leave after the requested time (minutes in all)",
+        ),
         (
             "Mean trip",
             "—" if cycle is None else f"{cycle:.0f} min",
             "Mean time from first departure to last arrival of the completed trains",
         ),
+    ]
+    solver = [
         ("Objective", _val(summary.get("objective")) or "—", "Weighted cost; lower is better"),
         ("Bound", _val(summary.get("bound")) or "—", "No plan can cost less than this"),
         ("Gap", _val(summary.get("gap"), pct=True) or "—", "How far from proven optimal"),
@@ -296,12 +307,32 @@ def plan_metrics(kpis: dict, summary: dict) -> list[tuple[str, str, str | None]]
             "An independent replay of the timetable against every rule",
         ),
     ]
+    return operation, solver
+
+
+#: train status words for people (`trains.csv` keeps its own)
+STATUS_TEXT = MappingProxyType(
+    {"completed": "completed", "cancelled": "cancelled", "en_route": "still running"}
+)
 
 
 def train_status_table(trains, kpis: dict, shift_start: datetime | None = None):
-    """Per train: status, finishing clock time and minutes waited."""
+    """Per train: status in words, first departure and how late it is, finishing
+    clock time and minutes waited on the way."""
     waits = kpis["wait_by_train"].set_index("train")["wait_min"]
-    out = trains[["train", "status"]].copy()
+    delays = kpis["departure_delay_by_train"].set_index("train")
+    out = trains[["train"]].copy()
+    out["status"] = [STATUS_TEXT.get(x, str(x).replace("_", " ")) for x in trains["status"]]
+
+    def delay_of(t, column):
+        v = delays[column].get(t) if t in delays.index else None
+        return None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
+
+    out["departs"] = [
+        "—" if (d := delay_of(t, "departs_min")) is None else fmt_time(d, shift_start)
+        for t in trains["train"]
+    ]
+    out["late_min"] = [delay_of(t, "delay_min") or 0.0 for t in trains["train"]]
     out["finishes"] = [
         "—" if f is None or math.isnan(float(f)) else fmt_time(float(f), shift_start)
         for f in trains["finish_min"]
@@ -323,14 +354,35 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
         )
     waits = kpis["wait_by_train"]
     total = kpis["total_wait_min"]
+    late = kpis.get("departure_delay_by_train")
+    late = late[late["delay_min"].fillna(0) > 1e-9] if late is not None else []
     if total > 0 and len(waits):
         worst = waits.loc[waits["wait_min"].idxmax()]
         out.append(
-            f"Waiting: **{number_text(total)} min** in all; most {worst['train']} "
+            f"Waiting on the way: **{number_text(total)} min** in all; most {worst['train']} "
             f"({number_text(worst['wait_min'])} min)."
         )
+    elif not len(late):
+        out.append("No train waits anywhere, and every train leaves on time.")
     else:
-        out.append("No train waits anywhere.")
+        out.append("No train waits on the way.")
+    if len(late):
+        who = sorted(late.itertuples(), key=lambda r: -r.delay_min)
+        out.append(
+            f"Late departures: **{plural(len(late), 'train')}, "
+            f"{number_text(float(late['delay_min'].sum()))} min** in all — "
+            + ", ".join(
+                f"{r.train} leaves {fmt_time(r.departs_min, shift_start)} "
+                f"({number_text(r.delay_min)} min late)"
+                if r.departs_min is not None and not math.isnan(r.departs_min)
+                else f"{r.train} has not left by "
+                f"{fmt_time(r.requested_min + r.delay_min, shift_start)} "
+                f"(at least {number_text(r.delay_min)} min late)"
+                for r in who[:5]
+            )
+            + ("…" if len(who) > 5 else "")
+            + "."
+        )
     loads = kpis.get("loads_by_loadout") or {}
     if loads:
         out.append("Loads: " + ", ".join(f"{lo} **{k}**" for lo, k in loads.items()) + ".")
