@@ -324,7 +324,9 @@ else:
     )
 
     st.subheader("Time-space network")
-    ts = plan_figure("time_space", plan["scenario_json"], schedule, presentation=present)
+    ts = plan_figure(
+        "time_space", plan["scenario_json"], schedule, shift_start=shift, presentation=present
+    )
     st.plotly_chart(sized(ts, height), key="time_space", config={"displaylogo": False})
     st.caption(
         f"The model's view, as in the paper: each row a place, each column a time step "

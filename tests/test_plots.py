@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from datetime import datetime
+from itertools import combinations
 from pathlib import Path
 
 import pandas as pd
 import plotly.graph_objects as go
 
+from mineplan_core.generate import generate_scenario
 from mineplan_core.kpis import plan_kpis
 from mineplan_core.network import build_place_network
 from mineplan_core.plots import (
@@ -17,6 +19,7 @@ from mineplan_core.plots import (
     time_space_figure,
     train_colors,
 )
+from mineplan_core.plots.style import POSSESSION_COLOR, color_distance
 from mineplan_core.plots.timedistance import km_positions
 from mineplan_core.scenario import Possession, load_scenario, parse_scenario
 from mineplan_core.solve import plan_scenario
@@ -93,14 +96,45 @@ def test_time_distance_main_trace_follows_schedule_times_and_km():
 
 
 def test_time_distance_siding_wait_is_drawn_flat_at_mid_siding():
-    """A siding run longer than its run time waits flat at mid-siding (km 6)."""
+    """A siding run longer than its run time waits flat at mid-siding (km 6), in the
+    passing-loop panel; the main line shows the train up to the loop and after it."""
     s, sch = case3_loaded()
     fig = time_distance_figure(s, sch)
     main = {t.name: t for t in traces(fig, "train")}
-    assert points(main["Mtest02"]) == [(0, 9.0), (5, 9.0), (10, 6.0), (20, 6.0), (25, 3.0)]
-    assert points(main["Mtest03"]) == [(5, 3.0), (10, 6.0), (20, 6.0)]
-    waits = {t.legendgroup: points(t) for t in traces(fig, "wait")}
-    assert (10, 6.0) in waits["Mtest02"] and (20, 6.0) in waits["Mtest02"]
+    loop = {t.name: t for t in traces(fig, "train_loop")}
+    assert points(main["Mtest02"]) == [(0, 9.0), (5, 9.0), (25, 3.0)]
+    assert points(loop["Mtest02"]) == [(5, 9.0), (10, 6.0), (20, 6.0), (25, 3.0)]
+    assert points(loop["Mtest03"]) == [(5, 3.0), (10, 6.0), (20, 6.0)]
+    waits = {(t.legendgroup, t.yaxis): points(t) for t in traces(fig, "wait")}
+    assert waits[("Mtest02", "y2")] == [(10, 6.0), (20, 6.0)]  # on the loop
+    assert waits[("Mtest02", "y")] == [(0, 9.0), (5, 9.0)]  # at G, before it
+
+
+def _inside(poly, x, y) -> bool:
+    xs, ys = [v for v in poly.x], [v for v in poly.y]
+    return min(xs) < x < max(xs) and min(ys) < y < max(ys)
+
+
+def test_a_train_on_the_loop_is_on_the_loop_and_a_possession_only_on_its_track():
+    """Case 2 with the main B-G closed 0-15: Mtest02 runs the loop in the loop panel
+    (its own y axis), the hatched block sits on the main-line panel only, and no
+    train point lies inside it; closing the loop instead moves the block there."""
+    s, sch = case2()
+    fig = time_distance_figure(with_possession(s, link="B-G", start=0, end=15), sch)
+    (poss,) = traces(fig, "possession")
+    (loop,) = traces(fig, "train_loop")
+    assert loop.name == "Mtest02" and loop.yaxis == "y2" and poss.yaxis == "y"
+    on_main = [t for t in fig.data if t.yaxis in (None, "y") and t.meta in ("train", "wait")]
+    for t in on_main:
+        for x, y in points(t):
+            if t.name == "Mtest01" and x >= 15:
+                continue  # Mtest01 runs B-G after the possession
+            assert not _inside(poss, x, y), (t.name, x, y)
+    assert fig.layout.yaxis2.title.text == "Passing loops"
+    closed_loop = time_distance_figure(with_possession(s, link="B-G-loop", start=0, end=15), sch)
+    assert [t.yaxis for t in traces(closed_loop, "possession")] == ["y2"]
+    assert not traces(time_distance_figure(load_scenario(DATA / "paper_case1.json"), sch[:2]),
+                      "train_loop")  # fmt: skip
 
 
 def test_time_distance_loading_bar_at_the_loadout_km():
@@ -195,9 +229,9 @@ def test_time_space_train_paths_pass_the_expanded_places():
     main = {t.name: t for t in traces(fig, "train")}
     assert set(main) == {"Mtest01", "Mtest02"}
     path = [(x, labels[y]) for x, y in points(main["Mtest01"])]
-    assert path == [(0, "A"), (5, "B"), (10, "B-G#1"), (15, "G:in")]
+    assert path == [(0, "A"), (5, "B"), (10, "B-G (1/2 of the way)"), (15, "G arriving")]
     path = [(x, labels[y]) for x, y in points(main["Mtest02"])]
-    assert path == [(0, "G:out"), (5, "B-G-loop~"), (10, "B")]
+    assert path == [(0, "G loaded, leaving"), (5, "B-G-loop (middle)"), (10, "B")]
 
 
 def test_time_space_siding_wait_stays_on_the_siding_node():
@@ -206,11 +240,22 @@ def test_time_space_siding_wait_stays_on_the_siding_node():
     fig = time_space_figure(s, sch)
     labels = list(fig.layout.yaxis.ticktext)
     main = {t.name: [(x, labels[y]) for x, y in points(t)] for t in traces(fig, "train")}
-    assert main["Mtest02"] == [(0, "G:out"), (5, "G:out"), (10, "B-G-loop~"), (20, "B-G-loop~")] + [
-        (25, "B")
-    ]
-    assert main["Mtest03"][-1] == (20, "B-G-loop~")
-    assert main["Mtest01"][-2:] == [(15, "G:in"), (20, "G:out")]
+    leave, middle = "G loaded, leaving", "B-G-loop (middle)"
+    assert main["Mtest02"] == [(0, leave), (5, leave), (10, middle), (20, middle), (25, "B")]
+    assert main["Mtest03"][-1] == (20, middle)
+    assert main["Mtest01"][-2:] == [(15, "G arriving"), (20, leave)]
+
+
+def test_time_space_axes_read_in_plain_words_and_clock_times():
+    """No model ids (`B-G#1`, `B-G-loop~`, `G:in`) on the axis or in the hover texts,
+    and the time axis reads clock times from the shift start."""
+    s, sch = case3_loaded()
+    fig = time_space_figure(s, sch, shift_start=datetime(2024, 5, 1, 6, 0))
+    words = list(fig.layout.yaxis.ticktext)
+    hovers = [h for t in fig.data for h in (t.text or []) if h]
+    for text in [*words, *hovers]:
+        assert not any(mark in text for mark in ("#", "~", ":in", ":out")), text
+    assert list(fig.layout.xaxis.ticktext)[:3] == ["06:00", "06:05", "06:10"]
 
 
 def test_network_map_marks_kinds_and_closed_links():
@@ -296,3 +341,49 @@ def test_figures_and_kpis_of_a_solved_plan():
     k = plan_kpis(s, result.schedule, result.trains)
     for key in ("trains_completed", "trains_cancelled", "trains_en_route"):
         assert k[key] == result.summary[key]
+
+
+def shift30():
+    """A generated 30-train shift (8 h, 3 passing loops, 2 load-outs) and a quick plan."""
+    s = generate_scenario(trains=30, hours=8, step_min=2, loops=3, loadouts=2, seed=3)
+    return s, plan_scenario(s, method="heuristic").schedule
+
+
+def test_thirty_trains_get_thirty_clearly_different_colours():
+    """Glasbey colours: 30 trains, 30 colours, no two alike, none a possession red or
+    too pale for a white background."""
+    colors = list(train_colors([f"T{i:02d}" for i in range(1, 31)]).values())
+    assert len(set(colors)) == 30
+    assert min(color_distance(a, b) for a, b in combinations(colors, 2)) >= 90
+    assert min(color_distance(c, POSSESSION_COLOR) for c in colors) >= 90
+
+
+def test_every_train_is_named_on_its_line_and_the_legend_sits_apart_from_the_title():
+    """At 30 trains each line carries its train's name, and the legend is a column
+    right of the plot (it cannot grow into the title above the plot)."""
+    s, sch = shift30()
+    fig = time_distance_figure(s, sch, shift_start=datetime(2024, 5, 1, 6))
+    main = traces(fig, "train")
+    assert len(main) == 30
+    for t in main:
+        assert t.name in list(t.text or []) and "text" in t.mode, t.name
+    for f in (fig, gantt_figure(s, sch), time_space_figure(s, sch), network_map_figure(s)):
+        legend, title = f.layout.legend, f.layout.title
+        assert legend.orientation == "v" and legend.xanchor == "left" and legend.x >= 1
+        assert title.yref == "container" and title.yanchor == "top"
+        assert f.layout.margin.t >= 2 * title.font.size  # the title has its own band
+
+
+def test_close_places_share_one_axis_label():
+    """Places closer than 5 % of the line (X5 and the load-out G2 beside it) are
+    labelled once together; every other place keeps its own label."""
+    s, sch = shift30()
+    fig = time_distance_figure(s, sch)
+    vals, texts = list(fig.layout.yaxis.tickvals), list(fig.layout.yaxis.ticktext)
+    shown = sorted(v for v, t in zip(vals, texts, strict=True) if t)
+    span = max(vals) - min(vals)
+    assert all(b - a >= 0.05 * span for a, b in zip(shown, shown[1:], strict=False))
+    assert len(vals) == len(s.nodes)  # every place keeps its grid line
+    joined = " ".join(texts)
+    for n in s.nodes:
+        assert f"<b>{n.id}</b>" in joined

@@ -5,24 +5,11 @@ from __future__ import annotations
 from collections.abc import Iterable
 from datetime import datetime, timedelta
 
+import colorcet as cc
 import plotly.graph_objects as go
 
-#: the paper's Mtest01..03 colours, then a colour-blind-friendly qualitative palette
+#: the paper's Mtest01..03 colours come first
 PAPER_COLORS = ["#2ca02c", "#1f77b4", "#ff7f0e"]
-QUALITATIVE = [
-    "#9467bd",
-    "#8c564b",
-    "#e377c2",
-    "#17becf",
-    "#bcbd22",
-    "#7f7f7f",
-    "#d62728",
-    "#393b79",
-    "#637939",
-    "#8c6d31",
-    "#843c39",
-    "#7b4173",
-]
 TEMPLATE = "plotly_white"
 GRID_GREY = "#d0d4da"
 ARC_GREY = "#c3c8cf"
@@ -32,13 +19,54 @@ INK = "#2b2f36"
 FONT = "Inter, Segoe UI, Helvetica, Arial, sans-serif"
 
 
+NOW_COLOR = "#d62728"
+#: colours the figures use for other things than trains
+RESERVED = (POSSESSION_COLOR, VIOLATION_COLOR, NOW_COLOR, "#ffffff")
+
+
+def _rgb(color: str) -> tuple[int, int, int]:
+    return tuple(int(color[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+
+
+def _luminance(color: str) -> float:
+    r, g, b = (c / 255 for c in _rgb(color))
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def color_distance(a: str, b: str) -> float:
+    """A rough perceptual distance of two '#rrggbb' colours ("redmean" RGB distance)."""
+    (r1, g1, b1), (r2, g2, b2) = _rgb(a), _rgb(b)
+    rm = (r1 + r2) / 2
+    return ((2 + rm / 256) * (r1 - r2) ** 2 + 4 * (g1 - g2) ** 2
+            + (2 + (255 - rm) / 256) * (b1 - b2) ** 2) ** 0.5  # fmt: skip
+
+
+def _palette(size: int = 64) -> list[str]:
+    """The paper's colours, then colorcet's Glasbey palette (made for many categories:
+    each colour as far from the earlier ones as possible), less colours too pale on
+    white or too close to the reds of possessions, violations and the clock."""
+    out = list(PAPER_COLORS)
+    for color in cc.palette["glasbey_category10"]:
+        if len(out) == size:
+            break
+        if _luminance(color) > 0.62:
+            continue
+        if min(color_distance(color, c) for c in (*out, *RESERVED)) < 90:
+            continue
+        out.append(color)
+    return out
+
+
+#: categorical colours for trains (and sweep curves), distinct well past 30 trains
+QUALITATIVE = _palette()
+
+
 def train_colors(train_ids: Iterable[str]) -> dict[str, str]:
-    """A colour per train in order: green, blue, orange (the paper's), then a palette."""
-    palette = PAPER_COLORS + QUALITATIVE
+    """A colour per train in order: green, blue, orange (the paper's), then Glasbey's."""
     out: dict[str, str] = {}
     for tid in train_ids:
         if tid not in out:
-            out[tid] = palette[len(out) % len(palette)]
+            out[tid] = QUALITATIVE[len(out) % len(QUALITATIVE)]
     return out
 
 
@@ -48,21 +76,27 @@ def scale(presentation: bool) -> float:
 
 
 def apply_layout(fig: go.Figure, title: str, presentation: bool = False) -> go.Figure:
-    """White template, readable fonts, a title and a horizontal legend above the plot."""
+    """White template, readable fonts, the title above the plot and the legend in a
+    column right of it: however many trains the legend lists, it never reaches the
+    title (a legend row above the plot grows up into it from about ten trains)."""
     k = scale(presentation)
     fig.update_layout(
         template=TEMPLATE,
-        title=dict(text=title, x=0.01, xanchor="left", font=dict(size=round(20 * k))),
+        title=dict(
+            text=title, x=0.01, xanchor="left", y=0.98, yanchor="top", yref="container",
+            font=dict(size=round(20 * k)),
+        ),  # fmt: skip
         font=dict(family=FONT, size=round(13 * k), color=INK),
         legend=dict(
-            orientation="h",
-            yanchor="bottom",
-            y=1.01,
-            xanchor="right",
-            x=1.0,
-            font=dict(size=round(13 * k)),
+            orientation="v",
+            yanchor="top",
+            y=1.0,
+            xanchor="left",
+            x=1.01,
+            font=dict(size=round(12 * k)),
+            tracegroupgap=2,
         ),
-        margin=dict(l=70, r=30, t=round(90 * k), b=60),
+        margin=dict(l=70, r=30, t=round(70 * k), b=60),
         hoverlabel=dict(font=dict(family=FONT)),
         plot_bgcolor="white",
     )

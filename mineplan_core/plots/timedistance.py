@@ -1,21 +1,32 @@
 """The time-distance (string-line, Marey) chart of a plan: x time, y km along the line.
 
-Each train is one polyline (trace `meta="train"`); loading is a thick bar at the
-load-out (`meta="load"`), waiting is highlighted (`meta="wait"`), possessions are
-hatched rectangles over the closed link's km span (`meta="possession"`) and
-validator findings are red crosses (`meta="violation"`).
+Each train is one polyline (trace `meta="train"`, labelled with its id where each
+leg starts); loading is a thick bar at the load-out (`meta="load"`), waiting is
+highlighted (`meta="wait"`), possessions are hatched rectangles over the closed
+link's km span (`meta="possession"`) and validator findings are red crosses
+(`meta="violation"`).
+
+Parallel tracks between the same two nodes (a passing siding beside its main line)
+cover the same km, so one km axis cannot tell them apart: the main line is the top
+panel, each further track (`track_lanes`) a panel of its own below it on the same
+time axis. A run on a siding is drawn there (`meta="train_loop"`), and the train's
+main line breaks between the siding's ends; a possession is drawn in the panel of
+the track it closes.
 """
 
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 from datetime import datetime
 
 import pandas as pd
 import plotly.graph_objects as go
+from plotly.subplots import make_subplots
 
 from ..kpis import fmt_time, run_time_min
 from ..scenario import Scenario
+from .labels import spread_labels
 from .style import POSSESSION_COLOR, VIOLATION_COLOR, apply_layout, scale, to_x, train_colors
 
 
@@ -39,21 +50,26 @@ def _node(value) -> str | None:
 
 
 class _Line:
-    """A polyline with one hover text per point; None y breaks the line."""
+    """A polyline with one hover text (and a label, mostly empty) per point; None y
+    breaks the line."""
 
     def __init__(self) -> None:
         self.t: list[float | None] = []
         self.y: list[float | None] = []
         self.text: list[str | None] = []
+        self.label: list[str] = []
 
-    def add(self, t: float, y: float | None, text: str) -> None:
+    def add(self, t: float, y: float | None, text: str, label: str = "") -> None:
         if y is None:
             if self.y and self.y[-1] is not None:
                 self.t.append(None), self.y.append(None), self.text.append(None)
+                self.label.append("")
             return
         if self.t and self.t[-1] == t and self.y[-1] == y:
+            if label:
+                self.label[-1] = label
             return
-        self.t.append(t), self.y.append(y), self.text.append(text)
+        self.t.append(t), self.y.append(y), self.text.append(text), self.label.append(label)
 
     def segment(self, t0: float, t1: float, y: float | None, text: str) -> None:
         """A separate flat piece (bars for loading and waiting)."""
@@ -61,10 +77,24 @@ class _Line:
             self.t += [t0, t1, None]
             self.y += [y, y, None]
             self.text += [text, text, None]
+            self.label += ["", "", ""]
 
 
-def _run_points(scenario, row, pos, line: _Line, waits: _Line, text: str) -> None:
-    """Points of one run row; a siding run longer than its run time waits at mid-siding."""
+def track_lanes(scenario: Scenario) -> dict[str, int]:
+    """The panel of each link: 0 for the first track between two nodes (a main line
+    before a siding, then in file order), 1, 2, ... for the tracks beside it."""
+    by_pair: dict[frozenset, list] = defaultdict(list)
+    for i, link in enumerate(scenario.links):
+        by_pair[frozenset((link.from_, link.to))].append((link.kind == "siding", i, link.id))
+    return {
+        lid: rank for group in by_pair.values() for rank, (*_, lid) in enumerate(sorted(group))
+    }
+
+
+def _run_points(scenario, row, pos, lines: dict, waits: dict, lane: int, text, label) -> None:
+    """Points of one run row on its track's panel; a siding run longer than its run
+    time waits at mid-siding. A run beside the main line breaks the main polyline
+    between the run's ends."""
     link = scenario.link(row.resource)
     a, z = _node(row.from_node), _node(row.to_node)
     t0, t1 = float(row.start_min), float(row.end_min)
@@ -72,7 +102,12 @@ def _run_points(scenario, row, pos, line: _Line, waits: _Line, text: str) -> Non
     other = link.to if a == link.from_ else link.from_
     y_other = pos.get(z or other)
     nominal = run_time_min(scenario, link.id, a)
-    line.add(t0, ya, text)
+    line, wait = lines[lane], waits[lane]
+    if lane:
+        lines[0].add(t0, ya, text)
+        lines[0].add(t0, None, text)  # off the main line until it is back on it
+        line.add(t0, None, text)  # a run of its own on this panel
+    line.add(t0, ya, text, label)
     if ya is None or y_other is None:
         line.add(t1, None, text)
         return
@@ -81,7 +116,7 @@ def _run_points(scenario, row, pos, line: _Line, waits: _Line, text: str) -> Non
     if is_siding and z is not None and dur > nominal + 1e-9:  # waited on the siding
         line.add(t0 + nominal / 2, mid, text)
         line.add(t1 - nominal / 2, mid, text)
-        waits.segment(t0 + nominal / 2, t1 - nominal / 2, mid, text)
+        wait.segment(t0 + nominal / 2, t1 - nominal / 2, mid, text)
         line.add(t1, y_other, text)
     elif (
         is_siding
@@ -90,14 +125,17 @@ def _run_points(scenario, row, pos, line: _Line, waits: _Line, text: str) -> Non
     ):
         line.add(t0 + half, mid, text)  # stands on the siding at the horizon
         line.add(t1, mid, text)
-        waits.segment(t0 + half, t1, mid, text)
+        wait.segment(t0 + half, t1, mid, text)
     elif z is None:  # cut off by the horizon part-way along the link
         line.add(t1, ya + min(1.0, dur / nominal) * (y_other - ya), text)
     else:
         line.add(t1, y_other, text)
+    if lane and z is not None:
+        lines[0].add(t1, y_other, text)  # back on the main line
 
 
-def _possession_traces(scenario, pos, shift_start, k) -> list[go.Scatter]:
+def _possession_traces(scenario, pos, lanes, shift_start, k) -> list[tuple[int, go.Scatter]]:
+    """(panel, hatched rectangle) of each possession: on the panel of the closed track."""
     out = []
     for i, p in enumerate(scenario.possessions):
         link = scenario.link(p.link)
@@ -111,7 +149,7 @@ def _possession_traces(scenario, pos, shift_start, k) -> list[go.Scatter]:
             f"{fmt_time(p.start_min, shift_start)}–{fmt_time(p.end_min, shift_start)}"
         )
         out.append(
-            go.Scatter(
+            (lanes.get(p.link, 0), go.Scatter(
                 x=[x0, x1, x1, x0, x0],
                 y=[lo, lo, hi, hi, lo],
                 fill="toself",
@@ -127,8 +165,8 @@ def _possession_traces(scenario, pos, shift_start, k) -> list[go.Scatter]:
                 hoveron="fills+points",
                 text=text,
                 hoverinfo="text",
-            )
-        )
+            ))
+        )  # fmt: skip
     return out
 
 
@@ -145,7 +183,12 @@ def _violation_place(scenario, pos, lines: dict[str, _Line], v: dict, t: float) 
     """km of a violation at minute t: its node; on a link, where its trains were on it
     (their crossing, say), else the link's middle; else where its trains were."""
     named = [n.strip() for n in str(v.get("train") or "").split(",") if n.strip()]
-    at = [y for n in named if n in lines and (y := _where(lines[n], t)) is not None]
+    at = [
+        y
+        for n in named
+        for line in lines.get(n, {}).values()
+        if (y := _where(line, t)) is not None
+    ]
     res = str(v.get("resource") or "")
     link_ids = {link.id for link in scenario.links}
     for name in (res, res.split(":")[0], res.split("#")[0]):
@@ -158,6 +201,11 @@ def _violation_place(scenario, pos, lines: dict[str, _Line], v: dict, t: float) 
                 on = [y for y in at if lo - 1e-9 <= y <= hi + 1e-9]
                 return sum(on) / len(on) if on else (lo + hi) / 2
     return sum(at) / len(at) if at else None
+
+
+def _violation_lane(v: dict, lanes: dict[str, int]) -> int:
+    res = str(v.get("resource") or "")
+    return next((lanes[n] for n in (res, res.split("#")[0]) if n in lanes), 0)
 
 
 def _violation_trace(scenario, pos, lines, violations, shift_start, k) -> go.Scatter:
@@ -189,6 +237,11 @@ def _violation_trace(scenario, pos, lines, violations, shift_start, k) -> go.Sca
     )
 
 
+def _panel(lane: int) -> dict:
+    """Keyword arguments that put a trace on panel `lane` of the figure."""
+    return dict(row=lane + 1, col=1)
+
+
 def time_distance_figure(
     scenario: Scenario,
     schedule: pd.DataFrame,
@@ -198,21 +251,37 @@ def time_distance_figure(
     route: list[str] | None = None,
     presentation: bool = False,
 ) -> go.Figure:
-    """String-line chart: one polyline per train over time (x) and km (y)."""
+    """String-line chart: one polyline per train over time (x) and km (y); tracks
+    beside the main line in panels of their own (see the module docstring)."""
     k = scale(presentation)
     pos = km_positions(scenario, route)
+    lanes = {
+        lid: lane
+        for lid, lane in track_lanes(scenario).items()
+        if scenario.link(lid).from_ in pos and scenario.link(lid).to in pos
+    }
+    n_panels = 1 + max(lanes.values(), default=0)
+    fig = make_subplots(
+        rows=n_panels,
+        cols=1,
+        shared_xaxes=True,
+        vertical_spacing=0.07 if n_panels > 1 else 0.0,
+        row_heights=[0.68, *[0.32 / (n_panels - 1)] * (n_panels - 1)] if n_panels > 1 else None,
+    )
     ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
     colors = train_colors(ids)
-    fig = go.Figure()
-    for trace in _possession_traces(scenario, pos, shift_start, k):
-        fig.add_trace(trace)
-    lines: dict[str, _Line] = {}
+    for lane, trace in _possession_traces(scenario, pos, lanes, shift_start, k):
+        fig.add_trace(trace, **_panel(lane))
+    lines: dict[str, dict[int, _Line]] = {}
     for tid in ids:
         rows = schedule[schedule["train"] == tid].sort_values(["start_min", "leg", "seq"])
         if rows.empty:
             continue
-        line, waits, loads = _Line(), _Line(), _Line()
-        lines[tid] = line
+        mine = {lane: _Line() for lane in range(n_panels)}
+        waits = {lane: _Line() for lane in range(n_panels)}
+        loads = _Line()
+        lines[tid] = mine
+        legs_seen: set = set()
         for row in rows.itertuples():
             t0, t1 = float(row.start_min), float(row.end_min)
             a, z = _node(row.from_node), _node(row.to_node)
@@ -221,35 +290,48 @@ def time_distance_figure(
                 f"<b>{tid}</b> · {row.activity}<br>{place}<br>"
                 f"{fmt_time(t0, shift_start)}–{fmt_time(t1, shift_start)} ({t1 - t0:g} min)"
             )
+            # each leg is labelled with the train's name where it starts running
+            label = tid if row.activity == "run" and row.leg not in legs_seen else ""
             if row.activity == "run":
-                _run_points(scenario, row, pos, line, waits, text)
+                legs_seen.add(row.leg)
+                lane = lanes.get(row.resource, 0)
+                _run_points(scenario, row, pos, mine, waits, lane, text, label)
             else:
-                line.add(t0, pos.get(a), text)
-                line.add(t1, pos.get(a), text)
-                (loads if row.activity == "load" else waits).segment(t0, t1, pos.get(a), text)
+                mine[0].add(t0, pos.get(a), text)
+                mine[0].add(t1, pos.get(a), text)
+                (loads if row.activity == "load" else waits[0]).segment(t0, t1, pos.get(a), text)
         color = colors[tid]
         common = dict(legendgroup=tid, hoverinfo="text", line_shape="linear")
-        x = [to_x(t, shift_start) for t in line.t]
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=line.y,
-                text=line.text,
-                mode="lines+markers",
-                line=dict(color=color, width=3 * k),
-                marker=dict(size=6 * k, color=color),
-                name=tid,
-                meta="train",
-                **common,
+        for lane, line in mine.items():
+            if lane and not any(y is not None for y in line.y):
+                continue
+            fig.add_trace(
+                go.Scatter(
+                    x=[to_x(t, shift_start) for t in line.t],
+                    y=line.y,
+                    hovertext=line.text,
+                    text=line.label,
+                    mode="lines+markers+text",
+                    textposition="top left",
+                    textfont=dict(color=color, size=round(11 * k)),
+                    line=dict(color=color, width=3 * k),
+                    marker=dict(size=6 * k, color=color),
+                    name=tid,
+                    meta="train" if lane == 0 else "train_loop",
+                    showlegend=lane == 0,
+                    cliponaxis=False,
+                    **common,
+                ),
+                **_panel(lane),
             )
-        )
-        for kind, part, width, opacity in (("wait", waits, 9, 0.35), ("load", loads, 16, 0.8)):
+        parts = [(lane, "wait", w, 9, 0.35) for lane, w in waits.items()]
+        for lane, kind, part, width, opacity in [*parts, (0, "load", loads, 16, 0.8)]:
             if part.t:
                 fig.add_trace(
                     go.Scatter(
                         x=[to_x(t, shift_start) for t in part.t],
                         y=part.y,
-                        text=part.text,
+                        hovertext=part.text,
                         mode="lines",
                         line=dict(color=color, width=width * k),
                         opacity=opacity,
@@ -257,43 +339,70 @@ def time_distance_figure(
                         showlegend=False,
                         meta=kind,
                         **common,
-                    )
+                    ),
+                    **_panel(lane),
                 )
     if violations:
-        fig.add_trace(_violation_trace(scenario, pos, lines, violations, shift_start, k))
-    _axes(fig, scenario, schedule, pos, shift_start, presentation)
+        by_lane: dict[int, list[dict]] = defaultdict(list)
+        for v in violations:
+            by_lane[_violation_lane(v, lanes)].append(v)
+        for i, (lane, found) in enumerate(sorted(by_lane.items())):
+            trace = _violation_trace(scenario, pos, lines, found, shift_start, k)
+            trace.showlegend = i == 0
+            fig.add_trace(trace, **_panel(lane))
+    _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation)
     return fig
 
 
-def _axes(fig, scenario, schedule, pos, shift_start, presentation) -> None:
+def _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation) -> None:
     kinds = {n.id: n.kind for n in scenario.nodes}
-    marks = {"station": "", "junction": " (junction)", "loadout": " ◆ load-out"}
+    marks = {"station": "", "junction": " (junction)", "loadout": " ◆"}
     order = sorted(pos, key=pos.get)
     end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
     step = scenario.time_step_min
+    k = scale(presentation)
     apply_layout(fig, f"{scenario.name} — time-distance chart", presentation)
+    n_panels = 1 + max(lanes.values(), default=0)
+    pad = 0.04 * ((pos[order[-1]] - pos[order[0]]) if order else 1.0) or 0.4
+
+    def ticks(nodes: list[str]) -> dict:
+        texts = [f"<b>{n}</b>{marks[kinds[n]]}" for n in nodes]
+        return dict(tickvals=[pos[n] for n in nodes], ticktext=spread_labels(
+            [pos[n] for n in nodes], texts))  # fmt: skip
+
     fig.update_yaxes(
-        title="Distance along the line (km)",
-        tickvals=[pos[n] for n in order],
-        ticktext=[f"<b>{n}</b>{marks[kinds[n]]} · {pos[n]:g} km" for n in order],
+        title="Main line (km)" if n_panels > 1 else "Distance along the line (km)",
         gridcolor="#c9ced6",
         zeroline=False,
-        range=[pos[order[0]] - 0.4, pos[order[-1]] + 0.4] if order else None,
+        range=[pos[order[0]] - pad, pos[order[-1]] + pad] if order else None,
+        **ticks(order),
+        row=1,
+        col=1,
     )
-    for link in scenario.links:
-        if link.kind == "siding" and link.from_ in pos and link.to in pos:
+    for lane in range(1, n_panels):
+        mine = [scenario.link(lid) for lid, x in lanes.items() if x == lane]
+        ends = sorted({n for link in mine for n in (link.from_, link.to)}, key=pos.get)
+        sidings = all(link.kind == "siding" for link in mine)
+        fig.update_yaxes(
+            title="Passing loops" if sidings else "Parallel tracks",
+            gridcolor="#c9ced6",
+            zeroline=False,
+            range=[pos[ends[0]] - pad, pos[ends[-1]] + pad],
+            **ticks(ends),
+            row=lane + 1,
+            col=1,
+        )
+        for link in mine:
             mid = (pos[link.from_] + pos[link.to]) / 2
-            fig.add_hline(y=mid, line=dict(color="#9aa3ad", width=1, dash="dot"), layer="below")
+            fig.add_hline(
+                y=mid, line=dict(color="#9aa3ad", width=1, dash="dot"), layer="below",
+                row=lane + 1, col=1,
+            )  # fmt: skip
             fig.add_annotation(
-                x=0.005,
-                xref="paper",
-                y=mid,
-                text=f"{link.id} (siding)",
-                showarrow=False,
-                xanchor="left",
-                yanchor="bottom",
-                font=dict(size=11 * scale(presentation), color="#6b7580"),
-            )
+                x=0.005, xref=f"x{lane + 1} domain", y=mid, yref=f"y{lane + 1}",
+                text=f"{link.id} ({link.kind})", showarrow=False, xanchor="left",
+                yanchor="bottom", font=dict(size=11 * k, color="#6b7580"),
+            )  # fmt: skip
     if end > scenario.horizon_min:
         x = to_x(scenario.horizon_min, shift_start)
         fig.add_shape(
@@ -305,8 +414,11 @@ def _axes(fig, scenario, schedule, pos, shift_start, presentation) -> None:
             xanchor="right", yanchor="top", font=dict(color="#6b7580"),
         )  # fmt: skip
     fig.update_xaxes(
-        title="Time" if shift_start else "Time from horizon start (min)",
         range=[to_x(0, shift_start), to_x(end, shift_start)],
         dtick=None if shift_start or end > 24 * step else step,
         tickformat="%H:%M" if shift_start else None,
+        type="date" if shift_start else "linear",
+    )
+    fig.update_xaxes(
+        title="Time" if shift_start else "Time from horizon start (min)", row=n_panels, col=1
     )

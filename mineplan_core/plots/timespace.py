@@ -1,8 +1,9 @@
 """The paper's time-space network drawing with each train's chosen path on top.
 
 y is a place of the expanded network (`build_place_network`: stations, load-out
-entry/exit, dummy nodes in multi-train links, siding nodes), ordered by km; x is
-the time instant. Grey: every space arc copied to every start step that ends
+entry/exit, dummy nodes in multi-train links, siding nodes), ordered by km and named
+in plain words (`labels.place_words`); x is the time instant, as a clock time when
+the shift start is known. Grey: every space arc copied to every start step that ends
 inside the horizon (`meta="arcs"`); dots: the grid of places x instants
 (`meta="grid"`); coloured: one path per train (`meta="train"`).
 """
@@ -10,13 +11,16 @@ inside the horizon (`meta="arcs"`); dots: the grid of places x instants
 from __future__ import annotations
 
 import math
+from datetime import datetime
 
 import numpy as np
 import pandas as pd
 import plotly.graph_objects as go
 
+from ..kpis import fmt_time
 from ..network import RUN, PlaceNetwork, build_place_network
 from ..scenario import Scenario
+from .labels import place_words
 from .style import ARC_GREY, GRID_GREY, apply_layout, scale, train_colors
 
 
@@ -103,11 +107,16 @@ def train_place_path(
 
 
 def time_space_figure(
-    scenario: Scenario, schedule: pd.DataFrame, *, presentation: bool = False
+    scenario: Scenario,
+    schedule: pd.DataFrame,
+    *,
+    presentation: bool = False,
+    shift_start: datetime | None = None,
 ) -> go.Figure:
     """Grid of places x instants, all arcs in grey, each train's path in its colour."""
     k = scale(presentation)
     net = build_place_network(scenario)
+    words = place_words(net.places)
     order = place_order(net)
     y_of = {p: row for row, p in enumerate(order)}
     g, n = scenario.time_step_min, scenario.n_steps
@@ -148,7 +157,10 @@ def time_space_figure(
             ),
             name="Places × instants",
             meta="grid",
-            text=[f"{net.places[order[r]].id} at {t:g} min" for r, t in zip(gy, gx, strict=True)],
+            text=[
+                f"{words[order[r]]} at {fmt_time(t, shift_start)}"
+                for r, t in zip(gy, gx, strict=True)
+            ],
             hoverinfo="text",
             showlegend=False,
         )
@@ -170,15 +182,16 @@ def time_space_figure(
                 name=tid,
                 legendgroup=tid,
                 meta="train",
-                text=[f"<b>{tid}</b><br>{net.places[p].id} at {t:g} min" for t, p in pts],
+                text=[f"<b>{tid}</b><br>{words[p]} at {fmt_time(t, shift_start)}" for t, p in pts],
                 hoverinfo="text",
             )
         )
     apply_layout(fig, f"{scenario.name} — time-space network", presentation)
     every = max(1, math.ceil(n / 24))  # at most ~24 labelled instants
     fig.update_xaxes(
-        title="Time (min)",
+        title="Time" if shift_start else "Time from horizon start (min)",
         tickvals=times[::every],
+        ticktext=[fmt_time(t, shift_start) if shift_start else f"{t:g}" for t in times[::every]],
         range=[-g * 0.3, n * g + g * 0.3],
         showgrid=False,
         zeroline=False,
@@ -186,7 +199,7 @@ def time_space_figure(
     fig.update_yaxes(
         title="Place (by km)",
         tickvals=list(range(len(order))),
-        ticktext=[net.places[p].id for p in order],
+        ticktext=[words[p] for p in order],
         range=[-0.6, len(order) - 0.4],
         showgrid=False,
         zeroline=False,

@@ -65,17 +65,28 @@ def sized(fig: go.Figure, height: int, presentation: bool = False) -> go.Figure:
 
 
 def same_axes(*figs: go.Figure) -> list[go.Figure]:
-    """Copies of the figures sharing one x range and one y range (the union of theirs),
-    so plans can be compared side by side."""
+    """Copies of the figures sharing one time range and, panel by panel, one y range
+    (the union of theirs), so plans can be compared side by side."""
     out = [go.Figure(f) for f in figs]
-    for axis in ("xaxis", "yaxis"):
-        ranges = [f.layout[axis].range for f in out if f.layout[axis].range is not None]
+
+    def axes(f: go.Figure, letter: str) -> list[str]:
+        return [k for k in f.layout.to_plotly_json() if k.startswith(f"{letter}axis")]
+
+    keys = {k for f in out for k in axes(f, "y")}
+    groups = [[k for f in out for k in axes(f, "x")], *[[k] for k in sorted(keys)]]
+    for names in groups:
+        ranges = [
+            f.layout[k].range for f in out for k in set(names) if k in axes(f, k[0])
+            if f.layout[k].range is not None
+        ]  # fmt: skip
         if not ranges:
             continue
         lo = min(r[0] for r in ranges)
         hi = max(r[1] for r in ranges)
         for f in out:
-            f.layout[axis].range = [lo, hi]
+            for k in set(names):
+                if k in axes(f, k[0]):
+                    f.layout[k].range = [lo, hi]
     return out
 
 

@@ -161,7 +161,9 @@ def plan_figure(
             presentation=presentation,
         )
     if kind == "time_space":
-        return time_space_figure(scenario, schedule, presentation=presentation)
+        return time_space_figure(
+            scenario, schedule, presentation=presentation, shift_start=shift_start
+        )
     if kind == "gantt":
         return gantt_figure(scenario, schedule, shift_start=shift_start)
     if kind == "map":

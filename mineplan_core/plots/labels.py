@@ -1,0 +1,51 @@
+"""Words on the figures' axes: close places de-cluttered, expanded places in plain words."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+#: close places share one label when nearer than this share of the axis span
+MIN_LABEL_GAP = 0.05
+
+
+def spread_labels(
+    values: Sequence[float], texts: Sequence[str], min_gap: float = MIN_LABEL_GAP
+) -> list[str]:
+    """Tick texts with no two labels closer than `min_gap` of the axis span: a run of
+    ticks closer than that is labelled once, on its first tick, with every name
+    ("X1 · G1"); its other ticks (and their grid lines) stay, unlabelled."""
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    span = (values[order[-1]] - values[order[0]]) if len(order) > 1 else 0.0
+    gap = min_gap * span
+    out = [""] * len(values)
+    head = None
+    for i in order:
+        if head is not None and values[i] - values[head] < gap:
+            out[head] += " · " + texts[i]
+        else:
+            head = i
+            out[i] = texts[i]
+    return out
+
+
+def place_words(places) -> list[str]:
+    """Plain words for the places of the expanded network (`network.Place`), instead of
+    the model's ids (`G:in`, `B-G#1`, `B-G-loop~`)."""
+    per_link: dict[str, list[int]] = {}
+    for i, p in enumerate(places):
+        if p.kind == "dummy":
+            per_link.setdefault(p.link, []).append(i)
+    out = []
+    for i, p in enumerate(places):
+        if p.kind == "loadout_in":
+            out.append(f"{p.node} arriving")
+        elif p.kind == "loadout_out":
+            out.append(f"{p.node} loaded, leaving")
+        elif p.kind == "siding":
+            out.append(f"{p.link} (middle)")
+        elif p.kind == "dummy":
+            mine = per_link[p.link]  # made in order from the link's `from` end
+            out.append(f"{p.link} ({mine.index(i) + 1}/{len(mine) + 1} of the way)")
+        else:
+            out.append(p.node or p.id)
+    return out
