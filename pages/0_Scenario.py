@@ -6,7 +6,7 @@ from mineplan_core.generate import generate_scenario
 from mineplan_core.plots import network_map_figure
 from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import scenario_size, train_lines
+from mineplan_core.ui.describe import plural, scenario_size, train_lines
 from mineplan_core.ui.present import figure_height, sized
 
 ss = shell.start()
@@ -29,13 +29,15 @@ def load_bundled() -> None:
 
 def load_generated() -> None:
     try:
+        n, hours, step = int(ss["gen_trains"]), float(ss["gen_hours"]), float(ss["gen_step"])
         s = generate_scenario(
-            int(ss["gen_trains"]),
-            float(ss["gen_hours"]),
-            float(ss["gen_step"]),
+            n,
+            hours,
+            step,
             int(ss["gen_loops"]),
             int(ss["gen_loadouts"]),
             int(ss["gen_seed"]),
+            name=f"Generated: {plural(n, 'train')}, {hours:g} h, {step:g}-min steps",
         )
     except (ValueError, ScenarioError) as exc:
         ss["flash_error"] = f"Cannot generate that scenario: {exc}"

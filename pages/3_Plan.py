@@ -227,6 +227,7 @@ else:
         diff = scenario_diff(
             scenario_of(earlier[-1]["scenario_json"]).model_dump(by_alias=True),
             sc.model_dump(by_alias=True),
+            shift,
         )
         if diff:
             notes.append(

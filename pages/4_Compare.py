@@ -7,8 +7,8 @@ import streamlit as st
 
 from mineplan_core.kpis import plan_kpis
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import comparison_rows, scenario_diff, verdict
-from mineplan_core.ui.present import figure_height, legend_below, same_axes, sized
+from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_diff, verdict
+from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of
 
 ss = shell.start()
@@ -62,7 +62,7 @@ else:
             st.rerun()
 
     sa, sb = scenario_of(a["scenario_json"]), scenario_of(b["scenario_json"])
-    diff = scenario_diff(sa.model_dump(by_alias=True), sb.model_dump(by_alias=True))
+    diff = scenario_diff(sa.model_dump(by_alias=True), sb.model_dump(by_alias=True), shift)
     st.subheader(f"{a['label']}  →  {b['label']}")
     if a["id"] == b["id"]:
         st.warning("Plan A and plan B are the same plan; pick two different ones.")
@@ -75,21 +75,19 @@ else:
 
     ka = plan_kpis(sa, a["schedule"], a["trains"]) | a["summary"]
     kb = plan_kpis(sb, b["schedule"], b["trains"]) | b["summary"]
-    rows = comparison_rows(ka, kb)
+    rows = comparison_rows(ka, kb, solver=not present)
     top = {r["metric"]: r for r in rows}
     st.markdown("**Plan B, and its change from plan A**")
-    m = st.columns(5)
-    for col, (name, inverse) in zip(
-        m,
-        [
-            ("Trains completed", False),
-            ("Trains cancelled", True),
-            ("Loads delivered", False),
-            ("Total waiting (min)", True),
-            ("Objective", True),
-        ],
-        strict=True,
-    ):
+    headline = [
+        ("Trains completed", False),
+        ("Trains cancelled", True),
+        ("Loads delivered", False),
+        ("Total waiting (min)", True),
+        ("Late departures (min)", True),
+    ]
+    if not present:
+        headline.append(("Objective", True))
+    for col, (name, inverse) in zip(st.columns(len(headline)), headline, strict=True):
         r = top[name]
         same = r["change"] is None or r["change_text"] == "±0"
         col.metric(
@@ -102,21 +100,13 @@ else:
         )
 
     table = pd.DataFrame(rows)
-    table["verdict"] = [
-        "B better" if x is True else "A better" if x is False else "" for x in table["better"]
-    ]
-    shown = table[["metric", "A_text", "B_text", "change_text", "verdict"]].rename(
-        columns={
-            "metric": "KPI",
-            "A_text": "Plan A",
-            "B_text": "Plan B",
-            "change_text": "Change B − A",
-            "verdict": " ",
-        }
-    )
-    colours = {"B better": "color: #1b7f3b", "A better": "color: #b42318"}
-    styled = shown.style.map(lambda v: colours.get(v, ""), subset=[" "]).apply(
-        lambda col: [colours.get(v, "") for v in shown[" "]], subset=["Change B − A"]
+    shown = table[["metric", "A_text", "B_text", "change_text"]].rename(
+        columns={"metric": "KPI", "A_text": "Plan A", "B_text": "Plan B",
+                 "change_text": "Change B − A"}
+    )  # fmt: skip
+    colours = {True: "color: #1b7f3b", False: "color: #b42318", None: ""}
+    styled = shown.style.apply(
+        lambda col: [colours[x] for x in table["better"]], subset=["Change B − A"]
     )
     left, right = st.columns([3, 2])
     with left:
@@ -126,7 +116,7 @@ else:
             st.dataframe(styled, hide_index=True, height=38 + 35 * len(shown))
     with right:
         for p in (a, b):
-            level, text = verdict(p["summary"])
+            level, text = (plain_verdict if present else verdict)(p["summary"])
             getattr(st, level)(f"**{p['label'].split(' ')[0]}** — {text}")
 
     st.subheader("Time-distance diagrams on the same axes")
@@ -143,13 +133,11 @@ else:
                 presentation=present,
             )
         )
-    fa, fb = same_axes(*figs)
-    for fig, p in ((fa, a), (fb, b)):
-        fig.update_layout(title_text=p["label"])
-        legend_below(fig)
+    # one above the other, each the page's width: side by side, half-width charts of a
+    # real shift crowd their labels
     height = figure_height(present)
-    ca, cb = st.columns(2)
-    ca.plotly_chart(sized(fa, height), key="compare_a", config={"displaylogo": False})
-    cb.plotly_chart(sized(fb, height), key="compare_b", config={"displaylogo": False})
+    for fig, p, key in zip(same_axes(*figs), (a, b), ("compare_a", "compare_b"), strict=True):
+        fig.update_layout(title_text=f"{'A' if key.endswith('a') else 'B'}: {p['label']}")
+        st.plotly_chart(sized(fig, height), key=key, config={"displaylogo": False})
 
 shell.sidebar()

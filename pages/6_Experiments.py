@@ -7,14 +7,21 @@ from types import SimpleNamespace
 import streamlit as st
 
 from mineplan_core.experiments import VaryError, parse_varies, run_sweep
-from mineplan_core.experiments.figures import curve_figure, default_kpi, kpi_columns, kpi_label
+from mineplan_core.experiments.figures import (
+    curve_figure,
+    default_kpi,
+    kpi_columns,
+    kpi_label,
+    param_label,
+    results_view,
+)
 from mineplan_core.experiments.params import suggestions
 from mineplan_core.experiments.persist import save_sweep, saved_params
 from mineplan_core.generate import generate_scenario
 from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.store import NotFound, StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import plural, verdict
+from mineplan_core.ui.describe import plural, vary_words, verdict
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import plan_figure
 
@@ -116,7 +123,7 @@ def new_experiment() -> None:
     try:
         params = parse_varies([s for s in (spec1, spec2) if s], base)
     except VaryError as exc:
-        st.error(str(exc))
+        st.error(vary_words(str(exc)))
         return
     bar = st.progress(0.0, text="starting the workers …")
 
@@ -147,7 +154,7 @@ def show_experiment(exp_id: int) -> None:
     kpis = kpi_columns(table)
     if not kpis:
         st.warning("No variant produced a plan; see the reasons below.")
-        st.dataframe(table, hide_index=True)
+        st.dataframe(results_view(table, params), hide_index=True)
         return
     kpi = st.selectbox(
         "KPI",
@@ -164,7 +171,7 @@ def show_experiment(exp_id: int) -> None:
     clicked = points[0].get("customdata") if points else None
     if isinstance(clicked, list):
         clicked = clicked[0]
-    st.dataframe(table.drop(columns=["plan_id"], errors="ignore"), hide_index=True)
+    st.dataframe(results_view(table, params), hide_index=True)
     variants = table["variant"].tolist()
     pick_key, last_key = f"variant_{exp_id}", f"clicked_{exp_id}"
     if clicked in variants and clicked != ss.get(last_key):  # a new click wins once
@@ -175,7 +182,7 @@ def show_experiment(exp_id: int) -> None:
 
 def show_variant(exp, row) -> None:
     plan_id = exp.plan_ids.get(int(row["variant"]))
-    values = ", ".join(f"{p.label} = {row[p.label]:g}" for p in saved_params(exp))
+    values = ", ".join(f"{param_label(p)} = {row[p.label]:g}" for p in saved_params(exp))
     if plan_id is None:
         st.error(f"Variant {row['variant']} ({values}): {row['status']} — {row['reason']}")
         return
@@ -188,7 +195,7 @@ def show_variant(exp, row) -> None:
     m[2].metric("Trains cancelled", plan.kpis.get("trains_cancelled"))
     m[3].metric("Total waiting (min)", f"{plan.kpis.get('total_wait_min', 0):.0f}")
     send_buttons(plan, f"v{plan_id}", variant=True)
-    show_plan_figure(plan)
+    show_plan_figure(plan, f"{exp.name}: variant {row['variant']} ({values})")
 
 
 def send_buttons(plan, key: str, variant: bool = False) -> None:
@@ -203,7 +210,9 @@ def send_buttons(plan, key: str, variant: bool = False) -> None:
         open_scenario(plan.scenario, None if variant else plan.ref)
 
 
-def show_plan_figure(plan) -> None:
+def show_plan_figure(plan, title: str | None = None) -> None:
+    """A stored plan's time-distance chart, titled by what it is (a variant keeps its
+    base scenario's name, so the base's title would say the wrong size, say)."""
     fig = plan_figure(
         "time_distance",
         plan.scenario.to_json(),
@@ -211,7 +220,9 @@ def show_plan_figure(plan) -> None:
         violations=tuple(tuple(v.items()) for v in plan.validation.get("violations", [])),
         shift_start=state.shift_start(ss),
     )
-    st.plotly_chart(sized(fig, figure_height(ss["presentation"])), key=f"td_{plan.id}")
+    fig = sized(fig, figure_height(ss["presentation"]))
+    fig.update_layout(title_text=f"{title or plan.name} — time-distance chart")
+    st.plotly_chart(fig, key=f"td_{plan.id}")
 
 
 def open_scenario(scenario, ref) -> None:

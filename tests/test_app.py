@@ -443,6 +443,41 @@ def test_compare_shows_what_changed_and_both_diagrams_on_the_same_axes(at):
         assert a["layout"][axis]["range"] == b["layout"][axis]["range"]
 
 
+def test_compare_draws_plan_b_without_its_removed_siding_full_width_with_named_columns(at):
+    """Plan B without the siding B-G-loop: B's chart has no trace, panel or label of it;
+    both charts take the page's width (not two narrow columns); every column of the KPI
+    table has a name and a value in every row."""
+    load_case(at, 3)
+    go(at, "Plan")
+    solve(at)
+    go(at, "Network")
+    edit(at, "links", {}, deleted_rows=[2])
+    go(at, "Plan")
+    solve(at)
+    go(at, "Compare")
+    figs = charts(at)
+    assert "B-G-loop" in json.dumps(figs["compare_a"])
+    assert "B-G-loop" not in json.dumps(figs["compare_b"])
+    assert not [c for c in at.columns if c.get("plotly_chart")]
+    [table] = [d.value for d in at.dataframe if "KPI" in d.value.columns]
+    assert all(str(c).strip() for c in table.columns)
+    assert table.replace("", None).notna().all().all()
+    assert "B better" in " ".join(table["Change B − A"]) or "A better" in " ".join(
+        table["Change B − A"]
+    )
+
+
+def test_scenario_words_one_train_and_a_generated_name_said_once(at):
+    """The sample's one train is '1 train'; a generated scenario is announced by its
+    name once ('Loaded Generated: 1 train, …'), never 'Generated Generated'."""
+    assert "· 1 train ·" in texts(at.sidebar.caption)
+    at.number_input(key="gen_trains").set_value(1)
+    [submit] = [b for b in at.button if b.label == "Generate"]
+    submit.click().run()
+    [flash] = [s.value for s in at.success]
+    assert flash.startswith("Loaded Generated: 1 train, ") and "Generated Generated" not in flash
+
+
 def test_compare_with_one_plan_explains_what_to_do(at):
     """With fewer than two plans the Compare page says how to make a what-if."""
     go(at, "Compare")

@@ -43,12 +43,47 @@ def test_siding_sweep_from_the_page_shows_curve_table_and_plan(app):
     [exp] = default_store().list_experiments()
     assert exp.n_variants == 4 and app.session_state["exp_open"] == exp.id
     table = app.dataframe[0].value
-    assert table["siding:B-G"].tolist() == [0, 1, 2, 3]
-    assert table["trains_completed"].tolist()[1:] == [3, 3, 3]
+    assert table["passing sidings B–G"].tolist() == [0, 1, 2, 3]
+    assert table["trains completed"].tolist()[1:] == [3, 3, 3]
     by_label(app.selectbox, "Variant (or click a point)").set_value(2).run()
     assert not app.exception, app.exception
     assert by_label(app.metric, "Trains completed").value == "3"
-    assert any("Variant 2 (siding:B-G = 1)" in m.value for m in app.success)
+    assert any("Variant 2 (passing sidings B–G = 1)" in m.value for m in app.success)
+
+
+def test_results_read_in_words_and_a_variant_chart_is_titled_by_the_variant(app):
+    """A trains.count sweep: headers name the parameter and KPIs in words (no
+    `trains.count`, `mean_cycle_min`), numbers are rounded, statuses in words, and
+    the chosen variant's chart says which variant it is, not the base's size."""
+    import json
+
+    by_label(app.selectbox, "Base scenario").set_value("Paper case 3").run()
+    by_label(app.selectbox, "Vary").set_value("Number of trains").run()
+    by_label(app.text_input, "as").set_value("trains.count=1,2").run()
+    by_label(app.number_input, "Worker processes").set_value(1)
+    by_label(app.button, "Run").click().run()
+    assert not app.exception, app.exception
+    table = app.dataframe[0].value
+    headers = " ".join(map(str, table.columns))
+    for raw in ("trains.count", "mean_cycle_min", "total_wait_min", "_", "worker"):
+        assert raw not in headers, raw
+    assert table["number of trains"].tolist() == [1, 2]
+    cycle = table["mean train cycle time (min)"].dropna()
+    assert all(round(v, 1) == v for v in cycle)
+    assert set(table["status"]) <= {"optimal", "feasible", "time limit"}
+    by_label(app.selectbox, "Variant (or click a point)").set_value(1).run()
+    [chart] = [json.loads(c.proto.spec) for c in app.get("plotly_chart") if c.key.startswith("td_")]
+    assert "variant 1 (number of trains = 1)" in chart["layout"]["title"]["text"]
+
+
+def test_a_bad_parameter_is_said_in_the_pages_words(app):
+    """A parameter spec that cannot be used is named in words, not as `--vary` options."""
+    by_label(app.selectbox, "Base scenario").set_value("Paper case 3").run()
+    by_label(app.text_input, "as").set_value("bogus").run()
+    by_label(app.button, "Run").click().run()
+    [error] = [e.value for e in app.error]
+    assert error.startswith("Cannot run this experiment: 'bogus': write it as WHAT=V1,V2")
+    assert "--vary" not in error
 
 
 def test_saving_the_current_scenario_twice_from_stale_sessions_warns(app):

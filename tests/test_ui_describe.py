@@ -20,7 +20,7 @@ from mineplan_core.ui.describe import (
     status_label,
     verdict,
 )
-from mineplan_core.ui.present import legend_below, same_axes, sized
+from mineplan_core.ui.present import same_axes, sized
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -50,7 +50,22 @@ def test_scenario_diff_names_each_change():
     diff = scenario_diff(a, b)
     assert "Links B-G-loop · capacity: 1 → 2" in diff
     assert "Trains: removed Mtest03" in diff and "Trains: added New" in diff
-    assert "solver.time_limit_s: 60 → 5" in diff
+    assert "time limit (s): 60 → 5" in diff
+
+
+def test_scenario_diff_says_times_as_clock_times_in_plain_words():
+    """A possession added on B-G 10-30 min reads '06:10–06:30' from a 06:00 shift, a
+    moved departure reads as clock times under its column's name; no field ids."""
+    a = load_scenario(DATA / "paper_case3.json").model_dump(by_alias=True)
+    b = load_scenario(DATA / "paper_case3.json").model_dump(by_alias=True)
+    b["possessions"] = [{"link": "B-G", "start_min": 10.0, "end_min": 30.0}]
+    b["trains"][0]["depart_min"] = 15.0
+    b["horizon_min"] = 40.0
+    diff = scenario_diff(a, b, datetime(2026, 1, 5, 6, 0))
+    assert "Possessions: added B-G 06:10–06:30" in diff
+    assert "Trains Mtest01 · departs at: 06:00 → 06:15" in diff
+    assert "horizon (min): 20 → 40" in diff
+    assert not any("_min" in line or "depart_" in line for line in diff)
 
 
 def test_verdict_levels():
@@ -81,12 +96,13 @@ def test_comparison_rows_say_which_plan_is_better():
          "loads_by_loadout": {"G": 3}, "objective": 90.0, "gap": 0.0}  # fmt: skip
     rows = {r["metric"]: r for r in comparison_rows(a, b)}
     assert rows["Total waiting (min)"]["better"] is True
-    assert rows["Total waiting (min)"]["change_text"] == "−17.5"
+    assert rows["Total waiting (min)"]["change_text"] == "−17.5 · B better"
     assert rows["Trains cancelled"]["better"] is False
     assert rows["Trains completed"]["better"] is None
     assert rows["Trains completed"]["change_text"] == "±0"
     assert rows["· loads at G"]["change"] == 1
     assert rows["Gap (%)"]["A"] == 10.0
+    assert "Gap (%)" not in {r["metric"] for r in comparison_rows(a, b, solver=False)}
 
 
 def test_number_text():
@@ -113,7 +129,6 @@ def test_sized_scales_fonts_only_in_presentation():
     assert sized(fig, 500).layout.height == 500 and sized(fig, 500).layout.font.size == 13
     big = sized(fig, 700, presentation=True)
     assert big.layout.font.size > 13 and big.data[0].textfont.size > 10
-    assert legend_below(go.Figure()).layout.legend.y < 0
 
 
 def test_plan_highlights_name_the_last_train_the_longest_wait_and_the_missing():

@@ -1,4 +1,5 @@
-"""KPI-versus-parameter figures of a sweep (pure Plotly; no dashboard code).
+"""KPI-versus-parameter figures of a sweep (pure Plotly; no dashboard code), and its
+results table in words for people (`results_view`; results.csv keeps its columns).
 
 Each point carries its variant number as `customdata`, so a dashboard can open the
 plan of the point a user clicks.
@@ -21,7 +22,7 @@ KPI_LABELS = {
     "departure_delay_min": "late departures (min)",
     "trains_departed_late": "trains leaving late",
     "solve_s": "solve time (s)",
-    "gap": "MIP gap",
+    "gap": "gap (%)",
     "objective": "objective",
 }
 SOLVED = {"optimal", "feasible", "time_limit"}
@@ -59,6 +60,28 @@ def param_label(param: Parameter) -> str:
     if param.kind == "trains":
         return "number of trains" if param.field == "count" else "departure interval (min)"
     return "time step (min)"
+
+
+STATUS_WORDS = {"time_limit": "time limit", "failed": "failed", "timeout": "timed out"}
+
+
+def results_view(table: pd.DataFrame, params: list[Parameter]) -> pd.DataFrame:
+    """The results table as a person reads it: the varied parameters and the KPIs
+    under their names, numbers rounded, the gap in percent, statuses in words, and
+    the workers' internals (host, memory, CPU time) left out."""
+    kpis = kpi_columns(table)
+    cols = ["variant", *(p.label for p in params), "status", *kpis, "reason"]
+    out = table[[c for c in cols if c in table]].copy()
+    if "gap" in out:
+        out["gap"] = 100 * out["gap"].where(out["gap"] < 1e9)
+    for c in kpis:
+        if pd.api.types.is_float_dtype(out[c]):
+            out[c] = out[c].round(1)
+    if "status" in out:
+        out["status"] = out["status"].map(lambda x: STATUS_WORDS.get(x, x))
+    names = {"variant": "variant", "status": "status", "reason": "note"}
+    names |= {p.label: param_label(p) for p in params} | {k: kpi_label(k) for k in kpis}
+    return out.rename(columns=names)
 
 
 def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads_total"):

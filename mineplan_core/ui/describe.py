@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from datetime import datetime
 from types import MappingProxyType
 
@@ -10,7 +11,7 @@ import networkx as nx
 
 from ..kpis import fmt_time, kpi_delta
 from ..scenario import Scenario
-from .tables import COLUMNS, TABLES, TITLES
+from .tables import COLUMNS, LABELS, TABLES, TIME_FIELDS, TITLES
 
 PHASES = MappingProxyType(
     {
@@ -97,7 +98,9 @@ def route_options(s: Scenario) -> dict[str, list[str] | None]:
     return out
 
 
-def _fmt(v) -> str:
+def _fmt(v, shift_start: datetime | None = None, clock: bool = False) -> str:
+    if clock and _num(v):
+        return fmt_time(float(v), shift_start)
     if isinstance(v, float) and v.is_integer():
         return f"{v:g}"
     if isinstance(v, list):
@@ -114,23 +117,52 @@ def _flat(prefix: str, d: dict, out: dict) -> None:
             out[key] = v
 
 
-def scenario_diff(a: dict, b: dict) -> list[str]:
-    """What changed from scenario dict a to b, one short line per change (items matched
-    by id; possessions by link and times)."""
+#: scenario settings in words (anything else: its key with spaces)
+SETTING_WORDS = MappingProxyType(
+    {
+        "name": "name",
+        "time_step_min": "time step (min)",
+        "horizon_min": "horizon (min)",
+        "weights.gamma": "weight γ (running, loading)",
+        "weights.alpha": "weight α (waiting)",
+        "weights.beta": "weight β (late departure)",
+        "weights.rho": "weight ρ (left to run)",
+        "weights.cancel": "cost of a cancelled train",
+        "solver.name": "solver",
+        "solver.time_limit_s": "time limit (s)",
+        "solver.mip_rel_gap": "gap target",
+        "solver.method": "method",
+        "solver.delay_band_min": "delay band (min)",
+    }
+)
+
+
+def scenario_diff(a: dict, b: dict, shift_start: datetime | None = None) -> list[str]:
+    """What changed from scenario dict a to b, one short line per change in plain
+    words (items matched by id; possessions by link and times), times as clock times
+    from `shift_start` (else T+H:MM from the horizon start)."""
     fa, fb = {}, {}
     _flat("", {k: v for k, v in a.items() if k not in TABLES}, fa)
     _flat("", {k: v for k, v in b.items() if k not in TABLES}, fb)
     out = [
-        f"{key}: {_fmt(fa.get(key))} → {_fmt(fb.get(key))}"
+        f"{SETTING_WORDS.get(key, key.replace('_', ' ').replace('.', ' '))}: "
+        f"{_fmt(fa.get(key))} → {_fmt(fb.get(key))}"
         for key in dict.fromkeys([*fa, *fb])
         if fa.get(key) != fb.get(key)
     ]
     for name in TABLES:
         title = TITLES[name]
+        clock = set(TIME_FIELDS.get(name, ()))
         if name == "possessions":
-            key = lambda p: f"{p.get('link')} {_fmt(p.get('start_min'))}–{_fmt(p.get('end_min'))}"  # noqa: E731
+
+            def key(p) -> str:
+                start = _fmt(p.get("start_min"), shift_start, clock=True)
+                return f"{p.get('link')} {start}–{_fmt(p.get('end_min'), shift_start, True)}"
         else:
-            key = lambda x: str(x.get("id"))  # noqa: E731
+
+            def key(x) -> str:
+                return str(x.get("id"))
+
         ia = {key(x): x for x in a.get(name) or []}
         ib = {key(x): x for x in b.get(name) or []}
         for k in ia.keys() - ib.keys():
@@ -141,7 +173,11 @@ def scenario_diff(a: dict, b: dict) -> list[str]:
             for field in COLUMNS[name]:
                 va, vb = ia[k].get(field), ib[k].get(field)
                 if va != vb and not (_num(va) and _num(vb) and float(va) == float(vb)):
-                    out.append(f"{title} {k} · {field}: {_fmt(va)} → {_fmt(vb)}")
+                    on = field in clock
+                    out.append(
+                        f"{title} {k} · {LABELS.get(field, field)}: "
+                        f"{_fmt(va, shift_start, on)} → {_fmt(vb, shift_start, on)}"
+                    )
     return out
 
 
@@ -202,6 +238,19 @@ def verdict(summary: dict) -> tuple[str, str]:
     return "warning", text
 
 
+def plain_verdict(summary: dict) -> tuple[str, str]:
+    """(level, sentence) for a manager: whether the plan is checked, without the
+    solver's internals (method, gap, time limit)."""
+    violations = (summary.get("validation") or {}).get("violations") or []
+    status = summary.get("status", "error")
+    if violations:
+        return "error", f"The independent check found {plural(len(violations), 'conflict')}."
+    if status in ("infeasible", "error"):
+        return "error", "No workable plan was found: every train is cancelled."
+    best = "The best possible plan" if status == "optimal" else "The best plan found"
+    return "success", f"{best}; checked independently: no conflicts."
+
+
 #: (key, label, +1 more is better / -1 less is better / 0 neutral, percent?)
 COMPARED = (
     ("trains_completed", "Trains completed", 1, False),
@@ -220,14 +269,22 @@ COMPARED = (
 )
 
 
-def comparison_rows(a: dict, b: dict) -> list[dict]:
-    """Rows of the what-if table: metric, A, B, change (B - A) and whether B is better.
+#: the solver's account of a plan, not the operation (left off a manager's slides)
+SOLVER_KEYS = frozenset({"objective", "bound", "gap", "total_s"})
+
+
+def comparison_rows(a: dict, b: dict, solver: bool = True) -> list[dict]:
+    """Rows of the what-if table: metric, A, B, change (B - A) and whether B is better
+    (`change_text` says so too, e.g. "−17.5 · B better"); `solver`: also the solver's
+    numbers (objective, bound, gap, solve time).
 
     a, b: a plan's KPIs merged with its solver summary (`plan_kpis(...) | summary`).
     """
     delta = kpi_delta(a, b)
     rows = []
     for key, label, sense, pct in COMPARED:
+        if key in SOLVER_KEYS and not solver:
+            continue
         va, vb = a.get(key), b.get(key)
         d = delta.get(key)
         k = 100.0 if pct else 1.0
@@ -255,7 +312,8 @@ def _row(label, va, vb, d, sense, k) -> dict:
         "better": better,
         "A_text": number_text(show(va)),
         "B_text": number_text(show(vb)),
-        "change_text": number_text(change, signed=True),
+        "change_text": number_text(change, signed=True)
+        + ("" if better is None else " · B better" if better else " · A better"),
     }
 
 
@@ -391,3 +449,12 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
         if ids:
             out.append(f"{words}: **{', '.join(map(str, ids))}**.")
     return out
+
+
+def vary_words(message: str) -> str:
+    """A sweep's parameter problem as the Experiments page says it: the same facts
+    as the command line's message, without its `--vary` option talk."""
+    text = re.sub(r"^--vary(?: ('[^']*'))?: ", lambda m: f"{m[1]}: " if m[1] else "", message)
+    text = text.replace(" (give --vary once or twice)", "")
+    text = text.replace("expected WHAT=V1,V2,...", "write it as WHAT=V1,V2,…")
+    return f"Cannot run this experiment: {text}."

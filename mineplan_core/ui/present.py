@@ -88,12 +88,3 @@ def same_axes(*figs: go.Figure) -> list[go.Figure]:
                 if k in axes(f, k[0]):
                     f.layout[k].range = [lo, hi]
     return out
-
-
-def legend_below(fig: go.Figure) -> go.Figure:
-    """Move the legend under the plot (for narrow, side-by-side figures)."""
-    fig.update_layout(
-        legend=dict(orientation="h", x=0, xanchor="left", y=-0.14, yanchor="top"),
-        margin=dict(t=70, b=110),
-    )
-    return fig
