@@ -11,6 +11,8 @@ from mineplan_core.online.authority import authorities_document, movement_author
 from mineplan_core.online.explain import why_waits
 from mineplan_core.online.plots import cycle_figure, live_figure
 from mineplan_core.ui import shell, state
+from mineplan_core.ui.describe import plural
+from mineplan_core.ui.live import authorities_view, cycles_view, why_table
 from mineplan_core.ui.present import figure_height, sized
 
 ss = shell.start()
@@ -68,7 +70,7 @@ scenario = session.scenario
 g = scenario.time_step_min
 
 # ---- the clock and its buttons ---------------------------------------------------------
-run = st.columns([1, 1, 1, 3])
+run = st.columns([1, 1, 1, 1, 2])
 steps = 0
 if run[0].button("Next cycle", disabled=session.done, icon=":material/skip_next:"):
     steps = 1
@@ -76,24 +78,69 @@ if run[1].button("Run 6 cycles", disabled=session.done, icon=":material/fast_for
     steps = 6
 if run[2].button("Run to the end", disabled=session.done, icon=":material/last_page:"):
     steps = 10_000
-if steps:
-    with st.spinner("Re-planning…"):
-        for _ in range(steps):
-            if session.done:
-                break
-            session.step()
+stopped = run[3].button(
+    "Stop",
+    disabled=session.done,
+    icon=":material/stop:",
+    help="Stops a run of cycles once the cycle in progress is done.",
+)
+notice = st.empty()
+if stopped:
+    notice.info(
+        f"Stopped at {fmt_time(session.now * g, shift)} after "
+        f"{plural(len(session.records), 'cycle')}.",
+        icon=":material/stop_circle:",
+    )
+kpi_slot, chart_slot, cycles_slot = st.empty(), st.empty(), st.empty()
+
+
+def draw() -> None:
+    """The clock, the KPIs and the two charts of the session as it is now."""
+    now_min = session.now * g
+    executed = session.sim.executed()
+    trains_table = session.sim.trains_table()
+    last = session.records[-1] if session.records else None
+    loads = int(((executed["activity"] == "load") & (executed["end_min"] <= now_min)).sum())
+    with kpi_slot.container():
+        k = st.columns(5)
+        k[0].metric("Now", fmt_time(now_min, shift))
+        k[1].metric("Cycles", len(session.records))
+        k[2].metric("Loads done", loads)
+        k[3].metric("Trains home", int((trains_table["status"] == "completed").sum()))
+        k[4].metric("Last solve", f"{last.solve_s:.2f} s" if last else "–")
+    fig = live_figure(
+        scenario, executed, session.published, now_min, shift_start=shift, presentation=present,
+        ahead_min=session.settings.lookahead_min,
+    )  # fmt: skip
+    chart_slot.plotly_chart(
+        sized(fig, figure_height(present)), key=f"live_td_{len(session.records)}",
+        config={"displaylogo": False},
+    )  # fmt: skip
+    cycles = session.cycles_table()
+    if not cycles.empty:
+        cycles_slot.plotly_chart(
+            cycle_figure(cycles, present, shift), key=f"live_cycles_{len(session.records)}"
+        )
+
+
+draw()
+if steps:  # the page follows every cycle; Stop (a rerun) ends the run between cycles
+    for i in range(steps):
+        if session.done:
+            break
+        notice.info(
+            f"Re-planning cycle {len(session.records) + 1} at "
+            f"{fmt_time(session.now * g, shift)}"
+            + (f" ({i + 1} of {steps})" if steps < 10_000 else " (to the end of the shift)")
+            + " … press **Stop** to stop after it.",
+            icon=":material/autorenew:",
+        )
+        session.step()
+        draw()
+    st.rerun()  # everything below follows the new state
 
 now_min = session.now * g
-executed = session.sim.executed()
-trains_table = session.sim.trains_table()
-k = st.columns(5)
-k[0].metric("Now", fmt_time(now_min, shift))
-k[1].metric("Cycles", len(session.records))
-k[2].metric("Loads done", int(((executed["activity"] == "load") &
-                               (executed["end_min"] <= now_min)).sum()))  # fmt: skip
-k[3].metric("Trains home", int((trains_table["status"] == "completed").sum()))
 last = session.records[-1] if session.records else None
-k[4].metric("Last solve", f"{last.solve_s:.2f} s" if last else "–")
 if session.done:
     report = session.summary()["executed_validation"]
     if report["ok"]:
@@ -101,61 +148,63 @@ if session.done:
     else:
         st.error(f"Shift over: {len(report['violations'])} conflicts in the executed timetable.")
 
-# ---- disturbances ----------------------------------------------------------------------
-with st.expander("Make something go wrong now", icon=":material/warning:"):
-    d = st.columns([1, 1, 1, 0.2, 1, 1, 1])
-    who = d[0].selectbox("Train", [t.id for t in scenario.trains], key="live_delay_train")
-    late = d[1].number_input("Minutes", 1.0, 120.0, 10.0, step=1.0, key="live_delay_min")
-    if d[2].button("Delay the train", disabled=session.done):
-        session.delay(who, late)
-        st.toast(f"{who} held {late:g} min from {fmt_time(now_min, shift)}")
-    link = d[4].selectbox("Link", [x.id for x in scenario.links], key="live_close_link")
-    closed = d[5].number_input("Minutes", 5.0, 480.0, 30.0, step=5.0, key="live_close_min")
-    if d[6].button("Close the link", disabled=session.done):
-        session.close_link(link, closed)
-        st.toast(f"{link} closed from {fmt_time(now_min, shift)} for {closed:g} min")
-    st.caption("The next cycle learns of it and re-plans.")
+# ---- disturbances and pins (nothing left to disturb or pin once the shift is over) -------
+if not session.done:
+    with st.expander("Make something go wrong now", icon=":material/warning:"):
+        d = st.columns([1, 1, 1, 0.2, 1, 1, 1])
+        who = d[0].selectbox("Train", [t.id for t in scenario.trains], key="live_delay_train")
+        late = d[1].number_input("Minutes", 1.0, 120.0, 10.0, step=1.0, key="live_delay_min")
+        if d[2].button("Delay the train"):
+            session.delay(who, late)
+            st.toast(f"{who} held {late:g} min from {fmt_time(now_min, shift)}")
+        link = d[4].selectbox("Link", [x.id for x in scenario.links], key="live_close_link")
+        closed = d[5].number_input("Minutes", 5.0, 480.0, 30.0, step=5.0, key="live_close_min")
+        if d[6].button("Close the link"):
+            session.close_link(link, closed)
+            st.toast(f"{link} closed from {fmt_time(now_min, shift)} for {closed:g} min")
+        st.caption("The next cycle learns of it and re-plans.")
 
-# ---- pins --------------------------------------------------------------------------------
 planned = session.published
-with st.expander(f"Pins ({len(session.pins)})", icon=":material/push_pin:"):
-    meets = find_meets(scenario, planned)
-    meets = meets[(meets["kind"] == "section") & (meets["end_min"] > now_min)]
-    p = st.columns([2, 1, 0.2, 1, 1, 1, 1])
-    labels = {
-        i: f"{r.train_a} × {r.train_b} on {r.place} at {fmt_time(r.start_min, shift)}"
-        for i, r in meets.iterrows()
-    }
-    pick = p[0].selectbox("Meet in the plan", list(labels), format_func=labels.get)
-    if p[1].button("Pin this meet", disabled=pick is None):
-        r = meets.loc[pick]
-        at = max(now_min + g, float(r.start_min))
-        session.pins.append(PinMeet(train_a=r.train_a, train_b=r.train_b, link=r.place, at_min=at))
-    t_pin = p[3].selectbox("Train", [t.id for t in scenario.trains], key="live_pin_train")
-    n_pin = p[4].selectbox("Leaves", [n.id for n in scenario.nodes if n.kind != "junction"])
-    m_pin = p[5].number_input("At minute", 0.0, scenario.horizon_min, now_min + 10, step=1.0)
-    if p[6].button("Pin departure"):
-        session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
-    for i, pin in enumerate(list(session.pins)):
-        cols = st.columns([5, 1])
-        cols[0].write(f"`{pin}`")
-        if cols[1].button("Remove", key=f"live_unpin_{i}"):
-            session.pins.remove(pin)
-            st.rerun()
-    if last is not None and last.outcome.notes.pins:
-        st.warning("; ".join(last.outcome.notes.pins))
+if not session.done:
+    with st.expander(f"Pins ({len(session.pins)})", icon=":material/push_pin:"):
+        meets = find_meets(scenario, planned)
+        meets = meets[(meets["kind"] == "section") & (meets["end_min"] > now_min)]
+        p = st.columns([2, 1, 0.2, 1, 1, 1, 1])
+        labels = {
+            i: f"{r.train_a} × {r.train_b} on {r.place} at {fmt_time(r.start_min, shift)}"
+            for i, r in meets.iterrows()
+        }
+        pick = p[0].selectbox("Meet in the plan", list(labels), format_func=labels.get)
+        if p[1].button("Pin this meet", disabled=pick is None):
+            r = meets.loc[pick]
+            at = max(now_min + g, float(r.start_min))
+            session.pins.append(
+                PinMeet(train_a=r.train_a, train_b=r.train_b, link=r.place, at_min=at)
+            )
+        t_pin = p[3].selectbox("Train", [t.id for t in scenario.trains], key="live_pin_train")
+        n_pin = p[4].selectbox("Leaves", [n.id for n in scenario.nodes if n.kind != "junction"])
+        end = float(scenario.horizon_min)
+        m_pin = p[5].number_input(  # a default past the shift's end would be refused
+            "At minute", 0.0, end, min(now_min + 10, end), step=1.0, key="live_pin_min",
+            help=f"Minutes from the shift start ({fmt_time(0, shift)}); the shift ends at "
+            f"minute {end:g}.",
+        )  # fmt: skip
+        if p[6].button("Pin departure"):
+            session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
+        for i, pin in enumerate(list(session.pins)):
+            cols = st.columns([5, 1])
+            cols[0].write(f"`{pin}`")
+            if cols[1].button("Remove", key=f"live_unpin_{i}"):
+                session.pins.remove(pin)
+                st.rerun()
+        if last is not None and last.outcome.notes.pins:
+            st.warning("; ".join(last.outcome.notes.pins))
 
-# ---- the diagram and the cycle log ----------------------------------------------------
-fig = live_figure(scenario, executed, planned, now_min, shift_start=shift, presentation=present)
-st.plotly_chart(sized(fig, figure_height(present)), key="live_td", config={"displaylogo": False})
-cycles = session.cycles_table()
-if not cycles.empty:
-    st.plotly_chart(cycle_figure(cycles, present), key="live_cycles")
-
+# ---- what the plan says, in tables -------------------------------------------------------
 why, changes, auth, log = st.tabs(["Why it waits", "Changes", "Movement authorities", "Cycles"])
 with why:
     future = planned[planned["end_min"] > now_min]
-    st.dataframe(why_waits(scenario, future), hide_index=True, width="stretch")
+    st.dataframe(why_table(why_waits(scenario, future), shift), hide_index=True, width="stretch")
 with changes:
     if last is None or not last.outcome.changes:
         st.write("No change in the last cycle.")
@@ -163,10 +212,10 @@ with changes:
         st.dataframe(last.outcome.changes, hide_index=True, width="stretch")
 with auth:
     table = movement_authorities(scenario, planned, now_min)
-    st.dataframe(table, hide_index=True, width="stretch")
+    st.dataframe(authorities_view(table, shift), hide_index=True, width="stretch")
     doc = json.dumps(authorities_document(table, now_min), indent=2)
     st.download_button("Authorities (JSON)", doc, "authorities.json", "application/json")
 with log:
-    st.dataframe(cycles, hide_index=True, width="stretch")
+    st.dataframe(cycles_view(session.cycles_table(), shift), hide_index=True, width="stretch")
 
 shell.sidebar()
