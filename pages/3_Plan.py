@@ -6,6 +6,7 @@ from mineplan_core.export import figure_html_bytes, schedule_csv_bytes
 from mineplan_core.kpis import fmt_time, plan_kpis, timetable
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import (
+    plain_verdict,
     plan_highlights,
     plan_metrics,
     progress_text,
@@ -235,11 +236,12 @@ else:
                 + "; ".join(diff[:8])
                 + (f"; … ({len(diff) - 8} more)" if len(diff) > 8 else "")
             )
-    if plan["scenario_json"] != ss["scenario"].to_json():
+    if plan["scenario_json"] != ss["scenario"].to_json() and not present:
         notes.append("The scenario has been edited since this plan was solved: solve again.")
     for note in notes:
         st.caption(note)
-    level, text = verdict(summary)
+    # a manager's slide says whether the plan is checked, not how the solver did
+    level, text = (plain_verdict if present else verdict)(summary)
     getattr(st, level)(text)
 
     kpis = plan_kpis(sc, schedule, trains)
@@ -319,21 +321,23 @@ else:
     td = plan_figure("time_distance", plan["scenario_json"], schedule, route=route, **args)
     st.plotly_chart(sized(td, height), key="time_distance", config={"displaylogo": False})
     st.caption(
-        "Each line is a train: steep where it runs, flat where it stands. Thick bars: "
-        "loading at a load-out; pale bands: waiting (on a siding: at its dotted line); "
-        "hatched red blocks: possessions; red crosses: validator findings."
+        "Each line is a train, named where each trip starts: steep where it runs, flat "
+        "where it stands. A run on a passing loop is drawn in the loop's panel under the "
+        "main line. Thick bars: loading at a load-out; pale bands: waiting; hatched red "
+        "blocks: possessions, on the track they close; red crosses: validator findings."
     )
 
-    st.subheader("Time-space network")
-    ts = plan_figure(
-        "time_space", plan["scenario_json"], schedule, shift_start=shift, presentation=present
-    )
-    st.plotly_chart(sized(ts, height), key="time_space", config={"displaylogo": False})
-    st.caption(
-        f"The model's view, as in the paper: each row a place, each column a time step "
-        f"({sc.time_step_min:g} min, counted from {shift:%H:%M}); grey arcs are every move "
-        "the model could choose, coloured ones the moves each train makes."
-    )
+    if not present:  # the model's own view: not for a manager's slides
+        st.subheader("Time-space network")
+        ts = plan_figure(
+            "time_space", plan["scenario_json"], schedule, shift_start=shift, presentation=present
+        )
+        st.plotly_chart(sized(ts, height), key="time_space", config={"displaylogo": False})
+        st.caption(
+            f"The model's view, as in the paper: each row a place, each column a time step "
+            f"({sc.time_step_min:g} min, from {shift:%H:%M}); grey arcs are every move "
+            "the model could choose, coloured ones the moves each train makes."
+        )
 
     st.subheader("Occupation by resource")
     gantt = plan_figure("gantt", plan["scenario_json"], schedule, shift_start=shift)

@@ -500,6 +500,44 @@ def test_presentation_mode_hides_editing_and_enlarges_figures(at):
     assert not at.session_state["presentation"] and at.data_editor
 
 
+SOLVER_WORDS = ("objective", "bound", "gap", "solve again", "heuristic", "mip", "solver")
+
+
+def shown_words(at: AppTest) -> str:
+    """Every text on the page a viewer reads (markdown, captions, boxes, metrics)."""
+    parts = [e.value for kind in ("markdown", "caption", "success", "warning", "error", "info")
+             for e in getattr(at, kind)]  # fmt: skip
+    parts += [f"{m.label} {m.value}" for m in at.metric]
+    return "\n".join(parts).lower()
+
+
+@pytest.mark.parametrize("page", ["Plan", "Compare"])
+def test_presentation_mode_shows_no_solver_internals(at, page):
+    """A manager's slides of Plan and Compare say nothing of objective, bound, gap,
+    method or 'solve again', and Plan leaves the model's time-space view out."""
+    load_case(at, 3)
+    go(at, "Plan")
+    solve(at)
+    go(at, "Network")
+    edit(at, "links", {2: {"capacity": 2}})  # plan 1 is now out of date: no "solve again"
+    go(at, "Plan")
+    solve(at)
+    go(at, page)
+    normal = shown_words(at)
+    assert any(w in normal for w in SOLVER_WORDS)  # they are there when working
+    at.session_state["presentation"] = True
+    go(at, page)
+    words = shown_words(at)
+    for w in SOLVER_WORDS:
+        assert w not in words, (w, words)
+    if page == "Plan":
+        assert set(charts(at)) == {"time_distance", "gantt"}
+        assert "checked independently: no conflicts" in words
+    else:
+        [table] = [t.value for t in at.table]
+        assert not {"Objective", "Bound", "Gap (%)", "Solve time (s)"} & set(table["KPI"])
+
+
 @pytest.mark.parametrize("page", ["Scenario", *PAGES])
 def test_every_page_loads_in_presentation_mode_without_editing_controls(at, page):
     """On a slide no page has an editor, an upload or a Solve button, and none fails."""
