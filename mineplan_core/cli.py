@@ -3,7 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
+import math
 import sys
+import threading
+import time
+from collections.abc import Callable
+from typing import TextIO
 
 from .scenario import ScenarioError, load_scenario
 
@@ -17,6 +24,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--time-limit", type=float, default=None, help="seconds (default: scenario)")
     s.add_argument("--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None)
     s.add_argument("--band", type=float, default=None, help="delay band in minutes")
+    s.add_argument(
+        "--quiet", action="store_true", help="no progress on stderr (stdout is unchanged)"
+    )
     v = sub.add_parser("validate", help="check a schedule.csv against a scenario")
     v.add_argument("scenario")
     v.add_argument("schedule")
@@ -49,8 +59,112 @@ def _register_optional(sub) -> None:
                 raise
 
 
+class _Stderr(logging.StreamHandler):
+    """A handler writing to whatever `sys.stderr` is when a record comes."""
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, _value) -> None:
+        pass
+
+
+def _logging(args) -> None:
+    """Log records of the package (the online loop's cycles, say) on stderr: warnings
+    only with `--quiet`, everything with `-v`."""
+    level = logging.INFO
+    if getattr(args, "quiet", False):
+        level = logging.WARNING
+    elif getattr(args, "verbose", 0):
+        level = logging.DEBUG
+    logger = logging.getLogger("mineplan_core")
+    if not any(isinstance(h, _Stderr) for h in logger.handlers):
+        handler = _Stderr()
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        logger.addHandler(handler)
+    logger.setLevel(level)
+
+
+class ProgressLines:
+    """`plan_scenario`'s progress as lines on a stream: elapsed time, stage, incumbent,
+    bound and gap; at most one a `every_s` seconds, except that a new stage or a
+    better incumbent is always shown."""
+
+    def __init__(
+        self,
+        stream: TextIO,
+        every_s: float = 1.0,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.stream, self.every_s, self.clock = stream, every_s, clock
+        self.started = clock()
+        self.shown_at = -math.inf
+        self.phase: str | None = None
+        self.best = math.inf
+        self.last: tuple = ("", math.nan, math.nan, math.nan)
+        self.lock = threading.Lock()  # the solver's threads and the heartbeat both report
+
+    def __call__(self, phase: str, message: str, objective, bound, gap) -> None:
+        with self.lock:
+            self._report(phase, message, objective, bound, gap)
+
+    def _report(self, phase: str, message: str, objective, bound, gap) -> None:
+        now = self.clock()
+        better = _finite(objective) and objective < self.best - 1e-9
+        if better:
+            self.best = objective
+        if not better and phase == self.phase and now - self.shown_at < self.every_s:
+            return
+        self.phase, self.shown_at = phase, now
+        numbers = " · ".join(
+            f"{name} {text}"
+            for name, value, text in (
+                ("incumbent", objective, f"{objective:.1f}" if _finite(objective) else ""),
+                ("bound", bound, f"{bound:.1f}" if _finite(bound) else ""),
+                ("gap", gap, f"{100 * gap:.2f} %" if _finite(gap) else ""),
+            )
+            if _finite(value)
+        )
+        line = f"[{now - self.started:7.1f} s] {phase}: {message}"
+        self.last = (phase, objective, bound, gap)
+        print(line + (f" · {numbers}" if numbers else ""), file=self.stream, flush=True)
+
+    def tick(self) -> None:
+        """A line saying the stage is still at work, when nothing was said for a while
+        (a MIP can be quiet for minutes between better plans)."""
+        with self.lock:
+            if self.phase is not None and self.clock() - self.shown_at >= self.every_s:
+                phase, objective, bound, gap = self.last
+                self.shown_at = -math.inf
+                self._report(phase, "still working", objective, bound, gap)
+
+    @contextlib.contextmanager
+    def heartbeat(self, every_s: float = 5.0):
+        """Call `tick` from a background thread every `every_s` seconds meanwhile."""
+        stop = threading.Event()
+
+        def beat() -> None:
+            while not stop.wait(every_s):
+                self.tick()
+
+        worker = threading.Thread(target=beat, name="progress-heartbeat", daemon=True)
+        worker.start()
+        try:
+            yield self
+        finally:
+            stop.set()
+            worker.join()
+
+
+def _finite(value) -> bool:
+    return isinstance(value, int | float) and math.isfinite(value)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    _logging(args)
     try:
         if hasattr(args, "func"):
             return args.func(args)
@@ -73,9 +187,15 @@ def _solve(args) -> int:
 
     scenario = load_scenario(args.scenario)
     band = -1.0 if args.band is None else args.band
-    result = plan_scenario(
-        scenario, time_limit_s=args.time_limit, method=args.method, band_min=band
-    )
+    progress = None if args.quiet else ProgressLines(sys.stderr)
+    with progress.heartbeat() if progress else contextlib.nullcontext():
+        result = plan_scenario(
+            scenario,
+            time_limit_s=args.time_limit,
+            method=args.method,
+            band_min=band,
+            on_progress=progress,
+        )
     out = write_outputs(result, args.out)
     print(result.summary_text())
     print(f"wrote {out / 'schedule.csv'}, {out / 'trains.csv'}, {out / 'summary.json'}")

@@ -26,6 +26,7 @@ from .scenario import Scenario
 
 SYSTEM_BROWSERS = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
 HEADER_FILL = PatternFill("solid", fgColor="DDE3EA")
+ALL_TRAINS = "All trains"
 
 
 def schedule_csv_bytes(schedule: pd.DataFrame) -> bytes:
@@ -71,12 +72,13 @@ def timetable_excel_bytes(
     *,
     shift_start: datetime | None = None,
 ) -> bytes:
-    """An .xlsx workbook: a "Summary" sheet (solver summary, KPIs, train status), then
-    one sheet per train with its timetable."""
+    """An .xlsx workbook: a "Summary" sheet (solver summary, KPIs, train status), an
+    "All trains" sheet (every occupation of every train by start time, clock times
+    from `shift_start`), then one sheet per train with its timetable."""
     wb = Workbook()
     ws = wb.active
     ws.title = "Summary"
-    taken = {"summary"}
+    taken = {"summary", ALL_TRAINS.lower()}
     ws["A1"] = scenario.name
     ws["A1"].font = Font(bold=True, size=14)
     kpis = plan_kpis(scenario, schedule, trains)
@@ -103,6 +105,14 @@ def timetable_excel_bytes(
     table = timetable(schedule, shift_start)
     cols = ["leg", "seq", "activity", "resource", "from_node", "to_node", "start", "end"]
     cols += ["duration_min", "start_min", "end_min"]
+    everyone = wb.create_sheet(ALL_TRAINS)
+    everyone["A1"] = f"{scenario.name} — every train, by time"
+    everyone["A1"].font = Font(bold=True, size=13)
+    by_time = table.sort_values(["start_min", "train", "leg", "seq"], kind="stable")
+    _write_table(everyone, ["train", *cols], by_time[["train", *cols]].values.tolist(), 3)
+    everyone.freeze_panes = "B4"
+    everyone.auto_filter.ref = f"A3:{get_column_letter(len(cols) + 1)}{len(by_time) + 3}"
+    _autosize(everyone)
     ids = list(dict.fromkeys([*trains["train"], *(t.id for t in scenario.trains)]))
     status = dict(zip(trains["train"], trains["status"], strict=True))
     for tid in ids:

@@ -64,7 +64,7 @@ def test_excel_has_summary_and_one_sheet_per_train():
     summary["trains_completed"] = 2
     data = timetable_excel_bytes(s, schedule, trains, summary, shift_start=datetime(2024, 5, 1, 6))
     wb = load_workbook(io.BytesIO(data))
-    assert wb.sheetnames == ["Summary", "Mtest01", "Mtest02", "Mtest03"]
+    assert wb.sheetnames == ["Summary", "All trains", "Mtest01", "Mtest02", "Mtest03"]
     items = {r[0]: r[1] for r in wb["Summary"].iter_rows(min_row=4, values_only=True) if r[0]}
     assert items["status"] == "optimal" and items["objective"] == 35.0
     assert items["validation.ok"] is True
@@ -95,3 +95,23 @@ def test_html_export_is_standalone():
     assert html.lstrip().lower().startswith(("<!doctype html>", "<html"))
     assert "plotly" in html and "Mtest01" in html
     assert '<script src="http' not in html and len(html) > 1_000_000  # plotly.js inline
+
+
+def test_excel_all_trains_sheet_lists_every_occupation_by_clock_time():
+    """The "All trains" sheet has every schedule row once, ordered by start, with the
+    train and HH:MM clock times from the shift start."""
+    s, schedule, trains = plan()
+    data = timetable_excel_bytes(s, schedule, trains, {}, shift_start=datetime(2024, 5, 1, 22, 0))
+    wb = load_workbook(io.BytesIO(data))
+    rows = list(wb["All trains"].iter_rows(min_row=3, values_only=True))
+    header, body = rows[0], rows[1:]
+    assert header[:2] == ("train", "leg")
+    col = {h: i for i, h in enumerate(header)}
+    assert len(body) == len(schedule)
+    got = [(r[col["train"]], r[col["start"]], r[col["end"]]) for r in body]
+    assert got == [
+        ("Mtest01", "22:00", "22:05"),
+        ("Mtest01", "22:05", "22:15"),
+        ("Mtest02", "22:10", "22:20"),
+        ("Mtest01", "22:15", "22:20"),
+    ]

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import ctypes
+import os
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -11,6 +14,29 @@ import numpy as np
 
 from ..formulation import Formulation
 from . import Progress, SolveResult, relative_gap
+
+
+def _first_highs_quietly() -> None:
+    """HiGHS prints its banner on the process's stdout (C level, before any option can
+    be set) when the first `Highs` of a process is made: make that one with stdout on
+    /dev/null, so the banner never mixes with a command's output."""
+    try:
+        sys.stdout.flush()
+        saved = os.dup(1)
+    except (OSError, ValueError):  # no usable stdout: nothing to keep clean
+        highspy.Highs()
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            highspy.Highs()
+            ctypes.CDLL(None).fflush(None)  # what C buffered goes to /dev/null too
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+_first_highs_quietly()
 
 _STATUS = {
     highspy.HighsModelStatus.kOptimal: "optimal",

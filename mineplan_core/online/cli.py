@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 
 def register(subparsers) -> None:
@@ -16,7 +18,8 @@ def register(subparsers) -> None:
         description="Replay a shift: every cycle the railway's state is planned for the "
         "lookahead, warm-started from the last plan, and published; a simulator executes it "
         "with the disturbances. Writes DIR/cycles/NNN/, cycles.csv, executed.csv, trains.csv "
-        "and summary.json; progress on stderr. Exit 1 if the executed shift has conflicts.",
+        "and summary.json; progress is logged on stderr (--quiet: warnings only, -v: every "
+        "plan change). Exit 1 if the executed shift has conflicts.",
     )
     p.add_argument("scenario")
     p.add_argument("--cycle", type=float, default=5.0, help="minutes between cycles")
@@ -32,6 +35,8 @@ def register(subparsers) -> None:
     p.add_argument("--stability-route", type=float, default=3.0, help="cost per link changed")
     p.add_argument("--maintenance", default=None, help="JSON list of maintenance jobs")
     p.add_argument("--make-room", action="store_true", help="feed unplaced jobs to the solve")
+    p.add_argument("--quiet", action="store_true", help="log warnings only")
+    p.add_argument("-v", "--verbose", action="count", default=0, help="log every plan change")
     p.set_defaults(func=handle)
 
 
@@ -73,27 +78,16 @@ def handle(args: argparse.Namespace) -> int:
         make_room=args.make_room,
     )
 
-    def progress(rec) -> None:
-        write_cycle(session, rec, out)
-        gap = "-" if rec.gap == float("inf") else f"{100 * rec.gap:.1f} %"
-        print(
-            f"cycle {rec.cycle:03d} at {rec.now_min:g} min: {rec.solve_s:.2f} s, gap {gap}, "
-            f"{rec.trains_changed} trains changed, {rec.loads_done} loads done",
-            file=sys.stderr,
-            flush=True,
-        )
-
-    session.on_cycle = progress
+    session.on_cycle = lambda rec: write_cycle(session, rec, out)  # the loop logs each cycle
     while not session.done:
         session.step()
     write_replay(session, out)
     summary = session.summary()
     ok = summary["executed_validation"]["ok"]
-    print(
-        f"{summary['cycles']} cycles, {summary['loads_done']} loads, trains "
-        f"{summary['trains']}, solve max {summary['solve_s']['max']:.2f} s / median "
-        f"{summary['solve_s']['median']:.2f} s; executed shift "
-        f"{'valid' if ok else 'INVALID'}; wrote {out}",
-        file=sys.stderr,
-    )
+    (log.info if ok else log.warning)(
+        "%d cycles, %d loads, trains %s, solve max %.2f s / median %.2f s; executed shift "
+        "%s; wrote %s", summary["cycles"], summary["loads_done"], summary["trains"],
+        summary["solve_s"]["max"], summary["solve_s"]["median"], "valid" if ok else "INVALID",
+        out,
+    )  # fmt: skip
     return 0 if ok else 1

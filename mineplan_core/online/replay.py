@@ -15,6 +15,7 @@ published plan. Each `step()` is one cycle at `now`:
 
 from __future__ import annotations
 
+import logging
 import statistics
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ from .model import to_steps
 from .simulator import ShiftSimulator
 
 CYCLE_COLUMNS = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done"]
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -147,6 +149,13 @@ class ReplaySession:
             loads, outcome,
         )  # fmt: skip
         self.records.append(record)
+        log.info(
+            "cycle %03d at %g min: %.2f s, gap %s, %d trains changed, %d loads done",
+            record.cycle, record.now_min, record.solve_s,
+            "-" if not np.isfinite(gap) else f"{100 * gap:.1f} %", trains_changed, loads,
+        )  # fmt: skip
+        for change in outcome.changes:
+            log.debug("cycle %03d: %s %s", record.cycle, change["train"], change["detail"])
         if self.on_cycle is not None:
             self.on_cycle(record)
         self.now = now + self.cycle_steps
