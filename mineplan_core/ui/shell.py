@@ -50,6 +50,21 @@ def exit_presentation() -> None:
     st.session_state.pop("_presentation", None)
 
 
+@st.fragment(run_every=2)
+def _watch_solve() -> None:
+    """While the session's solve runs: say so, and look again every two seconds; when
+    it has ended, run the page again (which collects its plan and says so)."""
+    job = current_job(st.session_state)
+    if job is None:
+        return
+    if job.done:
+        st.rerun()
+    st.info(
+        f"Solving since {job.started_at} … (the Plan page shows its progress)",
+        icon=":material/hourglass_top:",
+    )
+
+
 def _copy(widget_key: str, state_key: str) -> None:
     st.session_state[state_key] = st.session_state[widget_key]
 
@@ -73,12 +88,8 @@ def sidebar() -> None:
                 "pages show the last valid version.",
                 icon=":material/warning:",
             )
-        job = current_job(ss)
-        if job is not None:
-            st.info(
-                f"Solving since {job.started_at} … (the Plan page shows its progress)",
-                icon=":material/hourglass_top:",
-            )
+        if current_job(ss) is not None:
+            _watch_solve()
         if ss.get("solve_finished"):
             st.success(f"Solved: {ss.pop('solve_finished')} (see Plan).", icon=":material/check:")
         # widget keys differ from the state keys, so the values survive pages without

@@ -96,6 +96,24 @@ def edit_cell(page: Page, editor: Locator, row: int, col: int, text: str) -> Non
     wait_idle(page)
 
 
+def type_here(page: Page, text: str, *moves: str) -> None:
+    """Press the arrow keys `moves` from the grid's selected cell, then type `text` into
+    the cell reached and press Enter (as a user goes on editing a row by keyboard; the
+    grid keeps its selection across reruns)."""
+    for key in moves:
+        page.keyboard.press(key)
+    page.keyboard.press("Enter")  # open the cell editor (a text box or a drop-down)
+    page.wait_for_timeout(300)
+    page.keyboard.type(text, delay=30)
+    page.wait_for_timeout(400)  # see `edit_cell`: the editor takes the value a moment later
+    page.keyboard.press("Enter")
+    wait_idle(page)
+
+
+def sidebar_text(page: Page) -> str:
+    return page.locator('[data-testid="stSidebar"]').inner_text()
+
+
 def edit_cell_until(
     page: Page, editor: Locator, row: int, col: int, text: str, shows: Locator, tries: int = 3
 ) -> None:
