@@ -195,7 +195,7 @@ def show_variant(exp, row) -> None:
     m[2].metric("Trains cancelled", plan.kpis.get("trains_cancelled"))
     m[3].metric("Total waiting (min)", f"{plan.kpis.get('total_wait_min', 0):.0f}")
     send_buttons(plan, f"v{plan_id}", variant=True)
-    show_plan_figure(plan, f"{exp.name}: variant {row['variant']} ({values})")
+    show_plan_figure(plan, f"Variant {row['variant']} ({values})")
 
 
 def send_buttons(plan, key: str, variant: bool = False) -> None:

@@ -73,7 +73,7 @@ def test_results_read_in_words_and_a_variant_chart_is_titled_by_the_variant(app)
     assert set(table["status"]) <= {"optimal", "feasible", "time limit"}
     by_label(app.selectbox, "Variant (or click a point)").set_value(1).run()
     [chart] = [json.loads(c.proto.spec) for c in app.get("plotly_chart") if c.key.startswith("td_")]
-    assert "variant 1 (number of trains = 1)" in chart["layout"]["title"]["text"]
+    assert chart["layout"]["title"]["text"].startswith("Variant 1 (number of trains = 1)")
 
 
 def test_a_bad_parameter_is_said_in_the_pages_words(app):

@@ -22,13 +22,19 @@ def _button(at: AppTest, label: str):
     return b
 
 
-def test_live_page_replays_and_replans():
-    """A started shift steps with a clock, draws executed and planned lines, takes a delay."""
+def _started(trains: int) -> AppTest:
+    """The Live page with a generated 2-hour shift of `trains` started (1 s budget)."""
     at = _live()
-    at.number_input(key="live_trains").set_value(3)
+    at.number_input(key="live_trains").set_value(trains)
     at.number_input(key="live_hours").set_value(2.0)
     at.number_input(key="live_budget").set_value(1.0)
     _button(at, "Start the shift").click().run()
+    return at
+
+
+def test_live_page_replays_and_replans():
+    """A started shift steps with a clock, draws executed and planned lines, takes a delay."""
+    at = _started(3)
     _button(at, "Next cycle").click().run()
     assert not at.exception, [e.message for e in at.exception]
     at.selectbox(key="live_delay_train").set_value("T02")
@@ -69,11 +75,7 @@ def test_every_planned_train_is_in_the_live_legend_and_the_tables_read_clock_tim
     """After two cycles every train of the published plan has a legend entry (trains
     not yet moving by their dashed line), with a key to the dashes; the Why-it-waits,
     Cycles and authorities tables use clock times and plain column names."""
-    at = _live()
-    at.number_input(key="live_trains").set_value(4)
-    at.number_input(key="live_hours").set_value(2.0)
-    at.number_input(key="live_budget").set_value(1.0)
-    _button(at, "Start the shift").click().run()
+    at = _started(4)
     _button(at, "Next cycle").click().run()
     _button(at, "Next cycle").click().run()
     assert not at.exception, [e.message for e in at.exception]

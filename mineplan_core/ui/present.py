@@ -8,7 +8,7 @@ import plotly.graph_objects as go
 BASE_CSS = """
 <style>
 .block-container { padding-top: 2.2rem; padding-bottom: 3rem; max-width: 1500px; }
-[data-testid="stMetricValue"] { font-variant-numeric: tabular-nums; }
+[data-testid="stMetricValue"] { font-variant-numeric: tabular-nums; font-size: 1.5rem; }
 [data-testid="stMetric"] { background: #f5f7fa; border-radius: 0.5rem; padding: 0.6rem 0.8rem; }
 h2, h3 { letter-spacing: -0.01em; }
 </style>

@@ -5,7 +5,9 @@
 Starts the app, uploads a generated scenario with a possession (eight trains, two
 load-outs, passing loops), solves it, makes a what-if (a passing loop that holds two
 trains) and solves again, then saves each page, and the Plan and Compare pages in
-presentation mode too; the Live and Experiments pages (other teams') when present.
+presentation mode too; then the Live page in mid-shift (a replay with a delayed
+train), the Experiments page with a sweep's curve, and the Plan page of a 30-train
+shift.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ PRESENTATION = (
     ("6_plan_presentation.png", "Plan", "Plan"),
     ("7_compare_presentation.png", "Compare", "Compare plans"),
 )
-OPTIONAL = (("8_live.png", "Live", "Live"), ("9_experiments.png", "Experiments", "Experiments"))
+THIRTY = "thirty_trains.json"
 
 
 WHAT_IF_LINK = "X3-X4-loop"
@@ -52,6 +54,60 @@ def demo_scenario() -> dict:
     main = [lk["id"] for lk in data["links"] if lk["kind"] == "main"]
     data["possessions"] = [{"link": main[2], "start_min": 60, "end_min": 90}]
     return data
+
+
+def thirty_trains() -> dict:
+    """A real shift's size: 30 trains over 8 hours, three passing loops, two load-outs."""
+    s = generate_scenario(trains=30, hours=8, step_min=2, loops=3, loadouts=2, seed=3)
+    data = s.model_dump(by_alias=True, exclude_none=True)
+    data["name"] = "Day shift: 30 trains, 8 h"
+    data["solver"] = {**data.get("solver", {}), "time_limit_s": 20}
+    return data
+
+
+def upload(page, path: Path) -> None:
+    """Scenario page: upload a scenario file."""
+    go(page, "Scenario", "Plan the next shift")
+    page.get_by_role("tab", name="Upload a scenario file").click()
+    page.locator('[data-testid="stFileUploaderDropzoneInput"]').set_input_files(path)
+    expect(page.get_by_text(f"Loaded {path.name}.")).to_be_visible()
+    wait_idle(page)
+
+
+def live_mid_shift(page) -> None:
+    """Live: a generated shift replayed for an hour and a half, one train delayed."""
+    go(page, "Live")
+    for label, value in (("Trains", 8), ("Hours", 4), ("Budget (s)", 2)):
+        field = page.get_by_label(label, exact=True)
+        field.fill(str(value))
+        field.press("Tab")
+    page.get_by_role("button", name="Start the shift").click()
+    expect(page.get_by_role("button", name="Next cycle")).to_be_enabled()
+    page.get_by_role("button", name="Run 6 cycles").click()
+    wait_idle(page, 10 * LONG_MS)
+    page.get_by_text("Make something go wrong now").click()
+    page.get_by_role("button", name="Delay the train").click()
+    wait_idle(page)
+    for _ in range(2):
+        page.get_by_role("button", name="Run 6 cycles").click()
+        wait_idle(page, 10 * LONG_MS)
+    page.get_by_text("Make something go wrong now").click()  # closed again
+    wait_idle(page)
+
+
+def sweep_curve(page) -> None:
+    """Experiments: the bench's shift with 3 to 6 trains, loads against trains."""
+    go(page, "Experiments")
+    page.get_by_role("combobox", name="Base scenario", exact=True).click()
+    page.get_by_role("option", name="Generated: 5 trains, 4 h (bench)").click()
+    wait_idle(page)
+    page.get_by_role("combobox", name="Vary", exact=True).click()
+    page.keyboard.type("Number of trains")  # the long list shows only its first options
+    page.get_by_role("option", name="Number of trains", exact=True).click()
+    wait_idle(page)
+    page.get_by_role("button", name="Run", exact=True).click()
+    expect(page.get_by_text("Variant (or click a point)")).to_be_visible(timeout=10 * LONG_MS)
+    wait_idle(page)
 
 
 def link_row(link_id: str) -> int:
@@ -77,6 +133,8 @@ def main(out_dir: str = "docs/screenshots") -> list[Path]:
     tmp = Path(tempfile.mkdtemp(prefix="mineplan-shots-"))
     scenario_file = tmp / "demo_shift.json"
     scenario_file.write_text(json.dumps(demo_scenario(), indent=2))
+    thirty_file = tmp / THIRTY
+    thirty_file.write_text(json.dumps(thirty_trains(), indent=2))
     written = []
     with streamlit_server(tmp / "streamlit.log") as url, sync_playwright() as pw:
         browser = launch_chromium(pw)
@@ -114,12 +172,19 @@ def main(out_dir: str = "docs/screenshots") -> list[Path]:
             page.get_by_role("button", name="Exit presentation").click()
             expect(page.get_by_text("Presentation mode")).to_be_visible()
             wait_idle(page)
-        nav = page.locator('[data-testid="stSidebarNav"]')
-        for name, title, heading in OPTIONAL:
-            if nav.get_by_role("link", name=title, exact=True).count():
-                go(page, title, heading)
-                full_page(page, out / name)
-                written.append(out / name)
+        for name, action in (
+            ("8_live.png", live_mid_shift),
+            ("9_experiments.png", sweep_curve),
+        ):
+            action(page)
+            full_page(page, out / name)
+            written.append(out / name)
+        upload(page, thirty_file)
+        go(page, "Plan")
+        page.get_by_label("Plan name (optional)").fill("day shift")
+        solve(page)
+        full_page(page, out / "10_plan_30_trains.png")
+        written.append(out / "10_plan_30_trains.png")
         browser.close()
     for path in written:
         shrink(path)
