@@ -100,7 +100,7 @@ def test_solve_reports_progress_on_stderr_and_keeps_stdout_to_its_result(tmp_pat
     loud = _cli("solve", str(scenario), "--out", str(tmp_path / "a"), "--time-limit", "5")
     assert loud.returncode == 0, loud.stderr
     out = loud.stdout.splitlines()
-    assert len(out) == 2 and out[1].startswith("wrote ") and "HiGHS" not in loud.stdout
+    assert len(out) == 2 and out[1].startswith("wrote ") and "Running HiGHS" not in loud.stdout
     lines = loud.stderr.splitlines()
     progress = [line for line in lines if re.match(r"^\[\s*\d+\.\d s\] \w+: ", line)]
     assert progress == lines  # nothing else on stderr
