@@ -6,6 +6,7 @@ from mineplan_core.export import figure_html_bytes, schedule_csv_bytes
 from mineplan_core.kpis import fmt_time, plan_kpis, timetable
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import (
+    plain_verdict,
     plan_highlights,
     plan_metrics,
     progress_text,
@@ -15,15 +16,18 @@ from mineplan_core.ui.describe import (
     train_status_table,
     verdict,
 )
-from mineplan_core.ui.editors import show_problems
+from mineplan_core.ui.editors import show_problems, show_problems_elsewhere
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import (
     available_solver_names,
+    begin,
+    collect,
+    current_job,
     excel_cached,
+    follow,
     plan_figure,
     png_cached,
     scenario_of,
-    solve_live,
 )
 
 ss = shell.start()
@@ -39,8 +43,10 @@ METHODS = {
 st.title("Plan")
 
 
-def settings_form() -> bool:
-    """Solver settings and the Solve button; True when Solve was pressed."""
+def settings_form(blocked: bool) -> bool:
+    """Solver settings and the Solve button (off while `blocked`); True when pressed.
+
+    Enter in a field only confirms it (no accidental second solve): Solve solves."""
     meta = ss["meta"]
     solver = {"name": "highs", "time_limit_s": 60.0, "mip_rel_gap": 0.0, "method": "auto"}
     solver |= meta.get("solver") or {}
@@ -50,7 +56,7 @@ def settings_form() -> bool:
     names = available_solver_names()
     if solver["name"] not in names:
         names = [*names, solver["name"]]
-    with st.form(f"settings_{v}", border=True):
+    with st.form(f"settings_{v}", border=True, enter_to_submit=False):
         c = st.columns([1, 1, 1, 1, 1.3, 2.2])
         step = c[0].number_input(
             "Time step (min)",
@@ -112,7 +118,12 @@ def settings_form() -> bool:
             key=f"plan_name_{v}",
         )
         pressed = b[1].form_submit_button(
-            "Solve", type="primary", icon=":material/play_arrow:", width="stretch"
+            "Solve", type="primary", icon=":material/play_arrow:", width="stretch",
+            disabled=blocked,
+        )  # fmt: skip
+        st.caption(
+            "Enter only confirms a field; **Solve** starts solving. A solve goes on when "
+            "you open another page, and its plan is added to this session when it ends."
         )
     if pressed:
         ss["pending_label"] = label
@@ -126,13 +137,12 @@ def settings_form() -> bool:
     return pressed
 
 
-def solve_now() -> None:
-    """Solve the current scenario with a live status box; keep the plan in the session."""
-    scenario = ss["scenario"]
+def show_solve(job) -> None:
+    """The session's solve in a live status box, until it ends; then its plan is kept."""
     log: list[str] = []
     title = {"label": "Solving …"}
-    limit = scenario.solver.time_limit_s
-    with st.status("Solving …", expanded=True) as box:
+    limit = job.scenario.solver.time_limit_s
+    with st.status(f"Solving (started {job.started_at}) …", expanded=True) as box:
         lines = st.empty()
 
         def report(phase, message, objective, bound, gap) -> None:
@@ -150,10 +160,10 @@ def solve_now() -> None:
             )
 
         try:
-            solved, cached = solve_live(scenario, report, tick)
-        except Exception as exc:  # a solver failure is a message, not a traceback
+            solved, cached = follow(job, report, tick)
+        except Exception:  # a solver failure is a message, not a traceback
             box.update(label="The solver failed", state="error", expanded=True)
-            st.error(f"The solver stopped with an error: {exc}")
+            collect(ss)
             return
         summary = solved["summary"]
         level, _ = verdict(summary)
@@ -166,21 +176,28 @@ def solve_now() -> None:
         )
         if cached:
             lines.markdown("Same scenario and settings as an earlier solve: plan reused.")
-    state.add_plan(ss, scenario, solved, label=ss.pop("pending_label", None), from_cache=cached)
+    collect(ss)
 
 
 if not present and shell.can("solve"):  # viewers read plans, they do not solve
-    if settings_form():
+    job = current_job(ss)
+    if settings_form(blocked=job is not None):
         if ss.get("problems"):
-            st.error(
-                "Not solved: the scenario has problems (fix them or undo the edit).",
-                icon=":material/error:",
-            )
-            show_problems(ss["problems"])
+            st.error("Not solved: the scenario has problems.", icon=":material/error:")
         else:
-            solve_now()
-    else:
+            job = begin(ss, ss["scenario"], ss.pop("pending_label", None) or None)
+    if ss.get("problems"):
+        st.warning(
+            "Plan solves only a scenario without problems: fix the ones below (or undo "
+            "the edit), then press Solve. The other pages show the last valid version.",
+            icon=":material/block:",
+        )
         show_problems(state.problems_for(ss, None))
+        show_problems_elsewhere(ss, "Plan")
+    if job is not None:
+        show_solve(job)
+    if ss.get("solve_error"):
+        st.error(ss.pop("solve_error"))
 
 plans = ss["plans"]
 if not plans:
@@ -211,6 +228,7 @@ else:
         diff = scenario_diff(
             scenario_of(earlier[-1]["scenario_json"]).model_dump(by_alias=True),
             sc.model_dump(by_alias=True),
+            shift,
         )
         if diff:
             notes.append(
@@ -218,17 +236,19 @@ else:
                 + "; ".join(diff[:8])
                 + (f"; … ({len(diff) - 8} more)" if len(diff) > 8 else "")
             )
-    if plan["scenario_json"] != ss["scenario"].to_json():
+    if plan["scenario_json"] != ss["scenario"].to_json() and not present:
         notes.append("The scenario has been edited since this plan was solved: solve again.")
     for note in notes:
         st.caption(note)
-    level, text = verdict(summary)
+    # a manager's slide says whether the plan is checked, not how the solver did
+    level, text = (plain_verdict if present else verdict)(summary)
     getattr(st, level)(text)
 
     kpis = plan_kpis(sc, schedule, trains)
-    metrics = plan_metrics(kpis, summary)
-    per_row = 6
-    for group in (metrics[:6], metrics[6:]):  # the operation, then the solver's account
+    operation, solver = plan_metrics(kpis, summary)
+    per_row = 7
+    # the operation, then the solver's account (not on a manager's slide)
+    for group in (operation,) if present else (operation, solver):
         for i in range(0, len(group), per_row):
             cols = st.columns(per_row)
             for col, (label, value, hint) in zip(cols, group[i : i + per_row], strict=False):
@@ -237,29 +257,32 @@ else:
     left, right = st.columns([3, 2])
     with left:
         per_train = train_status_table(trains, kpis, shift)
+        names = {
+            "train": "Train",
+            "status": "Status",
+            "departs": "Departs",
+            "late_min": "Late (min)",
+            "finishes": "Finishes",
+            "waiting_min": "Waiting (min)",
+        }
         if present:
-            shown = per_train.rename(
-                columns={
-                    "train": "Train",
-                    "status": "Status",
-                    "finishes": "Finishes",
-                    "waiting_min": "Waiting (min)",
-                }
+            shown = per_train.rename(columns=names)
+            st.table(
+                shown.style.format({"Waiting (min)": "{:.0f}", "Late (min)": "{:.0f}"}),
+                hide_index=True,
             )
-            st.table(shown.style.format({"Waiting (min)": "{:.0f}"}), hide_index=True)
         else:
+            most = max(1.0, float(per_train[["waiting_min", "late_min"]].max().max() or 0))
             st.dataframe(
                 per_train,
                 hide_index=True,
                 column_config={
-                    "train": "Train",
-                    "status": "Status",
-                    "finishes": "Finishes",
+                    **names,
+                    "late_min": st.column_config.ProgressColumn(
+                        names["late_min"], format="%.0f", min_value=0, max_value=most
+                    ),
                     "waiting_min": st.column_config.ProgressColumn(
-                        "Waiting (min)",
-                        format="%.0f",
-                        min_value=0,
-                        max_value=max(1.0, float(per_train["waiting_min"].max() or 0)),
+                        names["waiting_min"], format="%.0f", min_value=0, max_value=most
                     ),
                 },
             )
@@ -298,19 +321,23 @@ else:
     td = plan_figure("time_distance", plan["scenario_json"], schedule, route=route, **args)
     st.plotly_chart(sized(td, height), key="time_distance", config={"displaylogo": False})
     st.caption(
-        "Each line is a train: steep where it runs, flat where it stands. Thick bars: "
-        "loading at a load-out; pale bands: waiting (on a siding: at its dotted line); "
-        "hatched red blocks: possessions; red crosses: validator findings."
+        "Each line is a train, named where each trip starts: steep where it runs, flat "
+        "where it stands. A run on a passing loop is drawn in the loop's panel under the "
+        "main line. Thick bars: loading at a load-out; pale bands: waiting; hatched red "
+        "blocks: possessions, on the track they close; red crosses: validator findings."
     )
 
-    st.subheader("Time-space network")
-    ts = plan_figure("time_space", plan["scenario_json"], schedule, presentation=present)
-    st.plotly_chart(sized(ts, height), key="time_space", config={"displaylogo": False})
-    st.caption(
-        f"The model's view, as in the paper: each row a place, each column a time step "
-        f"({sc.time_step_min:g} min, counted from {shift:%H:%M}); grey arcs are every move "
-        "the model could choose, coloured ones the moves each train makes."
-    )
+    if not present:  # the model's own view: not for a manager's slides
+        st.subheader("Time-space network")
+        ts = plan_figure(
+            "time_space", plan["scenario_json"], schedule, shift_start=shift, presentation=present
+        )
+        st.plotly_chart(sized(ts, height), key="time_space", config={"displaylogo": False})
+        st.caption(
+            f"The model's view, as in the paper: each row a place, each column a time step "
+            f"({sc.time_step_min:g} min, from {shift:%H:%M}); grey arcs are every move "
+            "the model could choose, coloured ones the moves each train makes."
+        )
 
     st.subheader("Occupation by resource")
     gantt = plan_figure("gantt", plan["scenario_json"], schedule, shift_start=shift)

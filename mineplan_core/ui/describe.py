@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from datetime import datetime
 from types import MappingProxyType
 
@@ -10,7 +11,7 @@ import networkx as nx
 
 from ..kpis import fmt_time, kpi_delta
 from ..scenario import Scenario
-from .tables import COLUMNS, TABLES, TITLES
+from .tables import COLUMNS, LABELS, TABLES, TIME_FIELDS, TITLES
 
 PHASES = MappingProxyType(
     {
@@ -31,6 +32,11 @@ STATUS_WORDS = MappingProxyType(
         "error": "Solver error — showing the fallback plan",
     }
 )
+
+
+def plural(n: int, word: str) -> str:
+    """'1 train', '3 trains'."""
+    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
 def scenario_size(s: Scenario) -> dict:
@@ -92,7 +98,9 @@ def route_options(s: Scenario) -> dict[str, list[str] | None]:
     return out
 
 
-def _fmt(v) -> str:
+def _fmt(v, shift_start: datetime | None = None, clock: bool = False) -> str:
+    if clock and _num(v):
+        return fmt_time(float(v), shift_start)
     if isinstance(v, float) and v.is_integer():
         return f"{v:g}"
     if isinstance(v, list):
@@ -109,23 +117,52 @@ def _flat(prefix: str, d: dict, out: dict) -> None:
             out[key] = v
 
 
-def scenario_diff(a: dict, b: dict) -> list[str]:
-    """What changed from scenario dict a to b, one short line per change (items matched
-    by id; possessions by link and times)."""
+#: scenario settings in words (anything else: its key with spaces)
+SETTING_WORDS = MappingProxyType(
+    {
+        "name": "name",
+        "time_step_min": "time step (min)",
+        "horizon_min": "horizon (min)",
+        "weights.gamma": "weight γ (running, loading)",
+        "weights.alpha": "weight α (waiting)",
+        "weights.beta": "weight β (late departure)",
+        "weights.rho": "weight ρ (left to run)",
+        "weights.cancel": "cost of a cancelled train",
+        "solver.name": "solver",
+        "solver.time_limit_s": "time limit (s)",
+        "solver.mip_rel_gap": "gap target",
+        "solver.method": "method",
+        "solver.delay_band_min": "delay band (min)",
+    }
+)
+
+
+def scenario_diff(a: dict, b: dict, shift_start: datetime | None = None) -> list[str]:
+    """What changed from scenario dict a to b, one short line per change in plain
+    words (items matched by id; possessions by link and times), times as clock times
+    from `shift_start` (else T+H:MM from the horizon start)."""
     fa, fb = {}, {}
     _flat("", {k: v for k, v in a.items() if k not in TABLES}, fa)
     _flat("", {k: v for k, v in b.items() if k not in TABLES}, fb)
     out = [
-        f"{key}: {_fmt(fa.get(key))} → {_fmt(fb.get(key))}"
+        f"{SETTING_WORDS.get(key, key.replace('_', ' ').replace('.', ' '))}: "
+        f"{_fmt(fa.get(key))} → {_fmt(fb.get(key))}"
         for key in dict.fromkeys([*fa, *fb])
         if fa.get(key) != fb.get(key)
     ]
     for name in TABLES:
         title = TITLES[name]
+        clock = set(TIME_FIELDS.get(name, ()))
         if name == "possessions":
-            key = lambda p: f"{p.get('link')} {_fmt(p.get('start_min'))}–{_fmt(p.get('end_min'))}"  # noqa: E731
+
+            def key(p) -> str:
+                start = _fmt(p.get("start_min"), shift_start, clock=True)
+                return f"{p.get('link')} {start}–{_fmt(p.get('end_min'), shift_start, True)}"
         else:
-            key = lambda x: str(x.get("id"))  # noqa: E731
+
+            def key(x) -> str:
+                return str(x.get("id"))
+
         ia = {key(x): x for x in a.get(name) or []}
         ib = {key(x): x for x in b.get(name) or []}
         for k in ia.keys() - ib.keys():
@@ -136,7 +173,11 @@ def scenario_diff(a: dict, b: dict) -> list[str]:
             for field in COLUMNS[name]:
                 va, vb = ia[k].get(field), ib[k].get(field)
                 if va != vb and not (_num(va) and _num(vb) and float(va) == float(vb)):
-                    out.append(f"{title} {k} · {field}: {_fmt(va)} → {_fmt(vb)}")
+                    on = field in clock
+                    out.append(
+                        f"{title} {k} · {LABELS.get(field, field)}: "
+                        f"{_fmt(va, shift_start, on)} → {_fmt(vb, shift_start, on)}"
+                    )
     return out
 
 
@@ -197,6 +238,19 @@ def verdict(summary: dict) -> tuple[str, str]:
     return "warning", text
 
 
+def plain_verdict(summary: dict) -> tuple[str, str]:
+    """(level, sentence) for a manager: whether the plan is checked, without the
+    solver's internals (method, gap, time limit)."""
+    violations = (summary.get("validation") or {}).get("violations") or []
+    status = summary.get("status", "error")
+    if violations:
+        return "error", f"The independent check found {plural(len(violations), 'conflict')}."
+    if status in ("infeasible", "error"):
+        return "error", "No workable plan was found: every train is cancelled."
+    best = "The best possible plan" if status == "optimal" else "The best plan found"
+    return "success", f"{best}; checked independently: no conflicts."
+
+
 #: (key, label, +1 more is better / -1 less is better / 0 neutral, percent?)
 COMPARED = (
     ("trains_completed", "Trains completed", 1, False),
@@ -204,6 +258,9 @@ COMPARED = (
     ("trains_en_route", "En route at horizon end", 0, False),
     ("loads_total", "Loads delivered", 1, False),
     ("total_wait_min", "Total waiting (min)", -1, False),
+    ("total_departure_delay_min", "Late departures (min)", -1, False),
+    ("trains_departed_late", "Trains leaving late", -1, False),
+    ("total_delay_min", "Total delay (min)", -1, False),
     ("mean_cycle_min", "Mean trip time (min)", -1, False),
     ("objective", "Objective", -1, False),
     ("bound", "Bound", 0, False),
@@ -212,14 +269,22 @@ COMPARED = (
 )
 
 
-def comparison_rows(a: dict, b: dict) -> list[dict]:
-    """Rows of the what-if table: metric, A, B, change (B - A) and whether B is better.
+#: the solver's account of a plan, not the operation (left off a manager's slides)
+SOLVER_KEYS = frozenset({"objective", "bound", "gap", "total_s"})
+
+
+def comparison_rows(a: dict, b: dict, solver: bool = True) -> list[dict]:
+    """Rows of the what-if table: metric, A, B, change (B - A) and whether B is better
+    (`change_text` says so too, e.g. "−17.5 · B better"); `solver`: also the solver's
+    numbers (objective, bound, gap, solve time).
 
     a, b: a plan's KPIs merged with its solver summary (`plan_kpis(...) | summary`).
     """
     delta = kpi_delta(a, b)
     rows = []
     for key, label, sense, pct in COMPARED:
+        if key in SOLVER_KEYS and not solver:
+            continue
         va, vb = a.get(key), b.get(key)
         d = delta.get(key)
         k = 100.0 if pct else 1.0
@@ -247,7 +312,8 @@ def _row(label, va, vb, d, sense, k) -> dict:
         "better": better,
         "A_text": number_text(show(va)),
         "B_text": number_text(show(vb)),
-        "change_text": number_text(change, signed=True),
+        "change_text": number_text(change, signed=True)
+        + ("" if better is None else " · B better" if better else " · A better"),
     }
 
 
@@ -265,22 +331,30 @@ def number_text(v, signed: bool = False) -> str:
     return text.replace("-", "−")
 
 
-def plan_metrics(kpis: dict, summary: dict) -> list[tuple[str, str, str | None]]:
-    """(label, value, help) of the headline numbers of a plan: the operation first,
-    then the solver's account of it."""
+def plan_metrics(kpis: dict, summary: dict) -> tuple[list, list]:
+    """(label, value, help) of the headline numbers of a plan: the operation's, and
+    the solver's account of it (left out in presentation mode)."""
     violations = (summary.get("validation") or {}).get("violations") or []
     cycle = kpis.get("mean_cycle_min")
-    return [
+    late = kpis.get("trains_departed_late", 0)
+    operation = [
         ("Trains completed", f"{kpis['trains_completed']}", None),
         ("Cancelled", f"{kpis['trains_cancelled']}", "Trains the plan does not run at all"),
         ("En route", f"{kpis['trains_en_route']}", "Still running when the horizon ends"),
         ("Loads delivered", f"{kpis['loads_total']}", "Loading visits at the load-outs"),
-        ("Total waiting", f"{number_text(kpis['total_wait_min'])} min", None),
+        ("Total waiting", f"{number_text(kpis['total_wait_min'])} min", "On the way"),
+        (
+            "Late departures",
+            f"{number_text(kpis.get('total_departure_delay_min', 0.0))} min",
+            f"{plural(late, 'train')} leave after the requested time (minutes in all)",
+        ),
         (
             "Mean trip",
             "—" if cycle is None else f"{cycle:.0f} min",
             "Mean time from first departure to last arrival of the completed trains",
         ),
+    ]
+    solver = [
         ("Objective", _val(summary.get("objective")) or "—", "Weighted cost; lower is better"),
         ("Bound", _val(summary.get("bound")) or "—", "No plan can cost less than this"),
         ("Gap", _val(summary.get("gap"), pct=True) or "—", "How far from proven optimal"),
@@ -291,12 +365,32 @@ def plan_metrics(kpis: dict, summary: dict) -> list[tuple[str, str, str | None]]
             "An independent replay of the timetable against every rule",
         ),
     ]
+    return operation, solver
+
+
+#: train status words for people (`trains.csv` keeps its own)
+STATUS_TEXT = MappingProxyType(
+    {"completed": "completed", "cancelled": "cancelled", "en_route": "still running"}
+)
 
 
 def train_status_table(trains, kpis: dict, shift_start: datetime | None = None):
-    """Per train: status, finishing clock time and minutes waited."""
+    """Per train: status in words, first departure and how late it is, finishing
+    clock time and minutes waited on the way."""
     waits = kpis["wait_by_train"].set_index("train")["wait_min"]
-    out = trains[["train", "status"]].copy()
+    delays = kpis["departure_delay_by_train"].set_index("train")
+    out = trains[["train"]].copy()
+    out["status"] = [STATUS_TEXT.get(x, str(x).replace("_", " ")) for x in trains["status"]]
+
+    def delay_of(t, column):
+        v = delays[column].get(t) if t in delays.index else None
+        return None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
+
+    out["departs"] = [
+        "—" if (d := delay_of(t, "departs_min")) is None else fmt_time(d, shift_start)
+        for t in trains["train"]
+    ]
+    out["late_min"] = [delay_of(t, "delay_min") or 0.0 for t in trains["train"]]
     out["finishes"] = [
         "—" if f is None or math.isnan(float(f)) else fmt_time(float(f), shift_start)
         for f in trains["finish_min"]
@@ -318,14 +412,35 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
         )
     waits = kpis["wait_by_train"]
     total = kpis["total_wait_min"]
+    late = kpis.get("departure_delay_by_train")
+    late = late[late["delay_min"].fillna(0) > 1e-9] if late is not None else []
     if total > 0 and len(waits):
         worst = waits.loc[waits["wait_min"].idxmax()]
         out.append(
-            f"Waiting: **{number_text(total)} min** in all; most {worst['train']} "
+            f"Waiting on the way: **{number_text(total)} min** in all; most {worst['train']} "
             f"({number_text(worst['wait_min'])} min)."
         )
+    elif not len(late):
+        out.append("No train waits anywhere, and every train leaves on time.")
     else:
-        out.append("No train waits anywhere.")
+        out.append("No train waits on the way.")
+    if len(late):
+        who = sorted(late.itertuples(), key=lambda r: -r.delay_min)
+        out.append(
+            f"Late departures: **{plural(len(late), 'train')}, "
+            f"{number_text(float(late['delay_min'].sum()))} min** in all — "
+            + ", ".join(
+                f"{r.train} leaves {fmt_time(r.departs_min, shift_start)} "
+                f"({number_text(r.delay_min)} min late)"
+                if r.departs_min is not None and not math.isnan(r.departs_min)
+                else f"{r.train} has not left by "
+                f"{fmt_time(r.requested_min + r.delay_min, shift_start)} "
+                f"(at least {number_text(r.delay_min)} min late)"
+                for r in who[:5]
+            )
+            + ("…" if len(who) > 5 else "")
+            + "."
+        )
     loads = kpis.get("loads_by_loadout") or {}
     if loads:
         out.append("Loads: " + ", ".join(f"{lo} **{k}**" for lo, k in loads.items()) + ".")
@@ -334,3 +449,12 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
         if ids:
             out.append(f"{words}: **{', '.join(map(str, ids))}**.")
     return out
+
+
+def vary_words(message: str) -> str:
+    """A sweep's parameter problem as the Experiments page says it: the same facts
+    as the command line's message, without its `--vary` option talk."""
+    text = re.sub(r"^--vary(?: ('[^']*'))?: ", lambda m: f"{m[1]}: " if m[1] else "", message)
+    text = text.replace(" (give --vary once or twice)", "")
+    text = text.replace("expected WHAT=V1,V2,...", "write it as WHAT=V1,V2,…")
+    return f"Cannot run this experiment: {text}."
