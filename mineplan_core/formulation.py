@@ -98,13 +98,26 @@ class _Rows:
         return uniq
 
 
-def build_formulation(ts: TimeSpace) -> Formulation:
-    """Assemble every constraint family of the model (paper Section 4.4)."""
+@dataclass(frozen=True)
+class Taken:
+    """Capacity other trains already hold, per step (a model of only some trains, the
+    rest fixed: a neighbourhood of the search). Counts as the capacity rows count."""
+
+    groups: np.ndarray  # (place groups, steps) trains standing in each group
+    resources: np.ndarray  # (resources, steps) trains holding each resource
+
+
+def build_formulation(ts: TimeSpace, taken: Taken | None = None) -> Formulation:
+    """Assemble every constraint family of the model (paper Section 4.4).
+
+    With `taken`, the node and track capacities are what the other trains leave
+    (candidates those trains block outright are the caller's to remove first).
+    """
     rows = _Rows()
     add_leg_source(rows, ts)
     add_flow_conservation(rows, ts)
-    add_node_capacity(rows, ts)
-    add_track_capacity(rows, ts)
+    add_node_capacity(rows, ts, None if taken is None else taken.groups)
+    add_track_capacity(rows, ts, None if taken is None else taken.resources)
     y_link, y_step = add_direction_exclusion(rows, ts)
     add_leg_chaining(rows, ts)
     n = len(ts.cand) + len(y_link)
@@ -184,7 +197,7 @@ def _capacity_rows(rows: _Rows, ts, name, paper, keys, cols, cap_of_key) -> None
     rows.add(name, paper, keys[keep], cols[keep], np.ones(keep.sum()), -np.inf, cap_of_key(binding))
 
 
-def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
+def add_node_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = None) -> None:
     """sum_t sum_{(j, i) in Inb(i)} x^t <= cap(i) for every node i = (place, step).
 
     Paper: node capacity, with capacity 1. Here places are grouped (a station's
@@ -219,7 +232,7 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace) -> None:
         "4.4 node capacity",
         np.concatenate(keys),
         np.concatenate(cols),
-        lambda k: group_cap[k // n1],
+        lambda k: group_cap[k // n1] - (0 if taken is None else taken[k // n1, k % n1]),
     )
 
 
@@ -232,7 +245,7 @@ def _occupancy(ts: TimeSpace, movers: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return rep, q
 
 
-def add_track_capacity(rows: _Rows, ts: TimeSpace) -> None:
+def add_track_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = None) -> None:
     """sum_t sum_{(i'^k, j'^l) in Iden(r), k <= q-1, l >= q} x^t <= cap(r), all q, r.
 
     Paper: arc capacity over each link's identical-arc set, both directions in one
@@ -259,7 +272,8 @@ def add_track_capacity(rows: _Rows, ts: TimeSpace) -> None:
     res = pair_res[np.repeat(first, k) + offs]
     keys = res * n1 + q2
     _capacity_rows(
-        rows, ts, "track_capacity", "4.4 arc capacity", keys, rep2, lambda k: res_cap[k // n1]
+        rows, ts, "track_capacity", "4.4 arc capacity", keys, rep2,
+        lambda k: res_cap[k // n1] - (0 if taken is None else taken[k // n1, k % n1]),
     )
 
 

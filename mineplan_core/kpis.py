@@ -98,8 +98,9 @@ def departure_delays(
 
 
 def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) -> dict:
-    """Counts by status, loads per load-out, waiting (total and per train), departure
-    delays, mean cycle time.
+    """Counts by status, loads per load-out (and loads delivered: loadings that ran their
+    whole time within the plan), waiting (total and per train), departure delays,
+    mean cycle time.
 
     `mean_cycle_min` is the mean over completed trains of (last end - first start)
     of their schedule rows; None when no train completed. `total_delay_min` is all
@@ -111,6 +112,12 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
     loads_by = {lo: int((loads["resource"] == lo).sum()) for lo in loadouts}
     for extra in sorted(set(loads["resource"]) - set(loadouts)) if len(loads) else []:
         loads_by[extra] = int((loads["resource"] == extra).sum())
+    # a loading counts as delivered when it ran its whole loading time (not cut off)
+    loading = {n.id: n.loading_min for n in scenario.nodes if n.kind == "loadout"}
+    delivered = 0
+    if len(loads):
+        took = pd.to_numeric(loads["end_min"]) - pd.to_numeric(loads["start_min"])
+        delivered = int((took >= loads["resource"].map(loading) - 1e-6).sum())
     wait = wait_per_row(scenario, schedule)
     ids = list(dict.fromkeys([*trains["train"], *schedule["train"]]))
     per_train = wait.groupby(schedule["train"]).sum() if len(schedule) else pd.Series()
@@ -131,6 +138,7 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
         "trains_en_route": int(status.get("en_route", 0)),
         "loads_by_loadout": loads_by,
         "loads_total": int(sum(loads_by.values())),
+        "loads_delivered": delivered,
         "total_wait_min": float(wait.sum()),
         "wait_by_train": wait_by_train,
         "total_departure_delay_min": float(late.sum()),

@@ -147,6 +147,7 @@ def build_timespace(
     *,
     expansion: Expansion | None = None,
     windows: tuple[np.ndarray, np.ndarray] | None = None,
+    legs: list[int] | None = None,
 ) -> TimeSpace:
     """Candidate arcs per leg inside its windows.
 
@@ -154,7 +155,8 @@ def build_timespace(
     (None: no band, exact reachability only); `windows` = (lo, hi) per leg and
     place gives them explicitly (a trust region). `prune=False` is the raw model
     of the paper, every leg on every arc at every step. A prepared `expansion` of
-    the same scenario is reused, so rebuilding around a new plan is cheap.
+    the same scenario is reused, so rebuilding around a new plan is cheap. With
+    `legs`, only those legs get candidates (a neighbourhood of some trains).
     """
     band = None if band_min is None else math.ceil(band_min / s.time_step_min - 1e-9)
     if windows is None:
@@ -162,9 +164,8 @@ def build_timespace(
     exp = expansion if expansion is not None else expand(s, prune=prune)
     lo, hi = windows if windows is not None else band_windows(exp, band)
     lo = np.maximum(lo, exp.earliest)  # never earlier than a leg can be there
-    parts = [
-        _leg_candidates(exp, leg, lo[leg.index], hi[leg.index]) for leg in exp.legs
-    ]
+    chosen = exp.legs if legs is None else [exp.legs[i] for i in legs]
+    parts = [_leg_candidates(exp, leg, lo[leg.index], hi[leg.index]) for leg in chosen]
     return TimeSpace(
         scenario=s,
         net=exp.net,

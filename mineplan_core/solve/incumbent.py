@@ -33,6 +33,7 @@ class Incumbent:
         self.method = "none"
         self.bound = -float("inf")
         self.bound_kind = BoundKind.NONE
+        self.region_bound = -float("inf")  # the trust region's MIP bound (not the problem's)
         self.improvements: list[tuple[float, float]] = []
         self.rejected = 0  # cheaper plans the validator turned down (a bug if ever > 0)
         self.first_plan_s: float | None = None
@@ -55,8 +56,14 @@ class Incumbent:
         return True
 
     def raise_bound(self, bound: float, kind: BoundKind) -> None:
-        """A valid lower bound arrived: keep it if it is higher (never above the plan)."""
-        if np.isfinite(bound) and bound > self.bound + 1e-9:
+        """A lower bound arrived: keep it if it is higher (never above the plan). A bound
+        of the trust region holds inside the region only: it is kept apart, never
+        reported as the problem's bound."""
+        if not np.isfinite(bound):
+            return
+        if kind == BoundKind.REGION:
+            self.region_bound = max(self.region_bound, min(bound, self.objective))
+        elif bound > self.bound + 1e-9:
             self.bound, self.bound_kind = min(bound, self.objective), kind
 
     @property

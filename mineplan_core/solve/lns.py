@@ -23,9 +23,9 @@ import numpy as np
 
 from ..backends.highs import solve_highs
 from ..expansion import Expansion
-from ..formulation import LinearProgram, build_formulation
+from ..formulation import Taken, build_formulation
 from ..routes import CandidateLookup, Plan, Route, plan_cost, route_cost, routes_from_vector
-from ..timespace import build_timespace
+from ..timespace import CUT, MOVE, START, Adjustment, build_timespace
 from ..warmstart import directions_from_arcs
 from .occupancy import Occupancy
 from .params import SolveParams
@@ -48,8 +48,9 @@ class Local:
     def train_cost(self, k: int) -> float:
         return sum(route_cost(self.exp, self.plan[li]) for li in self.trains[k])
 
-    def replan(self, chosen: list[int], order: list[int]) -> bool:
-        """Re-plan trains `chosen` (indices into `trains`) in `order`; keep if cheaper."""
+    def replan(self, chosen: list[int], order: list[int], accept) -> bool:
+        """Re-plan trains `chosen` (indices into `trains`) in `order`; keep the result
+        when `accept(new total cost)` says so, else put the old routes back."""
         old = [self.plan[li] for k in chosen for li in self.trains[k]]
         old_cost = sum(route_cost(self.exp, r) for r in old)
         for r in old:
@@ -60,11 +61,11 @@ class Local:
             for r in routes:
                 self.occ.book(r)
             new += routes
-        new_cost = sum(route_cost(self.exp, r) for r in new)
-        if new_cost < old_cost - 1e-6:
+        total = self.cost + sum(route_cost(self.exp, r) for r in new) - old_cost
+        if accept(total):
             for r in new:
                 self.plan[r.leg] = r
-            self.cost += new_cost - old_cost
+            self.cost = total
             return True
         for r in new:
             self.occ.book(r, -1)
@@ -87,11 +88,46 @@ def start_steps(local: Local) -> np.ndarray:
     return np.array(out, dtype=float)
 
 
-def neighbourhood(local: Local, rng: np.random.Generator, size: int, alone: np.ndarray) -> list:
-    """Trains to take out together: around a delayed train, consecutive ones, or random."""
+#: how to choose the trains taken out, and the order they are put back in
+DESTROY = ("related", "consecutive", "platoon", "random", "suffix")
+REPAIR = ("random", "departure", "current", "batched", "shortest", "delayed", "weighted")
+
+
+class Operators:
+    """Adaptive choice of (destroy, repair) pairs, as in adaptive large-neighbourhood
+    search: a pair that found better plans is chosen more often. Scores are counted
+    in moves, so the choice is the same for a seed however fast the machine is."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.pairs = [(d, r) for d in DESTROY for r in REPAIR]
+        self.weight = np.ones(len(self.pairs))
+        self.score = np.zeros(len(self.pairs))
+        self.used = np.zeros(len(self.pairs))
+        self.moves = 0
+
+    def pick(self) -> int:
+        return int(self.rng.choice(len(self.pairs), p=self.weight / self.weight.sum()))
+
+    def reward(self, i: int, gain: float) -> None:
+        """gain: 3 a new best plan, 1 a better current plan, 0.3 kept, 0 rejected."""
+        self.score[i] += gain
+        self.used[i] += 1
+        self.moves += 1
+        if self.moves % 50 == 0:
+            seen = self.used > 0
+            self.weight[seen] = 0.7 * self.weight[seen] + 0.3 * (
+                0.05 + self.score[seen] / self.used[seen]
+            )
+            self.score[:] = 0
+            self.used[:] = 0
+
+
+def neighbourhood(local: Local, rng: np.random.Generator, size: int, alone: np.ndarray,
+                  kind: str) -> list[int]:  # fmt: skip
+    """Trains to take out together (indices into `local.trains`)."""
     n = len(local.trains)
     size = min(size, n)
-    kind = rng.choice(["related", "consecutive", "random"], p=[0.5, 0.3, 0.2])
     starts = start_steps(local)
     if kind == "random":
         return sorted(rng.choice(n, size=size, replace=False).tolist())
@@ -99,74 +135,130 @@ def neighbourhood(local: Local, rng: np.random.Generator, size: int, alone: np.n
         order = np.argsort(starts, kind="stable")
         first = int(rng.integers(0, max(1, n - size + 1)))
         return sorted(order[first : first + size].tolist())
+    if kind == "suffix":  # everybody from some moment on: a new order for the rest
+        order = np.argsort(starts, kind="stable")
+        first = int(rng.integers(0, max(1, n - 2)))
+        return sorted(order[first:].tolist())
+    if kind == "platoon":  # trains from one origin, one after another
+        origins = np.array([local.exp.legs[t[0]].origin for t in local.trains])
+        pick = origins == origins[int(rng.integers(0, n))]
+        same = np.flatnonzero(pick)[np.argsort(starts[pick], kind="stable")]
+        first = int(rng.integers(0, max(1, len(same) - size + 1)))
+        return sorted(same[first : first + size].tolist())
     weight = np.maximum(delays(local, alone), 0) + 1.0
     seed = int(rng.choice(n, p=weight / weight.sum()))
     near = np.argsort(np.abs(starts - starts[seed]), kind="stable")
     return sorted(near[:size].tolist())
 
 
-def recreate_order(local: Local, chosen: list[int], rng: np.random.Generator) -> list[int]:
-    """The order to put taken-out trains back: random, by departure, or latest first."""
-    starts = start_steps(local)
-    how = rng.choice(["random", "departure", "reverse"], p=[0.6, 0.2, 0.2])
+def _requested(local: Local, k: int) -> float:
+    return local.exp.legs[local.trains[k][0]].depart_min
+
+
+def recreate_order(local: Local, chosen: list[int], rng: np.random.Generator, how: str,
+                   alone: np.ndarray) -> list[int]:  # fmt: skip
+    """The order to put taken-out trains back."""
     if how == "random":
         return [chosen[i] for i in rng.permutation(len(chosen))]
-    by_start = sorted(chosen, key=lambda k: starts[k])
-    return by_start if how == "departure" else by_start[::-1]
+    if how == "departure":
+        return sorted(chosen, key=lambda k: (_requested(local, k), k))
+    if how == "current":
+        starts = start_steps(local)
+        return sorted(chosen, key=lambda k: (starts[k], k))
+    if how == "shortest":  # the train that costs least on its own first
+        return sorted(chosen, key=lambda k: (alone[k], k))
+    if how == "delayed":  # the most delayed train first
+        late = delays(local, alone)
+        return sorted(chosen, key=lambda k: (-late[k], k))
+    if how == "weighted":  # requested departure plus some of the train's own length
+        w = float(rng.choice([0.25, 0.5, 1.0, 2.0]))
+        return sorted(chosen, key=lambda k: (_requested(local, k) + w * alone[k], k))
+    # batched: by origin, in batches of k, each origin's trains by departure
+    k = int(rng.integers(2, 5))
+    streams: dict[int, list[int]] = {}
+    for t in recreate_order(local, chosen, rng, "departure", alone):
+        streams.setdefault(local.exp.legs[local.trains[t][0]].origin, []).append(t)
+    lanes = list(streams.values())
+    if rng.random() < 0.5:
+        lanes.reverse()
+    out: list[int] = []
+    for i in range(0, max(len(x) for x in lanes), k):
+        for lane in lanes:
+            out += lane[i : i + k]
+    return out
 
 
-class Region:
-    """The trust-region model around a plan, ready for neighbourhood MIPs."""
+def neighbourhood_mip(local: Local, chosen: list[int], delta: np.ndarray, params: SolveParams,
+                     time_s: float) -> bool:  # fmt: skip
+    """Re-solve trains `chosen` together as a MIP, everybody else fixed; True when the
+    plan got cheaper (and `local` now holds it).
 
-    def __init__(self, exp: Expansion, plan: Plan, delta: np.ndarray):
-        self.exp, self.delta = exp, delta
-        self.windows = region_windows(exp, plan, delta)
-        self.ts = build_timespace(exp.scenario, expansion=exp, windows=self.windows)
-        self.form = build_formulation(self.ts)
-        self.lookup = CandidateLookup(self.ts)
-        self.csc = self.form.matrix.tocsc()
-        self.csr = self.form.matrix.tocsr()
-        if not self.set_plan(plan):
-            raise ValueError("a plan is always inside the region built around it")
-
-    def set_plan(self, plan: Plan) -> bool:
-        """Make `plan` the point the neighbourhoods start from; False if outside."""
-        x = self.lookup.vector(plan)
-        if x is None:
+    The model holds only the chosen trains' candidates inside the trust region
+    around their routes, minus every candidate the fixed trains block, with the
+    capacity the fixed trains leave (`formulation.Taken`): tens of milliseconds to
+    build, however long the shift. `delta` (steps per leg) doubles for a leg whose
+    new route sits on the region's edge.
+    """
+    exp, occ = local.exp, local.occ
+    legs = sorted(li for k in chosen for li in local.trains[k])
+    old = [local.plan[li] for li in legs]
+    if time_s <= 0.01:
+        return False
+    for r in old:
+        occ.book(r, -1)
+    try:
+        windows = region_windows(exp, local.plan, delta)
+        ts = build_timespace(exp.scenario, expansion=exp, windows=windows, legs=legs)
+        ts = Adjustment(forbid=_blocked_candidates(ts, occ)).apply(ts)
+        form = build_formulation(ts, Taken(groups=occ.grp, resources=occ.res))
+        x = CandidateLookup(ts).vector(old)
+        if x is None:  # the old routes always fit around the others: a bug if not
             return False
-        full = np.zeros(self.form.n_vars)
-        full[: self.form.n_x] = x
-        full[self.form.n_x :] = directions_from_arcs(self.form, full)
-        self.x, self.ax = full, self.form.matrix @ full
-        return True
-
-    def sub_mip(self, legs: list[int], params: SolveParams, time_s: float) -> Plan | None:
-        """Re-solve with `legs` free and everything else fixed; the better plan, or None."""
-        form, c = self.form, self.ts.cand
-        cols = np.flatnonzero(np.isin(c.leg, legs))
-        if len(cols) == 0 or time_s <= 0.01:
-            return None
-        rows = np.unique(self.csc[:, cols].indices)
-        extra = self.csr[rows].indices
-        cols = np.union1d(cols, extra[extra >= form.n_x])  # their direction variables too
-        a = self.csc[:, cols][rows]
-        shift = self.ax[rows] - a @ self.x[cols]
-        lp = LinearProgram(a.tocsr(), form.cost[cols], form.row_lo[rows] - shift,
-                           form.row_hi[rows] - shift)  # fmt: skip
+        warm = np.zeros(form.n_vars)
+        warm[: form.n_x] = x
+        warm[form.n_x :] = directions_from_arcs(form, warm)
         res = solve_highs(
-            lp,
+            form,
             time_limit_s=time_s,
             threads=params.threads,
             seed=params.seed,
-            warm_start=self.x[cols],
+            warm_start=warm,
             options={"presolve": "off", "mip_max_nodes": params.sub_mip_nodes},
         )
-        if not res.has_solution or res.objective >= float(form.cost[cols] @ self.x[cols]) - 1e-6:
-            return None
-        full = self.x.copy()
-        full[cols] = np.round(res.x)
-        return routes_from_vector(self.ts, full)
+        if not res.has_solution or res.objective >= float(form.cost @ warm) - 1e-6:
+            return False
+        routes = routes_from_vector(ts, np.round(res.x))
+        new = [routes[li] for li in legs]
+        # the region grows where the new plan sits on its edge (bounded: 8 x)
+        grow = np.flatnonzero(at_edge(exp, routes, windows))
+        grow = grow[np.isin(grow, legs)]
+        delta[grow] = np.minimum(delta[grow] * 2, 8 * delta.min(initial=1))
+    finally:
+        for r in old:
+            occ.book(r)
+    for r in old:
+        occ.book(r, -1)
+    for r in new:
+        occ.book(r)
+        local.plan[r.leg] = r
+    local.cost = plan_cost(exp, local.plan)
+    return True
 
-    def edges(self, plan: Plan) -> np.ndarray:
-        """Per leg: does the plan sit on this region's edge?"""
-        return at_edge(self.exp, plan, self.windows)
+
+def _blocked_candidates(ts, occ: Occupancy) -> np.ndarray:
+    """Candidates the booked trains block outright (a move that would not fit)."""
+    c = ts.cand
+    out = np.zeros(len(c), dtype=bool)
+    for kind, cut in ((MOVE, False), (CUT, True)):
+        idx = np.flatnonzero(c.kind == kind)
+        if len(idx) == 0:
+            continue
+        arcs, pos = np.unique(c.arc[idx], return_inverse=True)
+        out[idx] = occ.blocked(arcs, cut=cut)[pos, c.t0[idx]]
+    starts = np.flatnonzero((c.kind == START) & np.array(
+        [ts.legs[int(leg)].is_first for leg in c.leg], dtype=bool))  # fmt: skip
+    for i in starts:
+        out[i] = occ.start_blocked(int(c.dst[i]))[int(c.t1[i])]
+    return out
+
+

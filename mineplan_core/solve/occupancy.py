@@ -95,17 +95,21 @@ class Occupancy:
         opposing = self.dir[:, :, ::-1] > 0  # a move in one direction is blocked by the other
         return res, grp_full, grp, prefix(opposing[:, :, 0]), prefix(opposing[:, :, 1])
 
-    def blocked(self, arcs: np.ndarray, cut: bool = False, prefix=None) -> np.ndarray:
-        """(len(arcs), n + 1): the move on arc a started at step t0 would not fit
-        (cut=True: the move the plan's end cuts off, held up to step n)."""
+    def blocked(
+        self, arcs: np.ndarray, cut: bool = False, prefix=None, upto: int | None = None
+    ) -> np.ndarray:
+        """(len(arcs), upto + 1): the move on arc a started at step t0 would not fit
+        (cut=True: the move the plan's end cuts off, held up to step n); start steps
+        0 .. upto (default: the plan's end)."""
         exp, n = self.exp, self.n
         net = exp.net
         res_p, grp_full, grp_p, fwd_p, back_p = prefix or self.full_prefix()
-        t0 = np.arange(n + 1)[None, :]
+        upto = n if upto is None else upto
+        t0 = np.arange(upto + 1)[None, :]
         d = net.arc_steps[arcs][:, None]
         t1 = np.minimum(t0 + d, n) if cut else np.minimum(t0 + d, n + 1)
         lo, hi = t0 + 1, t1 + 1  # steps (t0, t1] as prefix indices [t0 + 1, t1 + 1)
-        out = exp.closed[arcs].copy()
+        out = exp.closed[arcs, : upto + 1].copy()
         for k in range(self.arc_res.shape[1]):
             res = self.arc_res[arcs, k]
             has = res >= 0

@@ -39,6 +39,7 @@ class BoundKind(enum.StrEnum):
     UNCOUPLED = "uncoupled"  # every train alone: weak under congestion, instant
     LP = "lp"  # the LP relaxation of the whole model
     MIP = "mip"  # the MIP solver's own dual bound on the whole model
+    REGION = "trust region"  # the MIP's bound on the trust region: holds inside it only
     NONE = "none"
 
 
@@ -66,14 +67,22 @@ class SolveParams:
     trust_region_min: float = 15.0
     #: auto: a model this small is solved whole (it proves its optimum quickly)
     whole_model_vars: int = 60_000
-    #: auto: the LP bound of the whole model is computed beside the search up to this size
-    lp_bound_vars: int = 400_000
     #: large-neighbourhood search: trains re-planned at once, smallest and largest
-    lns_trains: tuple[int, int] = (2, 8)
+    lns_trains: tuple[int, int] = (2, 12)
+    #: a move is kept while the plan stays within this fraction above the best plan...
+    lns_threshold: float = 0.01
+    #: ...a threshold that halves every this many moves
+    lns_half_life: float = 400.0
+    #: back to the best plan after this many moves that found nothing better
+    lns_restart: int = 300
+    #: the share of moves that are neighbourhood MIPs at first (adapts to their success)
+    lns_mip_rate: float = 0.05
+    #: trains set free in one neighbourhood MIP at most
+    mip_trains: int = 4
     #: branch-and-bound nodes per neighbourhood MIP: a work limit, not a time limit,
     #: so a longer budget replays the shorter one's steps exactly (anytime, monotone)
     sub_mip_nodes: int = 300
-    sub_mip_time_s: float = 5.0
+    sub_mip_time_s: float = 3.0
 
     @classmethod
     def from_scenario(
@@ -147,6 +156,8 @@ class SolveSummary:
     total_s: float = 0.0
     first_plan_s: float = 0.0
     plan_end_min: float = 0.0
+    #: the best bound of the trust-region MIP: a plan at it is optimal within the region
+    region_bound: float | None = None
     rejected_plan: dict | None = None
     stages: list[StageRecord] = field(default_factory=list)
     #: (seconds since the start, objective) each time the plan improved

@@ -29,7 +29,7 @@ from .incumbent import Incumbent, Progress
 from .model_path import solve_on_model, valid_fallback
 from .params import KEEP, BoundKind, Method, SolveParams, SolveStatus, SolveSummary
 from .prioritised import prioritised_plan
-from .stages import Context
+from .stages import Context, RegionModel
 from .strategy import run_stages
 
 
@@ -47,6 +47,7 @@ class PlanResult:
     summary: dict
     x: np.ndarray | None = field(default=None, repr=False)
     timespace: TimeSpace | None = field(default=None, repr=False)
+    routes: list[Route] | None = field(default=None, repr=False)  # the plan as movements
 
     @property
     def schedule(self):
@@ -79,18 +80,21 @@ def plan_scenario(
     warm_start: np.ndarray | Callable[[Formulation], np.ndarray] | None = None,
     adjust: Callable[[TimeSpace], Adjustment] | None = None,
     on_progress: Progress | None = None,
+    params: SolveParams | None = None,
 ) -> PlanResult:
     """Solve a scenario with its solver settings (arguments override them).
 
     `band_min` overrides the delay band of the model of record (None: no band);
     `warm_start` is a 0/1 vector over that model's variables, or a function
     building one from it (online re-planning maps the last plan); `adjust` may
-    add costs to or forbid candidates before the model is built.
+    add costs to or forbid candidates before the model is built. `params` replaces
+    all of the settings at once (benchmarks and tuning).
     """
     t_start = time.perf_counter()
-    params = SolveParams.from_scenario(
-        scenario, time_limit_s=time_limit_s, method=method, band_min=band_min
-    )
+    if params is None:
+        params = SolveParams.from_scenario(
+            scenario, time_limit_s=time_limit_s, method=method, band_min=band_min
+        )
     say = on_progress or _noop
     deadline = t_start + params.time_limit_s
     route_based = params.method in (Method.AUTO, Method.HEURISTIC) and params.solver == "highs"
@@ -123,6 +127,11 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         say("fallback", f"the plan failed validation; publishing {method} instead",
             inc.objective, inc.bound, inc.gap)  # fmt: skip
     validate_s = time.perf_counter() - t_val
+    if ctx.model is None and params.method != Method.HEURISTIC:
+        # the model the search worked in: the trust region around the final plan
+        delta = np.full(len(exp.legs), ctx.base_delta, dtype=np.int64)
+        region = RegionModel(ctx, routes, delta)
+        ctx.model = (region.ts, region.form)
     ts, form = ctx.model if ctx.model is not None else (None, None)
     x = None
     if ts is not None:
@@ -153,6 +162,7 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         validate_s=validate_s,
         first_plan_s=inc.first_plan_s or 0.0,
         plan_end_min=scenario.plan_end_min,
+        region_bound=inc.region_bound if np.isfinite(inc.region_bound) else None,
         rejected_plan=rejected,
         stages=ctx.records,
         improvements=inc.improvements,
@@ -160,7 +170,7 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
     )
     summary.total_s = time.perf_counter() - t_start
     say("done", status.value, inc.objective, inc.bound, inc.gap)
-    return PlanResult(scenario, plan, report, summary.to_dict(), x, ts)
+    return PlanResult(scenario, plan, report, summary.to_dict(), x, ts, routes)
 
 
 def _route_fallback(exp) -> tuple[list[Route], str, Plan, ValidationReport]:

@@ -90,15 +90,37 @@ def plan_train(
     (default: from its earliest step to the plan's end); `step_costs` replaces
     the per-step cost of every space arc in the search (the objective of record
     is still the model's, see `route_cost`).
+
+    The search looks only so far ahead in time and widens its look-out until the
+    answer cannot be beaten by anything later: every step of a journey costs at
+    least `c_min`, so a path found for cost C within T steps of the train's
+    earliest start is optimal once c_min x T >= C.
     """
+    n = exp.n_steps
+    first = int(exp.e_start[legs[0]])
+    costs = exp.step_cost if step_costs is None else step_costs
+    w = exp.scenario.weights
+    c_min = min(float(costs.min(initial=np.inf)), w.beta * exp.scenario.time_step_min)
+    run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
+    span = int(3 * run + 30)
+    while True:
+        cap = min(n, first + span)
+        routes, cost = _plan_within(exp, legs, occ, windows, costs, cap)
+        if cap >= n or (c_min > 0 and cost <= c_min * (cap - first)):
+            return routes
+        span *= 2
+
+
+def _plan_within(exp, legs, occ, windows, base_cost, cap: int) -> tuple[Plan, float]:
+    """The cheapest routes that stay within steps 0 .. cap (and their search cost)."""
     net, n = exp.net, exp.n_steps
-    n1 = n + 1
+    n1 = cap + 1
     P = net.n_places
     per_leg = P * n1
     source, sink = len(legs) * per_leg, len(legs) * per_leg + 1
-    base_cost = exp.step_cost if step_costs is None else step_costs
     e = _Edges([], [], [], [], [], [], [], [])
     full = occ.full_prefix()
+    at_end = cap >= n  # the plan's end lies inside the look-out
 
     def node(k: int, place, t):
         return k * per_leg + np.asarray(place) * n1 + np.asarray(t)
@@ -106,6 +128,7 @@ def plan_train(
     for k, li in enumerate(legs):
         leg = exp.legs[li]
         lo, hi = _window(exp, windows, li)
+        hi = np.minimum(hi, cap)
         arcs = np.flatnonzero(exp.allowed[li])
         if len(arcs) == 0 and leg.origin != leg.dest:
             continue
@@ -117,33 +140,34 @@ def plan_train(
         tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
         # moves inside the plan
         inside = (t >= lo[u][:, None]) & (t <= hi[u][:, None])
-        ok = ~occ.blocked(arcs, prefix=full) & inside
-        ok &= t + d[:, None] <= np.minimum(hi[v], n)[:, None]
+        ok = ~occ.blocked(arcs, prefix=full, upto=cap) & inside
+        ok &= t + d[:, None] <= hi[v][:, None]
         ai, ti = np.nonzero(ok)
         e.add(node(k, u[ai], ti), node(k, v[ai], ti + d[ai]), cost[ai] + tie[ai] * d[ai], MOVE,
               li, arcs[ai], ti, u[ai])  # fmt: skip
         # moves the plan's end cuts off
-        ok = ~occ.blocked(arcs, cut=True, prefix=full) & inside
+        ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=cap) & inside
         ok &= (t < n) & (t + d[:, None] > n)
         ai, ti = np.nonzero(ok)
-        if len(ai):
+        if len(ai) and at_end:
             e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
                   ti, u[ai])  # fmt: skip
         # standing somewhere at the plan's end, or cancelled at a station
         places = np.flatnonzero(exp.reach[li] & (lo <= n) & (hi >= n))
         places = places[places != leg.dest]
-        if len(places):
+        if len(places) and at_end:
             e.add(node(k, places, n), sink, exp.horizon_cost(li, places), HORIZON, li, -1, n,
                   places)  # fmt: skip
         stations = [p for p in np.flatnonzero(exp.reach[li]) if net.places[p].kind == "station"]
         for p in stations:
-            ks = np.arange(max(lo[p], 0), min(hi[p], n) + 1)
+            ks = np.arange(max(lo[p], 0), hi[p] + 1)
             e.add(node(k, p, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, p)
         # arriving: the next leg starts where and when this one completes
-        ks = np.arange(max(lo[leg.dest], 0), min(hi[leg.dest], n) + 1)
+        ks = np.arange(max(lo[leg.dest], 0), hi[leg.dest] + 1)
         if k + 1 < len(legs):
             nxt = legs[k + 1]
             nlo, nhi = _window(exp, windows, nxt)
+            nhi = np.minimum(nhi, cap)
             origin = exp.legs[nxt].origin
             ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
             e.add(node(k, leg.dest, ks), node(k + 1, origin, ks), 0.0, COMPLETE, li, -1, ks,
@@ -153,7 +177,7 @@ def plan_train(
     first = legs[0]
     origin = exp.legs[first].origin
     lo0, hi0 = _window(exp, windows, first)
-    ks = np.arange(max(int(exp.e_start[first]), lo0[origin]), min(hi0[origin], n) + 1)
+    ks = np.arange(max(int(exp.e_start[first]), lo0[origin]), min(hi0[origin], cap) + 1)
     ks = ks[~occ.start_blocked(origin)[ks]]
     e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
     e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
@@ -168,7 +192,7 @@ def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
     return np.maximum(windows[0][li], exp.earliest[li]), windows[1][li]
 
 
-def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int) -> Plan:
+def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int):
     """Dijkstra from source to sink; the edges on the path, read back into routes."""
     # one edge per (u, v): the cheapest (parallel arcs, several ways to the sink)
     key = E["u"] * n_nodes + E["v"]
@@ -177,7 +201,7 @@ def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int) -
     first = np.r_[True, ks[1:] != ks[:-1]]
     pick, ks = order[first], ks[first]
     g = csr_matrix((E["cost"][pick], (E["u"][pick], E["v"][pick])), shape=(n_nodes, n_nodes))
-    _, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
+    dist, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
     nodes, at = [sink], sink
     while at != source:
         at = pred[at]
@@ -186,7 +210,7 @@ def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int) -
         nodes.append(at)
     nodes = np.array(nodes[::-1], dtype=np.int64)
     chosen = pick[np.searchsorted(ks, nodes[:-1] * n_nodes + nodes[1:])]
-    return _routes(exp, legs, E, chosen.tolist())
+    return _routes(exp, legs, E, chosen.tolist()), float(dist[sink])
 
 
 def _routes(exp, legs, E, chosen: list[int]) -> Plan:

@@ -7,6 +7,8 @@ has passed. The strategy (`strategy.py`) is a flat list of them.
 
 from __future__ import annotations
 
+import os
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -14,17 +16,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..backends import SolveResult
-from ..backends.highs import race_highs, solve_highs
+from ..backends.highs import solve_highs
 from ..expansion import Expansion
 from ..formulation import Formulation, build_formulation
 from ..routes import CandidateLookup, Plan, plan_cost, routes_from_vector
 from ..timespace import TimeSpace, build_timespace
 from ..warmstart import directions_from_arcs
 from .incumbent import Incumbent, Progress
-from .lns import Local, Region, neighbourhood, recreate_order
+from .lns import Local, Operators, neighbourhood, neighbourhood_mip, recreate_order
 from .occupancy import Occupancy
 from .params import BoundKind, SolveParams, StageRecord
-from .prioritised import departure_order, plan_train, prioritised_plan, trains_of
+from .prioritised import plan_train, prioritised_plan, trains_of
+from .region import region_windows
 
 
 @dataclass
@@ -46,6 +49,8 @@ class Context:
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.params.seed)
         self.alone = np.zeros(len(trains_of(self.exp)))
+        step = self.exp.scenario.time_step_min
+        self.base_delta = max(1, int(np.ceil(self.params.trust_region_min / step - 1e-9)))
 
     def left(self, deadline: float) -> float:
         return deadline - time.perf_counter()
@@ -67,93 +72,113 @@ def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
 
-def batch_orders(exp: Expansion) -> list[list[list[int]]]:
-    """Priority orders that let trains from one place run in batches of k (k = 2, 3, 4, 6),
-    each place's trains in departure order: on a single track a batch running one way
-    behind each other crosses the opposing trains once instead of once per train."""
-    base = departure_order(exp)
-    by_origin: dict[int, list[list[int]]] = {}
-    for legs in base:
-        by_origin.setdefault(exp.legs[legs[0]].origin, []).append(legs)
-    streams = list(by_origin.values())
+def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
+    """Priority orders worth trying on a congested line, the most promising first.
+
+    Short journeys first within spans of requested departure (a train that is done
+    soon frees the line for everybody: shortest-job-first, the rule that minimises
+    total time on one machine), departure plus some of the journey's own length,
+    and trains from one place in batches of k (a batch running one way behind each
+    other crosses the opposing trains once instead of once per train).
+    """
+    trains = trains_of(exp)
+    dep = np.array([exp.legs[t[0]].depart_min for t in trains])
+    idx = np.arange(len(trains))
     orders = []
-    for k in (2, 3, 4, 6):
+    for span in (120.0, 240.0, 60.0):
+        orders.append(np.lexsort((idx, alone, dep // span)))
+    for w in (0.5, 0.25, 1.0, 2.0):
+        orders.append(np.lexsort((idx, dep + w * alone)))
+    orders.append(np.lexsort((idx, alone)))
+    by_origin: dict[int, list[int]] = {}
+    for k in np.lexsort((idx, dep)):
+        by_origin.setdefault(exp.legs[trains[k][0]].origin, []).append(int(k))
+    streams = list(by_origin.values())
+    for batch in (2, 4, 3, 6):
         for first in range(min(2, len(streams))):
             turn = streams[first:] + streams[:first]
             order = []
-            for i in range(0, max(len(s) for s in turn), k):
-                for s in turn:
-                    order += s[i : i + k]
-            orders.append(order)
-    return orders
+            for i in range(0, max(len(s) for s in turn), batch):
+                for lane in turn:
+                    order += lane[i : i + batch]
+            orders.append(np.array(order))
+    return [[trains[int(k)] for k in order] for order in orders]
 
 
 def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
-    """Prioritised planning again in other priority orders (batches by origin)."""
+    """Prioritised planning again in other priority orders (`priority_orders`)."""
     t0 = time.perf_counter()
-    for order in batch_orders(ctx.exp):
+    for order in priority_orders(ctx.exp, ctx.alone):
         if ctx.done(deadline):
             break
-        inc.offer(prioritised_plan(ctx.exp, order), "prioritised planning, batched order")
+        inc.offer(prioritised_plan(ctx.exp, order), "prioritised planning, another order")
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
 
 def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Large-neighbourhood search until the deadline (see `lns.py`): mostly ruin and
-    recreate; now and then a neighbourhood MIP in the trust region around the plan."""
+    recreate; now and then a neighbourhood MIP in the trust region around the plan.
+
+    A move is kept when the plan stays within a threshold of the best plan known
+    (record-to-record travel: the search may cross a ridge to a better valley);
+    the threshold halves every `lns_half_life` moves, and the search returns to the
+    best plan after `lns_restart` moves that found nothing better. Only better
+    plans reach the incumbent.
+    """
     p = ctx.params
     exp = ctx.exp
     local = Local(exp, inc.plan)
     lo, hi = p.lns_trains
     size = lo
-    base = max(1, int(np.ceil(p.trust_region_min / exp.scenario.time_step_min - 1e-9)))
-    delta = np.full(len(exp.legs), base, dtype=np.int64)
-    region: Region | None = None
-    fails, mip_rate = 0, 0.1
+    delta = np.full(len(exp.legs), ctx.base_delta, dtype=np.int64)
+    fails, mip_rate, since_best, moves = 0, p.lns_mip_rate, 0, 0
+
+    def accept(total: float) -> bool:
+        slack = p.lns_threshold * 0.5 ** (moves / p.lns_half_life)
+        return total < local.cost - 1e-6 or total <= inc.objective * (1 + slack)
+
+    ops = Operators(ctx.rng)
     while not ctx.done(deadline):
-        chosen = neighbourhood(local, ctx.rng, size, ctx.alone)
+        moves += 1
+        op = ops.pick()
+        destroy, repair = ops.pairs[op]
+        chosen = neighbourhood(local, ctx.rng, size, ctx.alone, destroy)
+        before = local.cost
         if ctx.rng.random() >= mip_rate:
-            improved = local.replan(chosen, recreate_order(local, chosen, ctx.rng))
-            if improved:
-                inc.offer(local.plan, "large-neighbourhood search (ruin and recreate)")
+            order = recreate_order(local, chosen, ctx.rng, repair, ctx.alone)
+            kept = local.replan(chosen, order, accept)
         else:
-            region = _region_for(ctx, local.plan, region, delta, base)
-            legs = [li for k in chosen for li in local.trains[k]]
+            # a few trains: a neighbourhood MIP grows fast with every train set free
             t0 = time.perf_counter()
-            new = region.sub_mip(legs, p, min(p.sub_mip_time_s, ctx.left(deadline)))
+            kept = neighbourhood_mip(local, chosen[: p.mip_trains], delta, p,
+                                     min(p.sub_mip_time_s, ctx.left(deadline)))  # fmt: skip
             ctx.timings["solve_s"] += time.perf_counter() - t0
-            improved = new is not None and plan_cost(exp, new) < local.cost - 1e-6
-            if improved:
-                local = Local(exp, new)
-                inc.offer(local.plan, "large-neighbourhood search (neighbourhood MIP)")
-                region.set_plan(local.plan)
-            mip_rate = min(0.5, mip_rate * 1.5) if improved else max(0.05, mip_rate * 0.9)
+            mip_rate = min(0.5, mip_rate * 1.5) if kept else max(0.01, mip_rate * 0.9)
+        improved = local.cost < before - 1e-6
+        best = local.cost < inc.objective - 1e-6 and inc.offer(
+            local.plan, "large-neighbourhood search", local.cost)  # fmt: skip
+        ops.reward(op, 3.0 if best else 1.0 if improved else 0.3 if kept else 0.0)
+        since_best = 0 if best else since_best + 1
+        if since_best >= p.lns_restart:  # back to the best plan known
+            local, since_best = Local(exp, inc.plan), 0
         if improved:
             fails, size = 0, max(lo, size - 1)
         else:
             fails += 1
             if fails % 8 == 0:
                 size = lo + (size - lo + 1) % (hi - lo + 1)  # sizes cycle lo .. hi
-
-
-def _region_for(ctx: Context, plan: Plan, region: Region | None, delta, base) -> Region:
-    """The trust region holding `plan`: the current one if it still does, else a new one
-    around it (legs that sat on the old edge get twice the room)."""
-    if region is not None and region.set_plan(plan):
-        return region
-    if region is not None:
-        grow = region.edges(plan)
-        delta[grow] = np.minimum(delta[grow] * 2, 8 * base)
-    t0 = time.perf_counter()
-    region = Region(ctx.exp, plan, delta)
-    ctx.model = (region.ts, region.form)
-    ctx.timings["handoff_s"] += time.perf_counter() - t0
-    return region
+        if os.environ.get("MINEPLAN_DEBUG_LNS") and (best or moves % 500 == 0):
+            print(moves, f"{time.perf_counter() - ctx.t_start:.1f}s", ops.pairs[op], size,
+                  local.cost, inc.objective,
+                  file=sys.stderr)  # fmt: skip
 
 
 class WholeModel:
     """The whole model (exact reachability, no band): solved by HiGHS from the plan,
     beside the search on the second core or as the last stage."""
+
+    bound_kind = BoundKind.MIP
+    label = "mip (HiGHS, whole model)"
 
     def __init__(self, ctx: Context):
         self.ctx = ctx
@@ -170,17 +195,16 @@ class WholeModel:
         full[self.form.n_x :] = directions_from_arcs(self.form, full)
         return full
 
-    def solve(self, plan: Plan, deadline: float, race: bool) -> None:
+    def solve(self, plan: Plan, deadline: float) -> None:
         p, ctx = self.ctx.params, self.ctx
-        warm = self.warm(plan)
-        limit = max(0.05, deadline - time.perf_counter())
-        kw = {"time_limit_s": limit, "mip_rel_gap": p.mip_rel_gap, "threads": p.threads}
-        if race:  # HiGHS from scratch and from the plan, the first to prove stops both
-            variants = [{"seed": p.seed}, {"seed": p.seed + 1, "warm_start": warm,
-                                           "options": {"mip_allow_restart": False}}]  # fmt: skip
-            res = race_highs(self.form, variants, **kw)
-        else:
-            res = solve_highs(self.form, seed=p.seed, warm_start=warm, **kw)
+        res = solve_highs(
+            self.form,
+            time_limit_s=max(0.05, deadline - time.perf_counter()),
+            mip_rel_gap=p.mip_rel_gap,
+            threads=p.threads,
+            seed=p.seed,
+            warm_start=self.warm(plan),
+        )
         ctx.timings["handoff_s"] += res.handoff_s
         ctx.timings["solve_s"] += res.solve_s
         self.result = res
@@ -190,8 +214,23 @@ class WholeModel:
         if res is None:
             return
         if res.has_solution:
-            inc.offer(routes_from_vector(self.ts, res.x), "mip (HiGHS, whole model)")
-        inc.raise_bound(res.bound, BoundKind.MIP)
+            inc.offer(routes_from_vector(self.ts, res.x), self.label)
+        inc.raise_bound(res.bound, self.bound_kind)
+
+
+class RegionModel(WholeModel):
+    """The trust region around a plan, solved whole by HiGHS: a bound (and a proof)
+    that holds inside the region only."""
+
+    bound_kind = BoundKind.REGION
+    label = "mip (HiGHS, trust region)"
+
+    def __init__(self, ctx: Context, plan: Plan, delta: np.ndarray):
+        self.ctx = ctx
+        windows = region_windows(ctx.exp, plan, delta)
+        self.ts = build_timespace(ctx.exp.scenario, expansion=ctx.exp, windows=windows)
+        self.form = build_formulation(self.ts)
+        self.result = None
 
 
 def whole_model(ctx: Context, inc: Incumbent, deadline: float) -> None:
@@ -200,21 +239,8 @@ def whole_model(ctx: Context, inc: Incumbent, deadline: float) -> None:
     ctx.model = (whole.ts, whole.form)
     ctx.say("mip", f"whole model ({whole.form.n_vars} variables) from the best plan",
             inc.objective, inc.bound, inc.gap)  # fmt: skip
-    whole.solve(inc.plan, deadline, race=False)
+    whole.solve(inc.plan, deadline)
     whole.offer_to(inc)
-
-
-def lp_bound(ctx: Context, deadline: float) -> SolveResult:
-    """The LP relaxation of the whole model, for a bound (interior point, no crossover)."""
-    ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
-    form = build_formulation(ts)
-    return solve_highs(
-        form,
-        time_limit_s=max(0.05, deadline - time.perf_counter()),
-        relax=True,
-        threads=ctx.params.threads,
-        options={"solver": "ipm", "run_crossover": "off"},
-    )
 
 
 def exact_size(exp: Expansion) -> int:

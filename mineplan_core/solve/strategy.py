@@ -4,18 +4,21 @@ Method auto, read top to bottom:
 
 1. `first_plan` — prioritised planning in departure order (tens of milliseconds
    to a second): the answer of last resort and every stage's starting point;
-2. `better_orders` — the same in batched priority orders (trains from one place
-   running behind each other), often far better on a congested single track;
-3. a small whole model (at most `whole_model_vars` candidates): HiGHS on the whole
-   model, beside the search on the second core when `parallel`, else last;
-4. `neighbourhoods` — large-neighbourhood search until the deadline, on a model
-   that follows the plan (the trust region), never on the whole shift's model;
-   beside it, on the second core, the LP bound of the whole model when it is
-   small enough to matter (`lp_bound_vars`).
+2. `better_orders` — the same in other priority orders (short journeys first,
+   batches from one place), often far better on a congested single track;
+3. `neighbourhoods` — large-neighbourhood search until the deadline, on models
+   that follow the plan (the trust region), never on the whole shift's model;
+4. beside it on the second core (`parallel`), one of:
+   * a small whole model (at most `whole_model_vars` candidates): HiGHS on it from
+     the best plan — it proves the optimum;
+   * a shift whose plan is already near its uncoupled bound (an easy shift):
+     HiGHS on the trust region around the plan — a proof there holds in the region;
+   * a congested shift: a second search with another seed, in its own process.
+   Without a second core, a small whole model gets the second half of the time.
 
-Everything the search does is counted in moves, not seconds, and the parallel
-work only ever adds a better plan or a bound at the end: the objective after a
-budget T is never worse than after a shorter one (same seed).
+Everything a search does is counted in moves, not seconds, and the second core's
+result is offered only when it ends: the objective after a budget T is never
+worse than after a shorter one (same seed).
 """
 
 from __future__ import annotations
@@ -23,25 +26,34 @@ from __future__ import annotations
 import threading
 import time
 
+import numpy as np
+
+from ..backends import relative_gap
+from .elsewhere import Elsewhere
 from .incumbent import Incumbent
-from .params import BoundKind, Method, StageRecord
+from .params import Method, StageRecord
 from .stages import (
     Context,
+    RegionModel,
     WholeModel,
     better_orders,
     exact_size,
     first_plan,
-    lp_bound,
     neighbourhoods,
     whole_model,
 )
 
+#: a shift whose plan is within this of the uncoupled bound is easy: its trains
+#: barely wait for each other, and a MIP proves more than a second search finds
+EASY_GAP = 0.10
+#: a second search process needs about this long to start (imports) before it helps
+PROCESS_START_S = 4.0
+
 
 def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Run the method's stages into `inc` until `deadline` (the route-based path)."""
-    method = ctx.params.method
     _stage(ctx, inc, deadline, first_plan)
-    if method == Method.HEURISTIC:
+    if ctx.params.method == Method.HEURISTIC:
         return
     _stage(ctx, inc, deadline, better_orders)
     if ctx.done(deadline) or inc.proven(ctx.params.mip_rel_gap):
@@ -52,10 +64,17 @@ def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
         _stage(ctx, inc, half, neighbourhoods)
         _stage(ctx, inc, deadline, whole_model)
         return
-    beside = _beside(ctx, inc, deadline, small)
+    beside = None
+    if ctx.params.parallel:
+        if small:
+            beside = _MipBeside(ctx, inc, deadline, whole=True)
+        elif relative_gap(inc.objective, inc.bound) <= EASY_GAP:
+            beside = _MipBeside(ctx, inc, deadline, whole=False)
+        elif ctx.left(deadline) >= PROCESS_START_S:
+            beside = _SearchBeside(ctx, deadline)
     _stage(ctx, inc, deadline, neighbourhoods)
     if beside is not None:
-        beside.join()
+        beside.join(inc)
 
 
 def _stage(ctx: Context, inc: Incumbent, deadline: float, stage) -> None:
@@ -67,49 +86,53 @@ def _stage(ctx: Context, inc: Incumbent, deadline: float, stage) -> None:
                                    inc.objective, improved))  # fmt: skip
 
 
-def _beside(ctx: Context, inc: Incumbent, deadline: float, small: bool):
-    """Start the second core's work: the whole small model's MIP, or the LP bound."""
-    if not ctx.params.parallel:
-        return None
-    plan = inc.plan
+class _MipBeside:
+    """HiGHS on the whole model or the trust region, from the best plan, in a thread
+    (highspy releases the interpreter while it solves); a proof stops the search."""
 
-    def whole() -> None:
-        w = WholeModel(ctx)
-        w.solve(plan, deadline, race=False)
-        # offered at the end only, so the search beside it never sees it mid-way
-        # (the search stays the same for a seed, however fast this thread is)
-        results.append(w)
-        if w.result is not None and w.result.status == "optimal":
-            ctx.stop.set()
+    def __init__(self, ctx: Context, inc: Incumbent, deadline: float, whole: bool):
+        self.ctx, self.whole, self.done = ctx, whole, []
+        plan = inc.plan
 
-    def bound() -> None:
-        t0 = time.perf_counter()
-        res = lp_bound(ctx, deadline)
-        ctx.timings["lp_s"] += time.perf_counter() - t0
-        if res.status == "optimal":
-            lp_bounds.append(res.objective)
+        def work() -> None:
+            if whole:
+                model = WholeModel(ctx)
+            else:
+                delta = np.full(len(ctx.exp.legs), ctx.base_delta, dtype=np.int64)
+                model = RegionModel(ctx, plan, delta)
+            model.solve(plan, deadline)
+            self.done.append(model)
+            if model.result is not None and model.result.status == "optimal":
+                ctx.stop.set()
 
-    results: list[WholeModel] = []
-    lp_bounds: list[float] = []
-    if small:
-        target = whole
-    elif exact_size(ctx.exp) <= ctx.params.lp_bound_vars:
-        target = bound
-    else:
-        return None
-    thread = threading.Thread(target=target, name="mineplan-second-core", daemon=True)
-    thread.start()
+        self.thread = threading.Thread(target=work, name="mineplan-second-core", daemon=True)
+        self.thread.start()
 
-    class _Join:
-        def join(self) -> None:
-            thread.join()
-            for w in results:
-                w.offer_to(inc)
-                ctx.model = (w.ts, w.form)
-            for b in lp_bounds:
-                inc.raise_bound(b, BoundKind.LP)
-            ctx.records.append(StageRecord("second core: " + target.__name__,
-                                           round(time.perf_counter() - ctx.t_start, 3),
-                                           inc.objective))  # fmt: skip
+    def join(self, inc: Incumbent) -> None:
+        self.thread.join()
+        for model in self.done:
+            model.offer_to(inc)
+            self.ctx.model = (model.ts, model.form)
+        name = "whole model" if self.whole else "trust region"
+        self.ctx.records.append(StageRecord(f"second core: MIP on the {name}",
+                                            round(time.perf_counter() - self.ctx.t_start, 3),
+                                            inc.objective))  # fmt: skip
 
-    return _Join()
+
+class _SearchBeside:
+    """A second search (another seed) in its own process, for the second core."""
+
+    def __init__(self, ctx: Context, deadline: float):
+        self.ctx = ctx
+        p = ctx.params
+        until = time.time() + ctx.left(deadline) - 0.3  # back in time to be offered
+        child = p.replace(seed=p.seed + 1, parallel=False)
+        self.child = Elsewhere(ctx.exp.scenario.to_json(), child, until)
+
+    def join(self, inc: Incumbent) -> None:
+        routes = self.child.result(timeout=5.0)
+        if routes is not None:
+            inc.offer(routes, "large-neighbourhood search (second core, another seed)")
+        self.ctx.records.append(StageRecord("second core: search with another seed",
+                                            round(time.perf_counter() - self.ctx.t_start, 3),
+                                            inc.objective))  # fmt: skip
