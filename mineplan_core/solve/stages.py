@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..backends import SolveResult
+from ..backends import SolveResult, relative_gap
 from ..backends.highs import solve_highs
 from ..expansion import Expansion
 from ..formulation import Formulation, build_formulation
@@ -41,6 +41,11 @@ class Context:
     rng: np.random.Generator = field(init=False)
     alone: np.ndarray = field(init=False)  # per train: its cost alone on the railway
     stop: threading.Event = field(default_factory=threading.Event)
+    #: a global lower bound found beside the search (the whole model's LP): set by the
+    #: second core's thread, read by the search to stop once its plan is proven
+    beside_bound: float = -float("inf")
+    #: the search's best objective so far, for the second core to see it is proven
+    best_objective: float = float("inf")
     model: tuple[TimeSpace, Formulation] | None = None  # the last model built
     timings: dict = field(default_factory=lambda: dict.fromkeys(
         ("heuristic_s", "lp_s", "handoff_s", "solve_s"), 0.0))  # fmt: skip
@@ -51,6 +56,10 @@ class Context:
         self.alone = np.zeros(len(trains_of(self.exp)))
         step = self.exp.scenario.time_step_min
         self.base_delta = max(1, int(np.ceil(self.params.trust_region_min / step - 1e-9)))
+
+    def proven(self, objective: float) -> bool:
+        """Does a lower bound found beside the search prove `objective` optimal?"""
+        return relative_gap(objective, self.beside_bound) <= self.params.mip_rel_gap + 1e-9
 
     def left(self, deadline: float) -> float:
         return deadline - time.perf_counter()
@@ -69,6 +78,7 @@ def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))
                           for legs in trains_of(ctx.exp)])  # fmt: skip
     inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
+    ctx.best_objective = inc.objective
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
 
@@ -112,6 +122,7 @@ def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
         if ctx.done(deadline):
             break
         inc.offer(prioritised_plan(ctx.exp, order), "prioritised planning, another order")
+    ctx.best_objective = inc.objective
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
 
@@ -138,7 +149,7 @@ def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
         return total < local.cost - 1e-6 or total <= inc.objective * (1 + slack)
 
     ops = Operators(ctx.rng)
-    while not ctx.done(deadline):
+    while not ctx.done(deadline) and not ctx.proven(inc.objective):
         moves += 1
         op = ops.pick()
         destroy, repair = ops.pairs[op]
@@ -157,6 +168,7 @@ def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
         improved = local.cost < before - 1e-6
         best = local.cost < inc.objective - 1e-6 and inc.offer(
             local.plan, "large-neighbourhood search", local.cost)  # fmt: skip
+        ctx.best_objective = inc.objective
         ops.reward(op, 3.0 if best else 1.0 if improved else 0.3 if kept else 0.0)
         since_best = 0 if best else since_best + 1
         if since_best >= p.lns_restart:  # back to the best plan known
@@ -177,8 +189,12 @@ class WholeModel:
     """The whole model (exact reachability, no band): solved by HiGHS from the plan,
     beside the search on the second core or as the last stage."""
 
-    bound_kind = BoundKind.MIP
+    bound_kind, lp_kind = BoundKind.MIP, BoundKind.LP
     label = "mip (HiGHS, whole model)"
+    lp_bound: float | None = None
+    highs = None  # the running HiGHS, to cancel
+    cancelled = False
+    lock = threading.Lock()
 
     def __init__(self, ctx: Context):
         self.ctx = ctx
@@ -196,20 +212,57 @@ class WholeModel:
         return full
 
     def solve(self, plan: Plan, deadline: float) -> None:
+        """The LP relaxation first (its bound often proves the plan optimal at once on
+        an easy shift), then the MIP from the plan until the deadline."""
         p, ctx = self.ctx.params, self.ctx
+        left = max(0.05, deadline - time.perf_counter())
+        if self.lp_kind != BoundKind.REGION and np.isfinite(ctx.beside_bound):
+            lp = SolveResult("optimal", None, ctx.beside_bound, ctx.beside_bound, 0.0, 0.0)
+        else:  # not solved before the search began
+            lp = solve_highs(self.form, time_limit_s=left, relax=True, threads=p.threads)
+            ctx.timings["lp_s"] += lp.solve_s
+            ctx.timings["handoff_s"] += lp.handoff_s
+        warm = self.warm(plan)
+        objective = float(self.form.cost @ warm) if warm is not None else float("inf")
+        if lp.status == "optimal":
+            self.lp_bound = lp.objective
+            if self.lp_kind != BoundKind.REGION:
+                ctx.beside_bound = lp.objective
+            # proven already (the search beside may have found the optimum meanwhile):
+            # no MIP to run, its root alone can take seconds to interrupt
+            best = min(objective, ctx.best_objective)
+            if relative_gap(best, lp.objective) <= p.mip_rel_gap + 1e-9:
+                self.result = SolveResult("optimal", None, best, lp.objective, 0.0, 0.0)
+                return
         res = solve_highs(
             self.form,
             time_limit_s=max(0.05, deadline - time.perf_counter()),
             mip_rel_gap=p.mip_rel_gap,
             threads=p.threads,
             seed=p.seed,
-            warm_start=self.warm(plan),
+            warm_start=warm,
+            on_start=self._started,
         )
         ctx.timings["handoff_s"] += res.handoff_s
         ctx.timings["solve_s"] += res.solve_s
         self.result = res
 
+    def _started(self, highs) -> None:
+        with self.lock:
+            self.highs = highs
+            if self.cancelled:
+                highs.cancelSolve()
+
+    def cancel(self) -> None:
+        """Stop the MIP now (the search beside it proved its plan optimal)."""
+        with self.lock:
+            self.cancelled = True
+            if self.highs is not None:
+                self.highs.cancelSolve()
+
     def offer_to(self, inc: Incumbent) -> None:
+        if self.lp_bound is not None:
+            inc.raise_bound(self.lp_bound, self.lp_kind)
         res = self.result
         if res is None:
             return
@@ -222,7 +275,7 @@ class RegionModel(WholeModel):
     """The trust region around a plan, solved whole by HiGHS: a bound (and a proof)
     that holds inside the region only."""
 
-    bound_kind = BoundKind.REGION
+    bound_kind = lp_kind = BoundKind.REGION
     label = "mip (HiGHS, trust region)"
 
     def __init__(self, ctx: Context, plan: Plan, delta: np.ndarray):
@@ -231,6 +284,17 @@ class RegionModel(WholeModel):
         self.ts = build_timespace(ctx.exp.scenario, expansion=ctx.exp, windows=windows)
         self.form = build_formulation(self.ts)
         self.result = None
+
+
+def lp_bound(ctx: Context, inc: Incumbent, deadline: float) -> None:
+    """The LP relaxation of a small whole model: a global bound in milliseconds."""
+    ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
+    lp = solve_highs(build_formulation(ts), time_limit_s=max(0.05, ctx.left(deadline)),
+                     relax=True, threads=ctx.params.threads)  # fmt: skip
+    ctx.timings["lp_s"] += lp.solve_s
+    if lp.status == "optimal":
+        inc.raise_bound(lp.objective, BoundKind.LP)
+        ctx.beside_bound = max(ctx.beside_bound, lp.objective)
 
 
 def whole_model(ctx: Context, inc: Incumbent, deadline: float) -> None:

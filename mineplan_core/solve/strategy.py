@@ -39,6 +39,7 @@ from .stages import (
     better_orders,
     exact_size,
     first_plan,
+    lp_bound,
     neighbourhoods,
     whole_model,
 )
@@ -55,10 +56,14 @@ def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
     _stage(ctx, inc, deadline, first_plan)
     if ctx.params.method == Method.HEURISTIC:
         return
+    small = exact_size(ctx.exp) <= ctx.params.whole_model_vars
+    if small:  # the whole model's LP bound: often a proof at once, in milliseconds
+        _stage(ctx, inc, deadline, lp_bound)
+    if ctx.done(deadline) or inc.proven(ctx.params.mip_rel_gap):
+        return
     _stage(ctx, inc, deadline, better_orders)
     if ctx.done(deadline) or inc.proven(ctx.params.mip_rel_gap):
         return
-    small = exact_size(ctx.exp) <= ctx.params.whole_model_vars
     if small and not ctx.params.parallel:
         half = time.perf_counter() + 0.5 * ctx.left(deadline)
         _stage(ctx, inc, half, neighbourhoods)
@@ -93,22 +98,35 @@ class _MipBeside:
     def __init__(self, ctx: Context, inc: Incumbent, deadline: float, whole: bool):
         self.ctx, self.whole, self.done = ctx, whole, []
         plan = inc.plan
+        # built here, before the search starts: the thread then only runs HiGHS, which
+        # releases the interpreter (building it beside the search would wait on it)
+        if whole:
+            self.model = WholeModel(ctx)
+        else:
+            delta = np.full(len(ctx.exp.legs), ctx.base_delta, dtype=np.int64)
+            self.model = RegionModel(ctx, plan, delta)
+        ctx.model = (self.model.ts, self.model.form)
 
         def work() -> None:
-            if whole:
-                model = WholeModel(ctx)
-            else:
-                delta = np.full(len(ctx.exp.legs), ctx.base_delta, dtype=np.int64)
-                model = RegionModel(ctx, plan, delta)
-            model.solve(plan, deadline)
-            self.done.append(model)
-            if model.result is not None and model.result.status == "optimal":
+            self.model.solve(plan, deadline)
+            self.done.append(self.model)
+            if self.model.result is not None and self.model.result.status == "optimal":
                 ctx.stop.set()
+
 
         self.thread = threading.Thread(target=work, name="mineplan-second-core", daemon=True)
         self.thread.start()
 
     def join(self, inc: Incumbent) -> None:
+        if self.ctx.proven(inc.objective):
+            # the search's plan is proven optimal: nothing the MIP finds can be better.
+            # Its HiGHS is told to stop but may take seconds to notice (its root node is
+            # not interruptible), so it is left to end on its own instead of waited for.
+            self.model.cancel()
+            self.ctx.records.append(StageRecord("second core: stopped, the plan is proven",
+                                                round(time.perf_counter() - self.ctx.t_start, 3),
+                                                inc.objective))  # fmt: skip
+            return
         self.thread.join()
         for model in self.done:
             model.offer_to(inc)
