@@ -1,17 +1,26 @@
-"""Benchmark: phase timings, sizes and plan quality of MinePlan's solve, with baselines.
+"""Benchmark: plan quality against the budget on congested and easy shifts, with baselines.
 
-    python bench/run.py            # every size, every column (about 10 minutes on 2 cores)
-    python bench/run.py --quick    # paper cases and 10 legs only
+    python bench/run.py                      # every row, budgets 1 2 5 10 15 60 s (~30 min)
+    python bench/run.py --rows "30 trains/12 h x2" --budgets 10 60
+    python bench/run.py --quick              # paper cases and two small rows, short budgets
+    python bench/run.py --rows ROW --budgets 1200 --update-best   # a long run for best_known
 
-Each (scenario, mode) runs in its own process, so peak memory is that run's own.
-Modes:
-  auto    the product path: prioritised planning -> LP bound -> LP-guided or
-          window improvement -> full MIP, 60-minute delay band (the default setting)
-  exact   the same with exact reachability pruning only (what the band costs)
-  plain   plain HiGHS MIP on the banded model, no heuristic (the issue's baseline)
-  naive   Pyomo build of the unpruned model (paper Section 3.3 as written), no solve
-A leg is one model train; 30 legs = 15 trains each running depot -> load-out -> depot.
-Generated lines: `generate_scenario(..., step_min=1, loops=3, loadouts=2, seed=1)`.
+Every (row, budget) is its own process (peak memory is that run's own; a second
+search process, when the strategy starts one, is counted apart). For each row:
+the model (expansion and the trust-region model around the first plan: sizes
+and build times), the objective after each budget with the phase timings of the
+longest, the bound and which bound it is, loads delivered and trains completed,
+the first-come-first-served baseline (`bench/fcfs.py`) and the gap to the best
+plan known (`bench/best_known.json`: objective, the command and the time that
+found it). The auto rows also report when the plan first came within 1 % / 5 %
+of the best known (from the longest run's trajectory).
+
+Congested rows: `generate_scenario(trains, hours, step, loops, loadouts=2, seed=3,
+congestion=c)` — departures c times faster than the single track clears them,
+from both ends, uneven sections, a fast (5 min) and a slow (15 min) load-out.
+"x1" is about what the line can take, "x2" twice, "x3" three times. Two rows are
+the issue's own commands (`--interval 6` and `--interval 4`). Easy rows are the
+first round's: `generate_scenario(..., step=1, loops=3, loadouts=2, seed=1)`.
 """
 
 from __future__ import annotations
@@ -22,257 +31,280 @@ import resource
 import subprocess
 import sys
 import time
+from datetime import date
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+BEST = ROOT / "bench" / "best_known.json"
+BUDGETS = (1.0, 2.0, 5.0, 10.0, 15.0, 60.0)
 
-SIZES = {
+
+def _congested(trains, hours, step, loops, c):
+    return ("gen", dict(trains=trains, hours=hours, step_min=step, loops=loops, loadouts=2,
+                        seed=3, congestion=c))  # fmt: skip
+
+
+ROWS = {
     "paper1": ("paper", 1),
     "paper2": ("paper", 2),
     "paper3": ("paper", 3),
     "paper4": ("paper", 4),
-    # congested: a departure every 5 minutes from alternating ends
-    "10 legs/4 h": ("gen", dict(trains=5, hours=4, interval_min=5)),
-    # the generator's default spacing (every 15 min, alternating ends)
-    "30 legs/12 h": ("gen", dict(trains=15, hours=12)),
-    "60 legs/24 h": ("gen", dict(trains=30, hours=24)),
-    # a stress row: the 30-leg shift with departures every 10 minutes
-    "30 legs/12 h dense": ("gen", dict(trains=15, hours=12, interval_min=10)),
+    "easy 10 legs/4 h": (
+        "gen",
+        dict(trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1, interval_min=5),
+    ),  # fmt: skip
+    "easy 30 legs/12 h": (
+        "gen",
+        dict(trains=15, hours=12, step_min=1, loops=3, loadouts=2, seed=1),
+    ),  # fmt: skip
+    "easy 60 legs/24 h": (
+        "gen",
+        dict(trains=30, hours=24, step_min=1, loops=3, loadouts=2, seed=1),
+    ),  # fmt: skip
+    "easy 30 legs/12 h dense": (
+        "gen",
+        dict(trains=15, hours=12, step_min=1, loops=3, loadouts=2, seed=1, interval_min=10),
+    ),  # fmt: skip
+    "16 trains/8 h every 6 min": (
+        "gen",
+        dict(trains=16, hours=8, step_min=1, loops=6, loadouts=2, seed=3, interval_min=6),
+    ),  # fmt: skip
+    "16 trains/8 h every 4 min": (
+        "gen",
+        dict(trains=16, hours=8, step_min=1, loops=6, loadouts=2, seed=3, interval_min=4),
+    ),  # fmt: skip
+    "16 trains/8 h x1": _congested(16, 8, 1, 6, 1.0),
+    "16 trains/8 h x2": _congested(16, 8, 1, 6, 2.0),
+    "16 trains/8 h x3": _congested(16, 8, 1, 6, 3.0),
+    "30 trains/12 h x1": _congested(30, 12, 1, 8, 1.0),
+    "30 trains/12 h x2": _congested(30, 12, 1, 8, 2.0),
+    "30 trains/12 h x3": _congested(30, 12, 1, 8, 3.0),
+    "10 trains/4 h 2-min x1": _congested(10, 4, 2, 4, 1.0),
+    "10 trains/4 h 2-min x2": _congested(10, 4, 2, 4, 2.0),
+    "10 trains/4 h 2-min x3": _congested(10, 4, 2, 4, 3.0),
 }
-LIMIT_S = 60.0
-PLAIN_LIMIT_S = 120.0
-NAIVE_TIMEOUT_S = 90.0
+QUICK = ["paper1", "paper2", "paper3", "paper4", "easy 10 legs/4 h", "10 trains/4 h 2-min x2"]
 
 
-def scenario_for(name: str):
+def scenario_for(row: str):
     from mineplan_core.generate import generate_scenario
     from mineplan_core.scenario import load_scenario
 
-    kind, arg = SIZES[name]
+    kind, arg = ROWS[row]
     if kind == "paper":
         return load_scenario(ROOT / "data" / f"paper_case{arg}.json")
-    return generate_scenario(step_min=1, loops=3, loadouts=2, seed=1, **arg)
+    return generate_scenario(**arg)
 
 
-def run_one(name: str, mode: str) -> dict:
-    """One measurement, in this process."""
+def command_for(row: str, budget: float, seed: int = 0) -> str:
+    return f'python bench/run.py --rows "{row}" --budgets {budget:g} --seed {seed}'
+
+
+# ---- one measurement, in its own process --------------------------------------------
+
+
+def run_one(row: str, budget: float, seed: int, parallel: bool) -> dict:
+    from mineplan_core.kpis import plan_kpis
     from mineplan_core.solve import plan_scenario
+    from mineplan_core.solve.params import SolveParams
 
-    s = scenario_for(name)
-    if mode == "naive":
-        return _naive(s)
-    if mode == "plain":
-        return _plain(s)
-    timeline: list[tuple[float, float, float]] = []
-    t0 = time.perf_counter()
-    lp_bound = [float("nan")]
-
-    def progress(phase, message, objective, bound, gap):
-        now = time.perf_counter() - t0
-        if message == "LP bound found":
-            lp_bound[0] = bound
-        if objective == objective:  # not nan
-            timeline.append((now, objective, bound))
-
-    band = -1.0 if mode == "auto" else None
-    limit = 5.0 if name.startswith("paper") else LIMIT_S
-    r = plan_scenario(s, time_limit_s=limit, method="auto", band_min=band, on_progress=progress)
+    s = scenario_for(row)
+    p = SolveParams.from_scenario(s, time_limit_s=budget).replace(seed=seed, parallel=parallel)
+    r = plan_scenario(s, params=p)
     sm = r.summary
-    out = _common(sm)
-    out.update(
-        mode=mode,
-        first_plan_s=sm["build_s"] + sm["heuristic_s"],
-        lp_bound=lp_bound[0],
-        within_1pct_s=_time_within(timeline, lp_bound[0], 0.01),
-        within_2pct_s=_time_within(timeline, lp_bound[0], 0.02),
-        method=sm["method"],
-    )
-    return out
-
-
-def _time_within(timeline, bound: float, tol: float) -> float | None:
-    if bound != bound:
-        return None
-    for t, obj, _ in timeline:
-        if obj - bound <= tol * abs(obj) + 1e-9:
-            return t
-    return None
-
-
-def _common(sm: dict) -> dict:
+    k = plan_kpis(s, r.schedule, r.trains)
     return dict(
-        vars=sm["n_vars"],
-        cons=sm["n_constraints"],
-        nnz=sm["n_nonzeros"],
-        unpruned=sm["n_vars_unpruned"],
-        build_s=sm["build_s"],
-        handoff_s=sm["handoff_s"],
-        solve_s=sm["solve_s"] + sm["lp_s"] + sm["heuristic_s"],
-        validate_s=sm["validate_s"],
-        total_s=sm["total_s"],
-        objective=sm["objective"],
-        bound=sm["bound"],
-        gap=sm["gap"],
-        status=sm["status"],
-        cancelled=sm["trains_cancelled"],
-        valid=sm["validation"]["ok"],
-    )
+        objective=sm["objective"], bound=sm["bound"], bound_kind=sm["bound_kind"],
+        region_bound=sm["region_bound"], status=sm["status"], method=sm["method"],
+        valid=sm["validation"]["ok"], first_plan_s=sm["first_plan_s"], build_s=sm["build_s"],
+        handoff_s=sm["handoff_s"], solve_s=sm["solve_s"] + sm["lp_s"] + sm["heuristic_s"],
+        extract_s=sm["extract_s"], validate_s=sm["validate_s"], total_s=sm["total_s"],
+        vars=sm["n_vars"], cons=sm["n_constraints"], nnz=sm["n_nonzeros"],
+        completed=sm["trains_completed"], cancelled=sm["trains_cancelled"],
+        loads=k["loads_delivered"], improvements=sm["improvements"],
+    )  # fmt: skip
 
 
-def _plain(s) -> dict:
-    from mineplan_core.solve import plan_scenario
+def model_sizes(row: str) -> dict:
+    """The expansion and the trust-region model around the first plan, built and timed."""
+    import numpy as np
 
-    r = plan_scenario(s, time_limit_s=PLAIN_LIMIT_S, method="mip")
-    out = _common(r.summary)
-    out.update(mode="plain")
-    return out
-
-
-def _naive(s) -> dict:
-    from mineplan_core.backends.pyomo import build_pyomo_model
+    from mineplan_core.expansion import expand
     from mineplan_core.formulation import build_formulation
+    from mineplan_core.solve.prioritised import prioritised_plan
+    from mineplan_core.solve.region import region_windows
+    from mineplan_core.solve.stages import exact_size
     from mineplan_core.timespace import build_timespace
 
+    s = scenario_for(row)
     t0 = time.perf_counter()
-    form = build_formulation(build_timespace(s, prune=False))
+    exp = expand(s)
     t1 = time.perf_counter()
-    build_pyomo_model(form)
+    plan = prioritised_plan(exp)
     t2 = time.perf_counter()
-    return dict(mode="naive", vars=form.n_vars, cons=form.n_rows, nnz=form.nnz, arrays_s=t1 - t0,
-                pyomo_s=t2 - t1, build_s=t2 - t0)  # fmt: skip
+    delta = int(np.ceil(s.solver.trust_region_min / s.time_step_min - 1e-9))
+    windows = region_windows(exp, plan, np.full(len(exp.legs), delta))
+    form = build_formulation(build_timespace(s, expansion=exp, windows=windows))
+    t3 = time.perf_counter()
+    # the whole model (exact reachability, no band), built when it fits in memory
+    whole = None
+    if exact_size(exp) <= 3_000_000:
+        whole = build_formulation(build_timespace(s, band_min=None, expansion=exp)).n_vars
+    return dict(expand_s=t1 - t0, first_plan_s=t2 - t1, region_s=t3 - t2,
+                region_vars=form.n_vars, region_cons=form.n_rows, region_nnz=form.nnz,
+                whole_vars=whole, trains=len(s.trains))  # fmt: skip
 
 
-def _child(name: str, mode: str) -> dict:
-    cmd = [sys.executable, __file__, "--one", name, mode]
-    timeout = NAIVE_TIMEOUT_S if mode == "naive" else PLAIN_LIMIT_S + 120
+def baseline(row: str) -> dict:
+    from bench.fcfs import fcfs
+
+    return fcfs(scenario_for(row))
+
+
+def _child(job: list[str], timeout: float) -> dict:
+    cmd = [sys.executable, __file__, "--one", *job]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
     except subprocess.TimeoutExpired:
-        return {"mode": mode, "timeout": timeout}
+        return {"error": f"no answer in {timeout:.0f} s"}
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]
     if proc.returncode != 0 or not lines:
-        return {"mode": mode, "error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
+        return {"error": (proc.stderr.strip().splitlines() or ["?"])[-1][:80]}
     return json.loads(lines[-1])
 
 
-def _fmt(v, spec=".2f") -> str:
+# ---- the table ------------------------------------------------------------------------
+
+
+def _f(v, spec=".1f") -> str:
     if v is None:
         return "-"
-    if isinstance(v, float):
-        return format(v, spec)
-    return str(v)
+    return format(v, spec) if isinstance(v, float) else str(v)
 
 
-def table(results: dict[str, dict[str, dict]]) -> str:
-    head = (
-        "| scenario | vars | cons | nnz | build s | hand-off s | solve s | validate s | total s "
-        "| first plan s | ≤1 % of LP s | ≤2 % of LP s | objective | bound | gap % | cancelled "
-        "| peak MB | method |"
-    )
-    lines = [head, "|" + "---|" * 18]
-    for name, modes in results.items():
-        a = modes.get("auto", {})
-        if "vars" not in a:
-            lines.append(f"| {name} | {a} |")
-            continue
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    name,
-                    str(a["vars"]),
-                    str(a["cons"]),
-                    str(a["nnz"]),
-                    _fmt(a["build_s"]),
-                    _fmt(a["handoff_s"]),
-                    _fmt(a["solve_s"]),
-                    _fmt(a["validate_s"]),
-                    _fmt(a["total_s"]),
-                    _fmt(a["first_plan_s"]),
-                    _fmt(a["within_1pct_s"]),
-                    _fmt(a["within_2pct_s"]),
-                    _fmt(a["objective"], ".1f"),
-                    _fmt(a["bound"], ".1f"),
-                    _fmt(100 * a["gap"], ".2f"),
-                    str(a["cancelled"]),
-                    _fmt(a["peak_mb"], ".0f"),
-                    a["method"],
-                ]
-            )
-            + " |"  # fmt: skip
-        )
-    lines += ["", "Baselines, same run:", ""]
-    lines.append(
-        "| scenario | plain MIP: total s | status | objective | gap % | peak MB "
-        "| exact pruning: vars | objective | gap % | band cost % "
-        "| naive Pyomo unpruned: vars | build s | peak MB | speed-up build+hand-off |"
-    )
-    lines.append("|" + "---|" * 14)
-    for name, modes in results.items():
-        a, p, e, n = (modes.get(k, {}) for k in ("auto", "plain", "exact", "naive"))
-        band_cost = None
-        if "objective" in e and "objective" in a and e["objective"]:
-            band_cost = 100 * (a["objective"] - e["objective"]) / e["objective"]
-        naive_s = n.get("build_s")
-        ours = (a.get("build_s") or 0) + (a.get("handoff_s") or 0)
-        speed = f"{naive_s / ours:.0f}x" if naive_s and ours else _missing(n)
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    name,
-                    _fmt(p.get("total_s")) if "total_s" in p else _missing(p),
-                    str(p.get("status", "-")),
-                    _fmt(p.get("objective"), ".1f"),
-                    _fmt(100 * p["gap"], ".2f") if "gap" in p else "-",
-                    _fmt(p.get("peak_mb"), ".0f"),
-                    str(e.get("vars", _missing(e))),
-                    _fmt(e.get("objective"), ".1f"),
-                    _fmt(100 * e["gap"], ".2f") if "gap" in e else "-",
-                    _fmt(band_cost),
-                    str(n.get("vars", "-")),
-                    _fmt(naive_s) if naive_s else _missing(n),
-                    _fmt(n.get("peak_mb"), ".0f"),
-                    speed,
-                ]
-            )
-            + " |"  # fmt: skip
-        )
+def _gap(obj, best) -> str:
+    if obj is None or best is None or not best:
+        return "-"
+    return f"{100 * (obj - best) / abs(best):.1f}"
+
+
+def _first_within(improvements, best, tol) -> str:
+    if best is None:
+        return "-"
+    for t, obj in improvements:
+        if obj <= best * (1 + tol) + 1e-9:
+            return f"{t:.2f}"
+    return "-"
+
+
+def tables(results: dict, budgets: list[float], best: dict) -> str:
+    cols = " | ".join(f"obj @{b:g}s" for b in budgets)
+    head = (f"| row | trains | {cols} | best known | gap @10s % | gap @60s % | ≤5 % s | ≤1 % s "
+            "| bound (kind) | loads | completed | FCFS obj | FCFS loads | valid |")  # fmt: skip
+    lines = [head, "|" + "---|" * (13 + len(budgets))]
+    for row, r in results.items():
+        runs, m, b = r["runs"], r["model"], r["fcfs"]
+        known = best.get(row, {}).get("objective")
+        longest = runs.get(str(max(budgets)), {})
+        objs = [_f(runs.get(str(x), {}).get("objective")) for x in budgets]
+        lines.append("| " + " | ".join([
+            row, _f(m.get("trains")), *objs, _f(known),
+            _gap(runs.get("10.0", {}).get("objective"), known),
+            _gap(runs.get("60.0", {}).get("objective"), known),
+            _first_within(longest.get("improvements", []), known, 0.05),
+            _first_within(longest.get("improvements", []), known, 0.01),
+            f"{_f(longest.get('bound'))} ({longest.get('bound_kind', '-')})",
+            _f(longest.get("loads")), _f(longest.get("completed")), _f(b.get("objective")),
+            _f(b.get("loads_delivered")),
+            "yes" if all(x.get("valid") for x in runs.values()) and b.get("valid") else "NO",
+        ]) + " |")  # fmt: skip
+    lines += ["", "Model and phases (the longest budget's run; sizes of the trust region "
+              "around the first plan):", ""]  # fmt: skip
+    lines.append("| row | whole model vars | region vars | cons | nnz | expand s | region "
+                 "build s | first plan s | build s | hand-off s | solve s | extract s "
+                 "| validate s | total s | peak MB | second process MB | method |")  # fmt: skip
+    lines.append("|" + "---|" * 17)
+    for row, r in results.items():
+        m = r["model"]
+        lg = r["runs"].get(str(max(budgets)), {})
+        lines.append("| " + " | ".join([
+            row, _f(m.get("whole_vars")), _f(m.get("region_vars")), _f(m.get("region_cons")),
+            _f(m.get("region_nnz")), _f(m.get("expand_s"), ".2f"), _f(m.get("region_s"), ".2f"),
+            _f(lg.get("first_plan_s"), ".2f"), _f(lg.get("build_s"), ".2f"),
+            _f(lg.get("handoff_s"), ".2f"), _f(lg.get("solve_s"), ".2f"),
+            _f(lg.get("extract_s"), ".2f"), _f(lg.get("validate_s"), ".2f"),
+            _f(lg.get("total_s"), ".2f"), _f(lg.get("peak_mb"), ".0f"),
+            _f(lg.get("children_mb"), ".0f"), lg.get("method", lg.get("error", "-")),
+        ]) + " |")  # fmt: skip
     return "\n".join(lines)
 
 
-def _missing(d: dict) -> str:
-    if "timeout" in d:
-        return f"> {d['timeout']:.0f} s"
-    if "error" in d:
-        return "error: " + d["error"][:40]
-    return "-"
+def update_best(results: dict, best: dict, seed: int) -> list[str]:
+    """Record every row whose run beat the best known (the command and its time)."""
+    changed = []
+    for row, r in results.items():
+        for budget, run in r["runs"].items():
+            obj = run.get("objective")
+            if obj is None or not run.get("valid"):
+                continue
+            if row not in best or obj < best[row]["objective"] - 1e-9:
+                best[row] = {
+                    "objective": obj,
+                    "seconds": float(budget),
+                    "command": command_for(row, float(budget), seed),
+                    "found": date.today().isoformat(),
+                    "method": run["method"],
+                }
+                changed.append(row)  # fmt: skip
+    return changed
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--one", nargs=2, metavar=("SCENARIO", "MODE"), help=argparse.SUPPRESS)
-    ap.add_argument("--quick", action="store_true", help="paper cases and 10 legs only")
-    ap.add_argument("--sizes", nargs="*", help="subset of: " + ", ".join(SIZES))
-    ap.add_argument("--modes", nargs="*", default=["auto", "exact", "plain", "naive"])
+    ap.add_argument("--one", nargs="+", help=argparse.SUPPRESS)
+    ap.add_argument("--rows", nargs="*", help="subset of: " + "; ".join(ROWS))
+    ap.add_argument("--budgets", nargs="*", type=float, default=list(BUDGETS))
+    ap.add_argument("--quick", action="store_true", help="paper cases and two small rows")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--single-core", action="store_true", help="parallel off (one core)")
+    ap.add_argument("--update-best", action="store_true", help="record better plans found")
     ap.add_argument("--json", type=Path, default=ROOT / "bench" / "out" / "run.json")
     args = ap.parse_args()
     if args.one:
-        out = run_one(*args.one)
+        kind, row, *rest = args.one
+        if kind == "run":
+            out = run_one(row, float(rest[0]), int(rest[1]), rest[2] == "1")
+        elif kind == "model":
+            out = model_sizes(row)
+        else:
+            out = baseline(row)
         out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        out["children_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         print(json.dumps(out))
         return 0
-    names = args.sizes or (list(SIZES)[:5] if args.quick else list(SIZES))
-    results: dict[str, dict[str, dict]] = {}
-    for name in names:
-        results[name] = {}
-        for mode in args.modes:
-            print(f"running {name} / {mode} ...", file=sys.stderr, flush=True)
-            results[name][mode] = _child(name, mode)
+    rows = args.rows or (QUICK if args.quick else list(ROWS))
+    budgets = [1.0, 5.0] if args.quick and args.budgets == list(BUDGETS) else args.budgets
+    best = json.loads(BEST.read_text()) if BEST.exists() else {}
+    results: dict = {}
+    for row in rows:
+        if row not in ROWS:
+            print(f"error: unknown row {row!r}", file=sys.stderr)
+            return 2
+        print(f"{row}: model and baseline ...", file=sys.stderr, flush=True)
+        results[row] = {"model": _child(["model", row], 600), "fcfs": _child(["fcfs", row], 600),
+                        "runs": {}}  # fmt: skip
+        for b in budgets:
+            print(f"{row}: {b:g} s ...", file=sys.stderr, flush=True)
+            job = ["run", row, str(b), str(args.seed), "0" if args.single_core else "1"]
+            results[row]["runs"][str(b)] = _child(job, b + 300)
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2))
-    print(table(results))
+    if args.update_best:
+        changed = update_best(results, best, args.seed)
+        BEST.write_text(json.dumps(best, indent=2, sort_keys=True) + "\n")
+        print(f"best_known.json: {len(changed)} row(s) improved", file=sys.stderr)
+    print(tables(results, budgets, best))
     return 0
 
 

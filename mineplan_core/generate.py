@@ -118,7 +118,9 @@ def generate_scenario(
             {"id": f"T{t + 1:02d}", "depart_node": depot, "depart_min": depart, "stops": stops}
         )
     data = {
-        "name": name or f"Generated: {trains} trains, {hours:g} h, {step_min:g}-min steps",
+        "name": name
+        or f"Generated: {trains} train{'' if trains == 1 else 's'}, {hours:g} h, "
+        f"{step_min:g}-min steps" + ("" if congestion is None else f", congestion x{congestion:g}"),
         "time_step_min": step_min,
         "horizon_min": horizon,
         "nodes": nodes,
