@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..network import LOAD, WAIT
-from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, START, Adjustment, TimeSpace
+from ..timespace import COMPLETE, CUT, MOVE, MOVING, START, Adjustment, TimeSpace
 from .cycle_model import CycleModel, Entry
 from .pathmap import CandidateIndex, Mapped, begin_pending, begin_portal, map_rows
 from .pins import pin_forbids
@@ -49,7 +49,8 @@ def forced_path(ix: CandidateIndex, e: Entry) -> Mapped:
     return map_rows(ix, e.train, begin(ix, e), rows)
 
 
-def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNotes) -> None:
+def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNotes) -> list:
+    """Forbid what contradicts the train's committed movements; their candidates."""
     c = ts.cand
     legs = ix.by_train[e.train]
     if e.kind == "portal":
@@ -65,7 +66,7 @@ def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNot
         path = forced_path(ix, e)
         if not path.ok:
             notes.unforced.append(e.train)
-            return
+            return []
         chosen = np.zeros(len(c), dtype=bool)
         chosen[path.chosen] = True
         forbid |= mine & ~chosen & (c.t0 < e.free_at)
@@ -73,13 +74,19 @@ def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNot
         kind = np.where(c.arc >= 0, ts.net.arc_kind[np.maximum(c.arc, 0)], -1)
         moving = (c.kind == MOVE) & (kind != WAIT)
         forbid |= mine & moving & (c.t0 < e.ready) & (c.t0 >= e.free_at)
-        forbid |= mine & np.isin(c.kind, [CANCEL, HORIZON, CUT]) & (c.t0 < e.ready)
+        # a cut move is moving too; standing until the plan's end (HORIZON) or being
+        # taken off at a station (CANCEL) is not, and must stay possible when the
+        # train is ready only after the plan's end (else only skipping the whole
+        # train is left, and a portal train standing there would vanish from the plan)
+        forbid |= mine & (c.kind == CUT) & (c.t0 < e.ready)
+    return path.chosen if e.forced or e.kind == "portal" else []
 
 
 def _reserve(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
     """Keep every other train off what `e`'s reserved movements hold."""
     c, net = ts.cand, ts.net
-    others = ~np.isin(c.leg, ix.by_train[e.train]) & (c.kind == MOVE)
+    # cut moves (the plan's end cuts them off) hold their link too
+    others = ~np.isin(c.leg, ix.by_train[e.train]) & np.isin(c.kind, MOVING)
     arc = np.maximum(c.arc, 0)
     link_of = np.where(c.arc >= 0, net.arc_link[arc], -1)
     for a in e.reserved:
@@ -111,11 +118,19 @@ def cycle_adjustment(
         ix = CandidateIndex(ts)
         forbid = np.zeros(len(ts.cand), dtype=bool)
         notes.unforced.clear()
+        kept = np.zeros(len(ts.cand), dtype=bool)
+        committed = []
         for e in model.entries.values():
-            _force(ts, ix, e, forbid, notes)
-            _reserve(ts, ix, e, forbid)
+            committed += list(_force(ts, ix, e, forbid, notes))
+            _reserve(ts, ix, e, kept)
+        for e in model.beyond:
+            _reserve(ts, ix, e, kept)
+        # a reservation keeps the others off a whole link (direction and capacity
+        # aside), but committed movements were booked by the interlocking against
+        # the reserved ones exactly: they stay (else their train would be skipped)
+        kept[committed] = False
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
-        return Adjustment(extra_cost=extra, forbid=forbid | pinned)
+        return Adjustment(extra_cost=extra, forbid=forbid | kept | pinned)
 
     return adjust

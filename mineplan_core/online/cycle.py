@@ -23,7 +23,17 @@ from ..solve import PlanResult, plan_scenario
 from ..validate import ValidationReport, validate
 from .adjust import AdjustNotes, cycle_adjustment
 from .cycle_model import CycleModel, build_cycle_model
-from .model import Action, Move, RailwayState, actions_of, hold_points, rows_frame, to_steps
+from .model import (
+    Action,
+    Move,
+    RailwayState,
+    actions_of,
+    close_at,
+    ending_at,
+    hold_points,
+    rows_frame,
+    to_steps,
+)
 from .stability import plan_changes, reference
 from .warm import repaired_warm_start
 
@@ -101,7 +111,7 @@ def publish_actions(model: CycleModel, schedule: pd.DataFrame, holds: set[str]) 
     return out
 
 
-def future_rows(state: RailwayState, actions: dict[str, list[Action]], complete_only=False):
+def future_rows(state: RailwayState, actions: dict[str, list[Action]]):
     """(train, leg, Move) of the new plan: after each train's committed movements."""
     out = []
     for train, acts in actions.items():
@@ -112,8 +122,6 @@ def future_rows(state: RailwayState, actions: dict[str, list[Action]], complete_
         else:
             where, t = ts.node, ts.since
         for a in acts:
-            if complete_only and not a.complete:
-                break
             if t is not None and a.start > t:
                 out.append((train, a.leg, Move("wait", where, where, where, t, a.start)))
             out += [(train, a.leg, m) for m in a.moves]
@@ -172,8 +180,7 @@ def plan_cycle(
     schedule = pd.concat([ongoing, rows_frame(fut, g)], ignore_index=True)
     horizon_end = model.origin + model.scenario.n_steps
     published = Published(state.now, horizon_end, actions, schedule, rows_frame(fut, g))
-    whole = pd.concat([executed, rows_frame(future_rows(state, actions, True), g)])
-    report = validate(executed_scenario or shift, _renumber(whole))
+    report = _judge(shift, executed_scenario, state, result, executed, published)
     solve_s = time.perf_counter() - t0
     lo, hi = state.now * g, until * g
     changes = plan_changes(shift, previous.schedule if previous else None, schedule, lo, hi)
@@ -192,8 +199,19 @@ def _nothing_to_plan(model: CycleModel) -> PlanResult:
     return PlanResult(model.scenario, plan, ValidationReport(), summary, np.zeros(0), None)
 
 
-def _renumber(df: pd.DataFrame) -> pd.DataFrame:
-    """seq 1, 2, ... per train and leg in time order (rows come from several sources)."""
-    df = df.sort_values(["train", "start_min", "leg", "end_min"], kind="stable").copy()
-    df["seq"] = df.groupby(["train", "leg"]).cumcount() + 1
-    return df.reset_index(drop=True)
+def _judge(shift, happened, state, result, executed, published: Published) -> ValidationReport:
+    """Everything executed so far plus the published plan, up to the plan's end, against
+    the shift with the possessions that happened, and with each train's status as the
+    cycle plan has it (trains standing at the plan's end wait there: `close_at`)."""
+    end = min(published.until, shift.n_steps)
+    rows = pd.concat([executed, published.future], ignore_index=True)
+    rows = close_at(shift, rows, end * shift.time_step_min)
+    planned = dict(zip(result.trains["train"], result.trains["status"], strict=True))
+    status = []  # a train this cycle does not plan (committed past its end) has none
+    for t in shift.trains:
+        if state.trains[t.id].status == "done":
+            status.append((t.id, "completed", None))
+        elif t.id in planned:
+            status.append((t.id, planned[t.id], None))
+    trains = pd.DataFrame(status, columns=TRAINS_COLUMNS)
+    return validate(ending_at(happened or shift, end), rows, trains)

@@ -63,6 +63,9 @@ class CycleModel:
     back: int
     entries: dict[str, Entry]
     step_min: float
+    #: trains committed past the plan's end: not planned, but what their reserved
+    #: movements hold is kept clear all the same
+    beyond: list[Entry] = field(default_factory=list)
 
     @property
     def origin(self) -> int:
@@ -156,7 +159,7 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
         ns = _next_stop(spec, ts.next_stop, reserved)
         if node is None:
             return None
-    elif ts.status == "pending":
+    elif ts.since is None:  # not departed before now (its first hop may start now)
         ns, node, arrive = 0, spec.depart_node, max(ts.ready, now)
     else:
         node, ns = ts.node, ts.next_stop
@@ -181,7 +184,9 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
         if m.activity == "load" and m.end - m.start > length:
             extra = Move("load", m.resource, m.resource, m.resource, m.start + length, m.end)
             reserved_loads.append(Action("load", leg, m.resource, [extra]))
-    kind = "pending" if ts.status == "pending" and not reserved else "portal"
+    # a train leaving its departure node now is still the pending train: as a portal
+    # into a load-out it would have to load there before leaving
+    kind = "pending" if ts.since is None and not reserved else "portal"
     stops = list(spec.stops[ns:]) if kind == "pending" else [node, *spec.stops[ns:]]
     d = origin
     e = Entry(
@@ -205,6 +210,18 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
     return e
 
 
+def _finished(shift: Scenario, ts: TrainState, origin: int) -> Entry | None:
+    """A train whose journey ended inside the cycle's window: it is at its last stop at
+    that instant (a validator's visit is closed), so it arrives there as a portal."""
+    if ts.finish is None or ts.finish <= origin:
+        return None
+    spec = next(t for t in shift.trains if t.id == ts.train)
+    arrive = ts.finish - origin
+    node = spec.stops[-1]
+    return Entry(ts.train, "portal", node, arrive, [node], len(spec.stops) - 1,
+                 free_at=arrive, ready=arrive)  # fmt: skip
+
+
 def _portal(node: str, km: float, tid: str, g: float) -> tuple[dict, dict]:
     station = {"id": f"@{tid}", "kind": "station", "tracks": 1, "km": km}
     link = {"id": f"@{tid}>{node}", "from": f"@{tid}", "to": node, "run_min": g}
@@ -223,15 +240,21 @@ def build_cycle_model(
     g, now = shift.time_step_min, state.now
     back, load_at = _slots(shift, state)
     origin = now - back
-    n = back + lookahead
+    n = min(back + lookahead, shift.n_steps - origin)  # nothing is planned past the shift
     data = shift.model_dump(by_alias=True)
     entries: dict[str, Entry] = {}
+    beyond: list[Entry] = []
     trains = []
     for ts in state.trains.values():
         if ts.status == "done":
+            e = _finished(shift, ts, origin)
+        else:
+            e = _entry(shift, ts, now, origin, load_at)
+        # a portal train arriving at the plan's very end still holds its track there
+        if e is None:
             continue
-        e = _entry(shift, ts, now, origin, load_at)
-        if e is None or e.arrive > n - 1:
+        if e.arrive > (n if e.kind == "portal" else n - 1):
+            beyond.append(e)
             continue
         entries[e.train] = e
         if e.kind == "pending":
@@ -254,4 +277,4 @@ def build_cycle_model(
     data["horizon_min"] = n * g
     data["name"] = f"{shift.name} — cycle at {now * g:g} min"
     data["solver"] = {**data.get("solver", {}), **(solver or {})}
-    return CycleModel(parse_scenario(data), now, back, entries, g)
+    return CycleModel(parse_scenario(data), now, back, entries, g, beyond)

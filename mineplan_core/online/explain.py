@@ -25,6 +25,7 @@ import pandas as pd
 from ..kpis import run_time_min
 from ..network import steps
 from ..scenario import Scenario
+from .model import node_or_none
 
 WAIT_COLUMNS = ["train", "leg", "place", "start_min", "end_min", "minutes", "cause", "other"]
 WAIT_COLUMNS += ["message"]
@@ -47,7 +48,7 @@ def _visits(df: pd.DataFrame, holds: set[str]) -> dict:
     out = defaultdict(list)
     for train, rows in df.groupby("train"):
         runs = list(rows[rows["activity"] == "run"].sort_values("start_min").itertuples())
-        for a, b in zip(runs, [*runs[1:], None], strict=True):
+        for a, b in zip(runs, [*runs[1:], None], strict=False):  # no runs: no stays
             if a.to_node in holds:
                 out[a.to_node].append((train, a.end_min, a.end_min if b is None else b.start_min))
     return out
@@ -141,6 +142,9 @@ def _message(train, place, s, e, cause, other, where) -> str:
 
 def why_waits(scenario: Scenario, schedule: pd.DataFrame, min_wait: float = 0.0) -> pd.DataFrame:
     """One row per wait of `schedule` with its cause (see the module docstring)."""
+    # a run cut off by the plan's end has no to_node: empty in a CSV, NaN or None here
+    to = pd.Series([node_or_none(v) for v in schedule["to_node"]], schedule.index, object)
+    schedule = schedule.assign(to_node=to)
     ex = _Explainer(scenario, schedule)
     out = []
     departs = {t.id: (t.depart_min, t.depart_node) for t in scenario.trains}

@@ -98,7 +98,8 @@ def hold_points(scenario: Scenario) -> set[str]:
     return {n.id for n in scenario.nodes if n.kind != "junction"}
 
 
-def _text(value) -> str | None:
+def node_or_none(value) -> str | None:
+    """A node cell as a node id, or None where it is empty (None, NaN or "")."""
     if value is None or (isinstance(value, float) and math.isnan(value)) or value == "":
         return None
     return str(value)
@@ -112,8 +113,8 @@ def moves_of(rows: pd.DataFrame, step_min: float) -> list[tuple[int, Move]]:
         move = Move(
             str(r.activity),
             str(r.resource),
-            _text(r.from_node),
-            _text(r.to_node),
+            node_or_none(r.from_node),
+            node_or_none(r.to_node),
             round(float(r.start_min) / step_min),
             round(float(r.end_min) / step_min),
         )
@@ -144,6 +145,65 @@ def actions_of(moves: list[tuple[int, Move]], holds: set[str]) -> list[Action]:
     if hop is not None:
         hop.complete = False  # the plan ends before the hop reaches a hold point
     return out
+
+
+def ending_at(scenario: Scenario, step: int) -> Scenario:
+    """The scenario with its plan ending at `step` (for judging a shift so far)."""
+    if step >= scenario.n_steps:
+        return scenario
+    return scenario.model_copy(update={"horizon_min": step * scenario.time_step_min})
+
+
+def renumber(df: pd.DataFrame) -> pd.DataFrame:
+    """seq 1, 2, ... per train and leg in time order (rows come from several sources)."""
+    df = df.sort_values(["train", "start_min", "leg", "end_min"], kind="stable").copy()
+    df["seq"] = df.groupby(["train", "leg"]).cumcount() + 1
+    return df.reset_index(drop=True)
+
+
+def close_at(
+    scenario: Scenario, rows: pd.DataFrame, end_min: float, stand: bool = True
+) -> pd.DataFrame:
+    """The railway as `rows` leave it at `end_min`, in the validator's terms.
+
+    Rows are cut at `end_min` (a run cut there enters no node, `to_node` empty;
+    rows starting at or after it are gone), and every train whose rows stop at a
+    hold point before `end_min`, short of its last stop, waits there until
+    `end_min`: a train on the line does not vanish when its rows stop, it stands
+    where it is (and keeps its track). Trains without rows stay without rows.
+    `stand=False` only cuts.
+    """
+    tol = 1e-9
+    df = rows[rows["start_min"] < end_min - tol].copy()
+    over = df["end_min"] > end_min + tol
+    df.loc[over, "end_min"] = end_min
+    df["to_node"] = df["to_node"].astype(object)
+    df.loc[over & (df["activity"] == "run"), "to_node"] = None
+    df = renumber(df)
+    if not stand:
+        return df[SCHEDULE_COLUMNS]
+    stops = {t.id: t.stops for t in scenario.trains}
+    extra = []
+    for train, mine in df.groupby("train", sort=False):
+        last = mine.iloc[-1]
+        if last["end_min"] >= end_min - tol or train not in stops:
+            continue
+        leg, mine_stops = int(last["leg"]), stops[train]
+        if last["activity"] == "run":
+            where = node_or_none(last["to_node"])
+            if leg == len(mine_stops) and where == mine_stops[-1]:
+                continue  # its journey is over
+            # arriving at its stop ends the leg: it stands there at the start of the next
+            if where is not None and leg < len(mine_stops) and where == mine_stops[leg - 1]:
+                leg += 1
+        else:
+            where = str(last["resource"])
+        if where is None:
+            continue
+        extra.append((train, leg, 0, where, where, where, last["end_min"], end_min, "wait"))
+    if extra:
+        df = pd.concat([df, pd.DataFrame(extra, columns=SCHEDULE_COLUMNS)], ignore_index=True)
+    return renumber(df)[SCHEDULE_COLUMNS]
 
 
 def rows_frame(rows: list[tuple[str, int, Move]], step_min: float) -> pd.DataFrame:

@@ -24,7 +24,7 @@ import pandas as pd
 
 from ..network import WAIT
 from ..scenario import Scenario
-from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, START, TimeSpace
+from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, MOVING, START, TimeSpace
 from .cycle_model import CycleModel
 from .pathmap import CandidateIndex
 
@@ -75,7 +75,7 @@ def _departure(ts, model, ix, pin: PinDeparture, forbid, notes) -> None:
         legs = [k for k in legs if model.shift_leg(pin.train, ts.legs[k].number) == pin.leg]
     for leg in legs:
         mine = c.leg == leg
-        leaving = mine & (c.kind == MOVE) & (c.src == p) & (kind_of != WAIT)
+        leaving = mine & np.isin(c.kind, MOVING) & (c.src == p) & (kind_of != WAIT)
         if not leaving.any():
             continue
         forbid |= leaving & (c.t0 != t)
@@ -99,7 +99,7 @@ def _meet(ts, model, ix, pin: PinMeet, forbid, notes) -> None:
         legs = _real_legs(model, ix, train)
         mine = np.isin(c.leg, legs)
         # on the section during [tau, tau + 1): the schedule's half-open reading
-        covers = (c.kind == MOVE) & (c.t0 <= tau) & (c.t1 > tau)
+        covers = np.isin(c.kind, MOVING) & (c.t0 <= tau) & (c.t1 > tau)
         forbid |= mine & covers & ~np.isin(link_of, links)
         forbid |= mine & (c.kind == START) & (c.leg == legs[0]) & (c.t0 > tau)
         sinks = np.isin(c.kind, [HORIZON, CANCEL, CUT]) | (

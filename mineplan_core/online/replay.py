@@ -149,7 +149,7 @@ class ReplaySession:
         self.records.append(record)
         if self.on_cycle is not None:
             self.on_cycle(record)
-        self.now = now + self.cycle_steps
+        self.now = min(now + self.cycle_steps, self.horizon)  # the shift ends there
         sim.advance(self.now)
         sim.settle(self.now)  # arrivals at the next cycle's instant count for `done`
         return record
@@ -192,9 +192,12 @@ class ReplaySession:
 
     def summary(self) -> dict:
         """The replay's KPIs and the validation of the executed shift."""
-        executed = self.sim.executed()
-        report = validate(self.sim.executed_scenario(), executed)
+        # the shift so far (all of it once over): what happened up to now, judged
+        # with the statuses of the trains
+        upto = self.horizon if self.done else self.now
+        executed = self.sim.executed(upto)
         trains = self.sim.trains_table()
+        report = validate(self.sim.executed_scenario(upto), executed, trains)
         times = [r.solve_s for r in self.records] or [0.0]
         return {
             "scenario": self.scenario.name,

@@ -31,7 +31,17 @@ from ..network import steps
 from ..scenario import Possession, Scenario, Train
 from . import events as ev
 from .interlocking import Conflict, Interlocking
-from .model import Action, Move, RailwayState, TrainState, hold_points, rows_frame, to_steps
+from .model import (
+    Action,
+    Move,
+    RailwayState,
+    TrainState,
+    close_at,
+    ending_at,
+    hold_points,
+    rows_frame,
+    to_steps,
+)
 
 
 @dataclass
@@ -346,10 +356,18 @@ class ShiftSimulator:
             )
         return RailwayState(self.t, out, list(self.closures), list(self.maintenance))
 
-    def executed(self) -> pd.DataFrame:
-        """Everything booked so far (what happened, and what is committed), in minutes."""
+    def executed(self, upto: int | None = None) -> pd.DataFrame:
+        """Everything booked (what happened, and what is committed), in minutes, up to
+        step `upto` (default: the shift's end, past which nothing is recorded).
+
+        Once the clock has reached `upto`, a train standing short of its journey's
+        end is shown waiting where it stands until then (`model.close_at`)."""
+        upto = self.s.n_steps if upto is None else min(upto, self.s.n_steps)
         rows = [(tid, leg, m) for tid, tr in self.trains.items() for leg, m in tr.rows]
-        return rows_frame(rows, self.g)
+        frame = rows_frame(rows, self.g)
+        if self.t < upto:  # the future is not a fact yet: only cut off the shift's end
+            return close_at(self.s, frame, self.s.plan_end_min, stand=False)
+        return close_at(self.s, frame, upto * self.g)
 
     def trains_table(self) -> pd.DataFrame:
         """train, status (completed | en_route | cancelled), finish_min."""
@@ -363,10 +381,12 @@ class ShiftSimulator:
                 out.append((tid, "cancelled", None))
         return pd.DataFrame(out, columns=["train", "status", "finish_min"])
 
-    def executed_scenario(self) -> Scenario:
-        """The shift scenario with the possessions that really happened."""
+    def executed_scenario(self, upto: int | None = None) -> Scenario:
+        """The shift scenario with the possessions that really happened, ending at step
+        `upto` (default: the shift's own end)."""
         extra = [
             Possession(link=li, start_min=a, end_min=b)
             for li, a, b in self.closures + self.maintenance
         ]
-        return self.s.model_copy(update={"possessions": [*self.s.possessions, *extra]})
+        happened = self.s.model_copy(update={"possessions": [*self.s.possessions, *extra]})
+        return happened if upto is None else ending_at(happened, upto)

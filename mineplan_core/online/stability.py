@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..network import LOAD, RUN
-from ..timespace import MOVE, TimeSpace
+from ..timespace import MOVING, TimeSpace
 from .cycle_model import CycleModel
 from .model import Action
 
@@ -61,7 +61,7 @@ def stability_costs(
     if not refs or (shift_weight <= 0 and route_weight <= 0):
         return extra
     arc = np.maximum(c.arc, 0)
-    kind = np.where((c.kind == MOVE), net.arc_kind[arc], -1)
+    kind = np.where(np.isin(c.kind, MOVING), net.arc_kind[arc], -1)  # cut moves leave too
     src_kind = np.array([p.kind for p in net.places] + [""])[c.src]
     src_node = np.array([p.node or "" for p in net.places] + [""])[c.src]
     link_id = np.array([*net.link_ids, ""])[np.where(kind >= 0, net.arc_link[arc], -1)]
