@@ -23,3 +23,26 @@ def runs(schedule, train: str):
     """The run rows of one train, in order."""
     rows = schedule[(schedule["train"] == train) & (schedule["activity"] == "run")]
     return rows.sort_values(["leg", "seq"]).reset_index(drop=True)
+
+
+def replay_clean(scenario: Scenario, events: list, seed: int, settings):
+    """Replay a shift and check it: every published plan (with what was executed before
+    it) and the executed shift validate clean, the latter with the trains' statuses,
+    and every cycle's outputs (why it waits, movement authorities) can be made.
+    Returns the finished session."""
+    from mineplan_core.online import parse_events, run_replay
+    from mineplan_core.online.authority import movement_authorities
+    from mineplan_core.online.explain import why_waits
+    from mineplan_core.validate import validate
+
+    session = run_replay(scenario, settings, events=parse_events(events), seed=seed)
+    for rec in session.records:
+        assert rec.outcome.validation.ok, (rec.cycle, rec.outcome.validation.summary())
+        published = rec.outcome.published.schedule
+        why_waits(scenario, published)
+        movement_authorities(scenario, published, rec.now_min)
+    executed = session.sim.executed()
+    assert executed["end_min"].max(skipna=True) <= scenario.plan_end_min + 1e-9
+    report = validate(session.sim.executed_scenario(), executed, session.sim.trains_table())
+    assert report.ok, report.summary()
+    return session

@@ -150,3 +150,34 @@ def railways(draw, max_trains: int = 4, shapes: tuple[str, ...] = SHAPES) -> dic
         "possessions": possessions,
         "solver": {"time_limit_s": 5, "threads": 1, "parallel": False},
     }
+
+
+@st.composite
+def disturbances(draw, data: dict) -> list[dict]:
+    """A disturbance file (JSON list) for a scenario dict drawn by `railways`: late
+    departures, holds, slow runs and loadings, link closures and random rates."""
+    horizon = int(data["horizon_min"])
+    trains = [t["id"] for t in data["trains"]]
+    links = [x["id"] for x in data["links"]]
+    loadouts = [n["id"] for n in data["nodes"] if n["kind"] == "loadout"]
+    minutes = st.integers(1, 15).map(float)
+    at = st.integers(0, horizon).map(float)
+    kinds = [
+        st.builds(lambda t, m: {"type": "late_departure", "train": t, "minutes": m},
+                  st.sampled_from(trains), minutes),
+        st.builds(lambda t, a, m: {"type": "hold", "train": t, "at_min": a, "minutes": m},
+                  st.sampled_from(trains), at, minutes),
+        st.builds(lambda t, x, m: {"type": "slow_run", "train": t, "link": x, "extra_min": m},
+                  st.sampled_from(trains), st.sampled_from(links), minutes),
+        st.builds(lambda x, a, m: {"type": "close_link", "link": x, "start_min": a,
+                                   "end_min": a + m}, st.sampled_from(links), at, minutes),
+        st.builds(lambda r: {"type": "random", "late_departure": r, "slow_run": r,
+                             "slow_loading": r, "close_link": r},
+                  st.sampled_from([0.3, 1.0])),
+    ]  # fmt: skip
+    if loadouts:
+        kinds.append(
+            st.builds(lambda g, a, m: {"type": "slow_loading", "node": g, "at_min": a,
+                                       "extra_min": m}, st.sampled_from(loadouts), at, minutes)
+        )  # fmt: skip
+    return draw(st.lists(st.one_of(kinds), max_size=5))

@@ -14,11 +14,13 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from mineplan_core.online import OnlineSettings
 from mineplan_core.scenario import ScenarioError, parse_scenario
 from mineplan_core.solve import plan_scenario
 from mineplan_core.timespace import ModelTooLarge
 from mineplan_core.validate import validate
-from tests.shapes import railways
+from tests.helpers import replay_clean
+from tests.shapes import disturbances, railways
 
 SLOW = settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
@@ -175,6 +177,27 @@ def test_a_mutated_scenario_plans_or_names_its_field(data, how, draw):
         assert "model:" in str(err)
         return
     assert result.validation.ok, result.validation.summary()
+
+
+# a replay is many solves: a third of the profile's examples, half a second per cycle
+REPLAY = settings(SLOW, max_examples=max(4, settings.default.max_examples // 3))
+
+
+@REPLAY
+@given(st.data())
+def test_replay_with_random_disturbances_executes_a_clean_shift(draw):
+    """Any generated railway replayed with random disturbances and random cycle settings:
+    every published plan and the executed shift validate clean, outputs never crash."""
+    data = draw.draw(railways())
+    events = draw.draw(disturbances(data))
+    step = data["time_step_min"]
+    online = OnlineSettings(
+        cycle_min=step * draw.draw(st.integers(1, 4)),
+        lookahead_min=float(draw.draw(st.sampled_from([10, 30, 60]))),
+        freeze_min=draw.draw(st.sampled_from([None, 0.0, 2 * step])),
+        budget_s=0.5,
+    )
+    replay_clean(parse_scenario(data), events, draw.draw(st.integers(0, 9)), online)
 
 
 @pytest.mark.parametrize("name", ["siding_beside_main", "siding_capacity2_opposing"])

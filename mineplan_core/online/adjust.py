@@ -102,6 +102,9 @@ def _reserve(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
             if k < len(a.moves) - 1 and m.to_node is not None:
                 p = net.arrival_place(m.to_node)
                 forbid |= others & (c.dst == p) & (c.t1 == m.end)
+    for node, lo, hi in e.held_arrivals:
+        arriving = (c.dst == net.arrival_place(node)) & (c.src != c.dst)
+        forbid |= others & arriving & (c.t1 >= lo) & (c.t1 <= hi)
 
 
 def cycle_adjustment(

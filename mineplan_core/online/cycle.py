@@ -156,12 +156,15 @@ def plan_cycle(
     adjust = cycle_adjustment(model, list(pins), refs, weights, until, notes)
     seen: dict[str, float] = {}
 
+    use_warm = settings.warm_start and previous is not None
+
     def warm(form):
-        x = repaired_warm_start(form, model, old)
+        # from scratch (no last plan) it is still the commitments-aware start that
+        # never lets a train on the railway vanish from the plan
+        x = repaired_warm_start(form, model, old if use_warm else {})
         seen["objective"] = float(form.cost @ x)
         return x
 
-    use_warm = settings.warm_start and previous is not None
     left = max(0.2, budget - (time.perf_counter() - t0))
     if model.scenario.trains:
         result = plan_scenario(
@@ -169,7 +172,7 @@ def plan_cycle(
             time_limit_s=left,
             band_min=settings.band_min,
             adjust=adjust,
-            warm_start=warm if use_warm else None,
+            warm_start=warm,
         )
     else:  # nothing to plan (the core's time-space build needs a train)
         result = _nothing_to_plan(model)
@@ -204,13 +207,18 @@ def _judge(shift, happened, state, result, executed, published: Published) -> Va
     the shift with the possessions that happened, and with each train's status as the
     cycle plan has it (trains standing at the plan's end wait there: `close_at`)."""
     end = min(published.until, shift.n_steps)
+    end_min = end * shift.time_step_min
     rows = pd.concat([executed, published.future], ignore_index=True)
-    rows = close_at(shift, rows, end * shift.time_step_min)
     planned = dict(zip(result.trains["train"], result.trains["status"], strict=True))
+    # committed past the plan's end: en route at it, whatever the model made of it
+    beyond = {t for t, ts in state.trains.items() if ts.booked and ts.booked[-1].end > end}
+    rows = close_at(shift, rows, end_min)
     status = []  # a train this cycle does not plan (committed past its end) has none
     for t in shift.trains:
         if state.trains[t.id].status == "done":
             status.append((t.id, "completed", None))
+        elif t.id in beyond:
+            status.append((t.id, "en_route", None))
         elif t.id in planned:
             status.append((t.id, planned[t.id], None))
     trains = pd.DataFrame(status, columns=TRAINS_COLUMNS)

@@ -49,6 +49,9 @@ class Entry:
     ready: int = 0  # no free movement before this
     reserved: list[Action] = field(default_factory=list)
     start: int | None = None  # pending with a forced first hop: its start step
+    #: (node, lo, hi): no other train may newly arrive at node during steps lo..hi (the
+    #: train really arrives there at hi, after the model has finished its journey)
+    held_arrivals: list[tuple[str, int, int]] = field(default_factory=list)
 
     def cycle_leg(self, shift_leg: int) -> int:
         return shift_leg - self.leg_offset
@@ -141,13 +144,48 @@ def _slots(shift: Scenario, state: RailwayState) -> tuple[int, dict[str, int]]:
     return back, start_of
 
 
-def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict) -> Entry | None:
+def _nominal(s: Scenario, a: Action) -> list[tuple[int, Move]]:
+    """A slowed hop's twin the model can run: the same links from the same start at
+    their nominal times. It arrives early; the train is then kept standing there
+    until it really arrives (`ready`), and what the hop really holds is reserved."""
+    out, t = [], a.start
+    for m in a.moves:
+        if s.link(m.resource).kind == "siding":
+            need = m.end - m.start  # a siding is left when planned (waiting inside)
+        else:
+            need = round(run_time_min(s, m.resource, m.from_node) / s.time_step_min)
+        out.append((a.leg, Move(m.activity, m.resource, m.from_node, m.to_node, t, t + need)))
+        t += need
+    return out
+
+
+def _within(forced: list[tuple[int, Move]], end: int) -> tuple[list[tuple[int, Move]], int]:
+    """Committed moves as far as the plan reaches: the one the plan's end cuts off is
+    cut there (a run then enters no node), later ones are dropped; and the start of
+    the first one dropped (0 if none): the train does not move in the plan before it."""
+    kept, later = [], 0
+    for leg, m in forced:
+        if m.start >= end:
+            later = later or m.start
+            continue
+        if m.end > end:
+            to = None if m.activity == "run" else m.to_node
+            m = Move(m.activity, m.resource, m.from_node, to, m.start, end)
+        kept.append((leg, m))
+    return kept, later
+
+
+def _entry(
+    shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict, plan_end: int
+) -> Entry | None:
+    """How one train still running appears in the cycle ending at step `plan_end`."""
     spec = next(t for t in shift.trains if t.id == ts.train)
     g = shift.time_step_min
     booked = list(ts.booked)
     cut = -1
     for i, a in enumerate(booked):
-        if (a.kind == "hop" and a.start < now) or not mappable(shift, a):
+        # under way (the model cannot start it), or a load the model cannot reproduce
+        if (a.kind == "hop" and a.start < now) or (a.kind == "load" and not mappable(shift, a)):
             cut = i
     reserved, forced_actions = booked[: cut + 1], booked[cut + 1 :]
     forced: list[tuple[int, Move]] = []
@@ -176,8 +214,14 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
             arrive = first
         else:
             arrive = now
+    slowed: list[Action] = []
     for a in forced_actions:
-        forced += [(a.leg, m) for m in a.moves]
+        if mappable(shift, a):
+            forced += [(a.leg, m) for m in a.moves]
+        else:  # a hop booked slower than the model runs (a slow run), not yet started
+            forced += _nominal(shift, a)
+            slowed.append(a)
+    forced, later = _within(forced, plan_end)
     # a loading longer than the model's (slow): nobody else loads in the extra time
     for leg, m in forced:
         length = steps(shift.node(m.resource).loading_min, g) if m.activity == "load" else 0
@@ -199,10 +243,16 @@ def _entry(shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict
         forced=[(leg, _shift(m, d)) for leg, m in forced],
         reserved=[
             Action(a.kind, a.leg, a.node, [_shift(m, d) for m in a.moves])
-            for a in [*reserved, *reserved_loads]
+            for a in [*reserved, *reserved_loads, *slowed]
         ],
-        ready=max(ts.ready, now) - d,
+        ready=max(ts.ready, now, later, *[a.end for a in slowed]) - d,
     )
+    ends = forced_actions and forced_actions[-1] in slowed
+    if ends and _next_stop(spec, ns, forced_actions) == len(spec.stops):
+        # the journey ends with it: in the model the train is home early, in fact it
+        # arrives at its last stop only then; trains there now were checked against
+        # that arrival by the interlocking, trains the plan would bring there were not
+        e.held_arrivals.append((slowed[-1].dest, now - d, slowed[-1].end - d))
     e.free_at = max([e.arrive, *[m.end for _, m in e.forced]])
     if kind == "pending" and e.forced:
         e.start = e.forced[0][1].start
@@ -249,7 +299,7 @@ def build_cycle_model(
         if ts.status == "done":
             e = _finished(shift, ts, origin)
         else:
-            e = _entry(shift, ts, now, origin, load_at)
+            e = _entry(shift, ts, now, origin, load_at, origin + n)
         # a portal train arriving at the plan's very end still holds its track there
         if e is None:
             continue

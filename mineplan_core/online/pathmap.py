@@ -13,7 +13,7 @@ from collections import defaultdict
 from dataclasses import dataclass, field
 
 from ..network import LOAD, WAIT
-from ..timespace import COMPLETE, HORIZON, MOVE, START, TimeSpace
+from ..timespace import COMPLETE, HORIZON, MOVING, START, TimeSpace
 from .model import Move
 
 
@@ -29,7 +29,7 @@ class CandidateIndex:
         self.horizon: dict[tuple[int, int, int], int] = {}
         cols = zip(c.kind.tolist(), c.leg.tolist(), c.src.tolist(), c.t0.tolist(), strict=True)
         for i, (kind, leg, src, t0) in enumerate(cols):
-            if kind == MOVE:
+            if kind in MOVING:  # a cut move too: a committed run the plan's end cuts off
                 self.moves[(leg, src, t0)].append(i)
             elif kind == START:
                 self.start[(leg, t0)] = i
@@ -83,7 +83,7 @@ def _run_path(ix: CandidateIndex, leg: int, place: int, t: int, m: Move) -> list
     return search(place, t)
 
 
-def _stand(ix: CandidateIndex, leg: int, place: int, t0: int, t1: int) -> list[int] | None:
+def stand(ix: CandidateIndex, leg: int, place: int, t0: int, t1: int) -> list[int] | None:
     """Waiting candidates at `place` for the steps t0 .. t1 - 1."""
     out = []
     net = ix.ts.net
@@ -100,7 +100,7 @@ def map_rows(ix: CandidateIndex, train: str, begin: Mapped, rows: list[Move]) ->
     """Extend `begin` (a train's position in the model) along `rows`, in time order."""
     ts, c = ix.ts, ix.ts.cand
     legs = ix.by_train[train]
-    out = Mapped(list(begin.chosen), begin.leg_pos, begin.place, begin.t)
+    out = Mapped(list(begin.chosen), begin.leg_pos, begin.place, begin.t, begin.ok, begin.finished)
     net = ts.net
     for m in rows:
         if out.finished or out.leg_pos >= len(legs):
@@ -108,7 +108,7 @@ def map_rows(ix: CandidateIndex, train: str, begin: Mapped, rows: list[Move]) ->
         leg = legs[out.leg_pos]
         got: list[int] | None = []
         if m.start > out.t:
-            got = _stand(ix, leg, out.place, out.t, m.start)
+            got = stand(ix, leg, out.place, out.t, m.start)
         elif m.start < out.t:
             got = None
         if got is not None and m.activity == "run":
@@ -123,10 +123,10 @@ def map_rows(ix: CandidateIndex, train: str, begin: Mapped, rows: list[Move]) ->
             got = got + hit[:1] if hit and int(c.t1[hit[0]]) <= m.end else None
             if got is not None and int(c.t1[got[-1]]) < m.end:  # a slow loading: wait it out
                 p_out = int(c.dst[got[-1]])
-                more = _stand(ix, leg, p_out, int(c.t1[got[-1]]), m.end)
+                more = stand(ix, leg, p_out, int(c.t1[got[-1]]), m.end)
                 got = None if more is None else got + more
         elif got is not None and m.activity == "wait":
-            more = _stand(ix, leg, out.place, m.start, m.end)
+            more = stand(ix, leg, out.place, m.start, m.end)
             got = None if more is None else got + more
         if got is None:
             out.ok = False

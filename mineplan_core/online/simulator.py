@@ -191,6 +191,8 @@ class ShiftSimulator:
         s = max(a.start, t, free_at or 0, tr.hold_until)
         if free_at is None:  # first departure
             s = max(s, to_steps(tr.spec.depart_min, self.g) + tr.late)
+        if s >= self.s.n_steps:  # nothing starts once the shift is over
+            return False
         booked = self._load(tr, a, s) if a.kind == "load" else self._hop(tr, a, s, t, depth)
         if booked is None:
             return False

@@ -17,11 +17,11 @@ import numpy as np
 
 from ..formulation import Formulation
 from ..heuristics.greedy import Reservations, plan_train
-from ..timespace import CANCEL, SKIP, START
-from .adjust import begin
+from ..timespace import CANCEL, SINK, SKIP, START
+from .adjust import begin, forced_path
 from .cycle_model import CycleModel
 from .model import Action, Move
-from .pathmap import CandidateIndex, Mapped, map_rows
+from .pathmap import CandidateIndex, Mapped, map_rows, stand
 
 
 def _rows(model: CycleModel, train: str, actions: list[Action]) -> list[Move]:
@@ -76,24 +76,62 @@ def repaired_warm_start(
     order = sorted(prefixes, key=key)
     order += [t for t in ix.by_train if t not in prefixes]
     best, best_cost = None, np.inf
-    for _ in range(3):  # a train left without a plan goes first in the next pass
-        x, lost = _lay(form, ix, order, prefixes)
+    standing: dict[str, np.ndarray] = {}
+    present = [t for t, e in model.entries.items() if e.kind == "portal" or e.forced]
+    for _ in range(3 + len(present)):  # a train left without a plan goes first next time
+        x, lost = _lay(form, ix, order, prefixes, standing)
         cost = float(form.cost @ x)
         if cost < best_cost:
             best, best_cost = x, cost
         if not lost:
             break
+        # a train on the railway cannot vanish: once the greedy loses one, it keeps its
+        # committed movements and stands where they leave it (always possible, the
+        # railway being as it is), and the others are planned around it
+        gone = [t for t in lost if t in present and t not in standing]
+        for t in gone:
+            path = _standing(form, model, ix, t)
+            if path is not None:
+                standing[t] = path
         order = lost + [t for t in order if t not in lost]
     return best
 
 
-def _lay(form: Formulation, ix: CandidateIndex, order: list[str], prefixes: dict):
-    """One pass of prioritised planning in `order`; (vector, trains cancelled)."""
+def _standing(form: Formulation, model: CycleModel, ix: CandidateIndex, train: str):
+    """The train's committed movements, then standing where they leave it until the
+    plan's end (None if the model cannot reproduce that)."""
+    c, n = form.ts.cand, form.ts.n_steps
+    path = forced_path(ix, model.entries[train])
+    if not path.ok:
+        return None
+    legs = ix.by_train[train]
+    chosen = list(path.chosen)
+    if not path.finished and path.place != SINK:  # not home, not cut off by the end
+        leg = legs[path.leg_pos]
+        waits = stand(ix, leg, path.place, path.t, n)
+        end = ix.horizon.get((leg, path.place, n))
+        if waits is None or end is None:
+            return None
+        chosen += [*waits, end]
+    reached = set(c.leg[chosen].tolist())
+    chosen += [int(np.flatnonzero((c.leg == leg) & (c.kind == SKIP))[0])
+               for leg in legs if leg not in reached]  # fmt: skip
+    return np.array(chosen, dtype=np.int64)
+
+
+def _lay(form: Formulation, ix: CandidateIndex, order: list[str], prefixes: dict, standing):
+    """One pass of prioritised planning in `order`, the `standing` trains' paths laid
+    first; (vector, trains cancelled)."""
     c = form.ts.cand
     res = Reservations.empty(form)
     x = np.zeros(form.n_vars)
     lost_trains = []
+    for path in standing.values():
+        x[path] = 1.0
+        res.reserve(path)
     for train in order:
+        if train in standing:
+            continue
         legs = ix.by_train[train]
         prefix = prefixes.get(train)
         path = None
