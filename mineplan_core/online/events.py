@@ -22,78 +22,108 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..scenario import Scenario
+from .inputs import MAX_MIN, InputFileError, parse_items, read_json_list
+
+#: minutes of a disturbance: finite, at most `MAX_MIN`
+Minutes = Field(ge=0, le=MAX_MIN)
 
 
 class _Event(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # 1e400 and Infinity are typing mistakes, as in a scenario
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class LateDeparture(_Event):
     type: Literal["late_departure"] = "late_departure"
     train: str
-    minutes: float = Field(gt=0)
+    minutes: float = Minutes
 
 
 class Hold(_Event):
     type: Literal["hold"] = "hold"
     train: str
-    at_min: float = Field(ge=0)
-    minutes: float = Field(gt=0)
+    at_min: float = Minutes
+    minutes: float = Minutes
 
 
 class SlowLoading(_Event):
     type: Literal["slow_loading"] = "slow_loading"
     node: str
-    at_min: float = Field(ge=0)
-    extra_min: float = Field(gt=0)
+    at_min: float = Minutes
+    extra_min: float = Minutes
 
 
 class CloseLink(_Event):
     type: Literal["close_link"] = "close_link"
     link: str
-    start_min: float = Field(ge=0)
-    end_min: float = Field(gt=0)
+    start_min: float = Minutes
+    end_min: float = Minutes
+
+    @model_validator(mode="after")
+    def _ordered(self) -> CloseLink:
+        if self.end_min <= self.start_min:
+            raise ValueError("end_min must be after start_min")
+        return self
 
 
 class SlowRun(_Event):
     type: Literal["slow_run"] = "slow_run"
     train: str
     link: str
-    extra_min: float = Field(gt=0)
-    at_min: float = Field(default=0, ge=0)
+    extra_min: float = Minutes
+    at_min: float = Field(default=0, ge=0, le=MAX_MIN)
 
 
 class RandomRates(_Event):
     type: Literal["random"] = "random"
     late_departure: float = Field(default=0.0, ge=0, le=1)
-    slow_loading: float = Field(default=0.0, ge=0)
+    slow_loading: float = Field(default=0.0, ge=0, le=100)
     slow_run: float = Field(default=0.0, ge=0, le=1)
-    close_link: float = Field(default=0.0, ge=0)
+    close_link: float = Field(default=0.0, ge=0, le=100)
 
 
-Event = Annotated[
-    LateDeparture | Hold | SlowLoading | CloseLink | SlowRun | RandomRates,
-    Field(discriminator="type"),
-]
-_EVENTS = TypeAdapter(list[Event])
+EVENT_TYPES = {
+    m.model_fields["type"].default: m
+    for m in (LateDeparture, Hold, SlowLoading, CloseLink, SlowRun, RandomRates)
+}
+Event = LateDeparture | Hold | SlowLoading | CloseLink | SlowRun | RandomRates
 
 
-def parse_events(data: list | str) -> list:
-    """Validate a list of events (or its JSON text); ValueError names the bad entry."""
+def _model_of(item: dict):
+    kind = item.get("type")
+    if kind in EVENT_TYPES:
+        return EVENT_TYPES[kind]
+    known = ", ".join(EVENT_TYPES)
+    if kind is None:
+        return f".type: missing (one of {known})"
+    return f".type: unknown event type {kind!r} (one of {known})"
+
+
+def parse_events(data: list | str, scenario: Scenario | None = None) -> list[Event]:
+    """Validate a list of events (or its JSON text), and their trains, nodes and links
+    against `scenario` if given; `InputFileError` lists every problem by field."""
     if isinstance(data, str):
-        data = json.loads(data)
-    return list(_EVENTS.validate_python(data))
+        try:
+            data = json.loads(data)
+        except json.JSONDecodeError as exc:
+            raise InputFileError([f"events: not valid JSON ({exc.msg})"]) from exc
+    events, problems = parse_items(data, "events", _model_of)
+    if not problems and scenario is not None:
+        problems = check_events(scenario, events)
+    if problems:
+        raise InputFileError(problems)
+    return events
 
 
-def load_events(path: str | Path) -> list:
-    """Read a disturbance file."""
-    return parse_events(Path(path).read_text(encoding="utf-8"))
+def load_events(path: str | Path, scenario: Scenario | None = None) -> list[Event]:
+    """Read and check a disturbance file (`--disturbances`)."""
+    return parse_events(read_json_list(path, "disturbances"), scenario)
 
 
 def check_events(scenario: Scenario, events: list) -> list[str]:
@@ -109,8 +139,6 @@ def check_events(scenario: Scenario, events: list) -> list[str]:
             out.append(f"events[{i}].node: {e.node!r} is not a load-out")
         if getattr(e, "link", None) is not None and e.link not in links:
             out.append(f"events[{i}].link: unknown link {e.link!r}")
-        if isinstance(e, CloseLink) and e.end_min <= e.start_min:
-            out.append(f"events[{i}]: end_min must be after start_min")
     return out
 
 

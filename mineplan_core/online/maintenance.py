@@ -12,10 +12,13 @@ to the next solve as a possession so that the plan makes room for it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import pandas as pd
+from pydantic import BaseModel, ConfigDict, Field
 
-from ..scenario import Possession, Scenario
+from ..scenario import Id, Possession, Scenario
+from .inputs import MAX_MIN, InputFileError, parse_items, read_json_list
 
 
 @dataclass(frozen=True)
@@ -27,6 +30,49 @@ class MaintenanceJob:
     duration_min: float
     earliest_min: float = 0.0
     latest_end_min: float = float("inf")
+
+
+class _JobEntry(BaseModel):
+    """One job of a maintenance file (`--maintenance`), checked like a scenario item."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    id: Id
+    link: Id
+    duration_min: float = Field(gt=0, le=MAX_MIN)
+    earliest_min: float = Field(default=0.0, ge=0, le=MAX_MIN)
+    latest_end_min: float | None = Field(default=None, ge=0, le=MAX_MIN)  # None: no deadline
+
+
+def parse_jobs(data, scenario: Scenario | None = None) -> list[MaintenanceJob]:
+    """Validate a list of maintenance jobs (and their links against `scenario`);
+    `InputFileError` lists every problem by field (`maintenance[0].link: ...`)."""
+    entries, problems = parse_items(data, "maintenance", lambda _: _JobEntry)
+    links = None if scenario is None else {x.id for x in scenario.links}
+    seen: set[str] = set()
+    for i, j in enumerate(entries):
+        where = f"maintenance[{i}]"
+        if j.id in seen:
+            problems.append(f"{where}.id: duplicate job id {j.id!r}")
+        seen.add(j.id)
+        if links is not None and j.link not in links:
+            problems.append(f"{where}.link: unknown link {j.link!r}")
+        if j.latest_end_min is not None and j.latest_end_min - j.earliest_min < j.duration_min:
+            problems.append(
+                f"{where}: the window {j.earliest_min:g}-{j.latest_end_min:g} min is shorter "
+                f"than duration_min ({j.duration_min:g})"
+            )
+    if problems:
+        raise InputFileError(problems)
+    return [
+        MaintenanceJob(j.id, j.link, j.duration_min, j.earliest_min,
+                       float("inf") if j.latest_end_min is None else j.latest_end_min)
+        for j in entries
+    ]  # fmt: skip
+
+
+def load_jobs(path: str | Path, scenario: Scenario | None = None) -> list[MaintenanceJob]:
+    """Read and check a maintenance file (`--maintenance`)."""
+    return parse_jobs(read_json_list(path, "maintenance"), scenario)
 
 
 @dataclass
