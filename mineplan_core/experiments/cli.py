@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..cliargs import COUNT, SECONDS
 from .params import VaryError, parse_varies
 from .runner import VariantOutcome
 
@@ -28,9 +29,9 @@ def register(sub) -> None:
     p.add_argument("scenario", help="base scenario JSON")
     p.add_argument("--vary", action="append", required=True, metavar="SPEC", help=VARY_HELP)
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
-    p.add_argument("--time-limit", type=float, default=None, help="seconds per solve")
-    p.add_argument("--timeout", type=float, default=None, help="hard seconds per variant")
+    p.add_argument("--workers", type=COUNT, default=None, help="local processes (default: cores)")
+    p.add_argument("--time-limit", type=SECONDS, default=None, help="seconds per solve")
+    p.add_argument("--timeout", type=SECONDS, default=None, help="hard seconds per variant")
     p.add_argument("--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None)
     p.add_argument(
         "--scheduler", default=None, help="Dask scheduler address ($MINEPLAN_DASK_SCHEDULER)"
@@ -59,9 +60,6 @@ def sweep_command(args: argparse.Namespace) -> int:
         params = parse_varies(args.vary, base)
     except VaryError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
-    if args.workers is not None and args.workers < 1:
-        print("error: --workers must be at least 1", file=sys.stderr)
         return 2
     n = 1
     for p in params:

@@ -31,6 +31,8 @@ FIELDS = {
     "time_step": {"time_step_min": float},
 }
 NODE_KINDS = {"tracks": "station", "loading_min": "loadout", "loop_capacity": "loadout"}
+#: the most variants one sweep runs (each is a whole solve); checked before any is built
+MAX_VARIANTS = 1000
 
 
 class VaryError(ValueError):
@@ -102,6 +104,7 @@ def parse_vary(spec: str, base: Scenario) -> Parameter:
     if not eq or not raw.strip():
         raise VaryError(f"--vary {spec!r}: expected WHAT=V1,V2,... (e.g. link:A-B.capacity=1,2)")
     kind, target, fld, ends = _what(what, base, spec)
+    _count(spec)  # an empty or huge range is refused before its values are built
     cast = FIELDS[kind][fld]
     values = tuple(_values(raw, cast, spec))
     if len(set(values)) != len(values):
@@ -122,10 +125,45 @@ def parse_varies(specs: list[str], base: Scenario) -> list[Parameter]:
     """Parse one or two specs; the same parameter may not be varied twice."""
     if not 1 <= len(specs) <= 2:
         raise VaryError("an experiment varies one or two parameters (give --vary once or twice)")
+    counts = [_count(s) for s in specs]  # before any value is tried on the base
+    if _product(counts) > MAX_VARIANTS:
+        raise VaryError(
+            f"--vary: {' x '.join(map(str, counts))} = {_product(counts)} variants; a sweep "
+            f"runs at most {MAX_VARIANTS} (vary fewer values)"
+        )
     params = [parse_vary(s, base) for s in specs]
     if len({p.label for p in params}) != len(params):
         raise VaryError(f"--vary: {params[0].label} is varied twice")
     return params
+
+
+def _product(counts: list[int]) -> int:
+    out = 1
+    for c in counts:
+        out *= c
+    return out
+
+
+def _count(spec: str) -> int:
+    """How many values a spec lists, counted without building them (ranges included);
+    `VaryError` for a range that is empty or alone larger than a sweep may be."""
+    _, _, raw = spec.partition("=")
+    n = 0
+    for item in (x.strip() for x in raw.split(",")):
+        lo, dots, hi = item.partition("..")
+        try:
+            size = int(hi) - int(lo) + 1 if dots else 1
+        except ValueError:
+            size = 1  # not a range of whole numbers: `_values` names the problem
+        if size < 1:
+            raise VaryError(f"--vary {spec!r}: the range {item} is empty (A..B needs A <= B)")
+        n += size
+    if n > MAX_VARIANTS:
+        raise VaryError(
+            f"--vary {spec!r}: {n} values, so {n} variants; a sweep runs at most "
+            f"{MAX_VARIANTS} (vary fewer values)"
+        )
+    return n
 
 
 def scenario_dict(scenario: Scenario) -> dict:

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
+
+from ..cliargs import MINUTES, NON_NEGATIVE, SECONDS, WHOLE
 
 
 def register(subparsers) -> None:
@@ -19,40 +20,39 @@ def register(subparsers) -> None:
         "and summary.json; progress on stderr. Exit 1 if the executed shift has conflicts.",
     )
     p.add_argument("scenario")
-    p.add_argument("--cycle", type=float, default=5.0, help="minutes between cycles")
-    p.add_argument("--lookahead", type=float, default=120.0, help="minutes planned ahead")
+    p.add_argument("--cycle", type=MINUTES, default=5.0, help="minutes between cycles")
+    p.add_argument("--lookahead", type=MINUTES, default=120.0, help="minutes planned ahead")
     p.add_argument("--disturbances", default=None, help="JSON list of events")
-    p.add_argument("--seed", type=int, default=0, help="seed of random disturbances")
+    p.add_argument("--seed", type=WHOLE, default=0, help="seed of random disturbances")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--freeze", type=float, default=None, help="minutes committed (one cycle)")
-    p.add_argument("--budget", type=float, default=None, help="seconds per solve (10%% of cycle)")
-    p.add_argument("--gap", type=float, default=0.01, help="relative MIP gap target")
+    p.add_argument("--freeze", type=NON_NEGATIVE, default=None,
+                   help="minutes committed (one cycle)")  # fmt: skip
+    p.add_argument("--budget", type=SECONDS, default=None,
+                   help="seconds per solve (10%% of cycle)")  # fmt: skip
+    p.add_argument("--gap", type=NON_NEGATIVE, default=0.01, help="relative MIP gap target")
     p.add_argument("--no-warm-start", action="store_true", help="plan each cycle from scratch")
-    p.add_argument("--stability-shift", type=float, default=0.25, help="cost per minute moved")
-    p.add_argument("--stability-route", type=float, default=3.0, help="cost per link changed")
+    p.add_argument("--stability-shift", type=NON_NEGATIVE, default=0.25,
+                   help="cost per minute moved")  # fmt: skip
+    p.add_argument("--stability-route", type=NON_NEGATIVE, default=3.0,
+                   help="cost per link changed")  # fmt: skip
     p.add_argument("--maintenance", default=None, help="JSON list of maintenance jobs")
     p.add_argument("--make-room", action="store_true", help="feed unplaced jobs to the solve")
     p.set_defaults(func=handle)
 
 
-def _jobs(path: str | None) -> list:
-    from .maintenance import MaintenanceJob
-
-    if path is None:
-        return []
-    return [MaintenanceJob(**job) for job in json.loads(Path(path).read_text(encoding="utf-8"))]
-
-
 def handle(args: argparse.Namespace) -> int:
     """Run the replay; 0 if the executed shift validates clean, 1 if not."""
     from ..scenario import load_scenario
+    from ..writers import atomic_folder
     from .cycle import OnlineSettings
     from .events import load_events
+    from .maintenance import load_jobs
     from .outputs import write_cycle, write_replay
     from .replay import ReplaySession
 
     scenario = load_scenario(args.scenario)
-    events = load_events(args.disturbances) if args.disturbances else []
+    events = load_events(args.disturbances, scenario) if args.disturbances else []
+    jobs = load_jobs(args.maintenance, scenario) if args.maintenance else []
     settings = OnlineSettings(
         cycle_min=args.cycle,
         lookahead_min=args.lookahead,
@@ -63,18 +63,17 @@ def handle(args: argparse.Namespace) -> int:
         stability_shift=args.stability_shift,
         stability_route=args.stability_route,
     )
-    out = Path(args.out)
     session = ReplaySession(
         scenario,
         settings,
         events=events,
         seed=args.seed,
-        maintenance=_jobs(args.maintenance),
+        maintenance=jobs,
         make_room=args.make_room,
     )
 
-    def progress(rec) -> None:
-        write_cycle(session, rec, out)
+    def progress(rec, folder: Path) -> None:
+        write_cycle(session, rec, folder)
         gap = "-" if rec.gap == float("inf") else f"{100 * rec.gap:.1f} %"
         print(
             f"cycle {rec.cycle:03d} at {rec.now_min:g} min: {rec.solve_s:.2f} s, gap {gap}, "
@@ -83,10 +82,14 @@ def handle(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    session.on_cycle = progress
-    while not session.done:
-        session.step()
-    write_replay(session, out)
+    # the files are made in a fresh folder that replaces --out only when the replay is
+    # complete: a crash leaves the previous run (or nothing), never a mix of two
+    out = Path(args.out)
+    with atomic_folder(out) as tmp:
+        session.on_cycle = lambda rec: progress(rec, tmp)
+        while not session.done:
+            session.step()
+        write_replay(session, tmp)
     summary = session.summary()
     ok = summary["executed_validation"]["ok"]
     print(
