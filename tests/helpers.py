@@ -28,7 +28,8 @@ def runs(schedule, train: str):
 def replay_clean(scenario: Scenario, events: list, seed: int, settings):
     """Replay a shift and check it: every published plan (with what was executed before
     it) and the executed shift validate clean, the latter with the trains' statuses,
-    and every cycle's outputs (why it waits, movement authorities) can be made.
+    every cycle reproduces the committed movements, and every cycle's outputs (why it
+    waits, movement authorities) can be made.
     Returns the finished session."""
     from mineplan_core.online import parse_events, run_replay
     from mineplan_core.online.authority import movement_authorities
@@ -38,11 +39,13 @@ def replay_clean(scenario: Scenario, events: list, seed: int, settings):
     session = run_replay(scenario, settings, events=parse_events(events), seed=seed)
     for rec in session.records:
         assert rec.outcome.validation.ok, (rec.cycle, rec.outcome.validation.summary())
+        # every committed movement is reproduced in the cycle's model, none dropped
+        assert not rec.outcome.notes.unforced, (rec.cycle, rec.outcome.notes.unforced)
         published = rec.outcome.published.schedule
         why_waits(scenario, published)
         movement_authorities(scenario, published, rec.now_min)
     executed = session.sim.executed()
-    assert executed["end_min"].max(skipna=True) <= scenario.plan_end_min + 1e-9
+    assert (executed["end_min"] <= scenario.plan_end_min + 1e-9).all()  # nothing past the end
     report = validate(session.sim.executed_scenario(), executed, session.sim.trains_table())
     assert report.ok, report.summary()
     return session

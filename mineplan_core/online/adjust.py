@@ -20,7 +20,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..network import LOAD, WAIT
-from ..timespace import COMPLETE, CUT, MOVE, MOVING, START, Adjustment, TimeSpace
+from ..timespace import (
+    CANCEL,
+    COMPLETE,
+    CUT,
+    MOVE,
+    MOVING,
+    SKIP,
+    START,
+    Adjustment,
+    TimeSpace,
+)
 from .cycle_model import CycleModel, Entry
 from .pathmap import CandidateIndex, Mapped, begin_pending, begin_portal, map_rows
 from .pins import pin_forbids
@@ -78,7 +88,7 @@ def _force(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid, notes: AdjustNot
         # taken off at a station (CANCEL) is not, and must stay possible when the
         # train is ready only after the plan's end (else only skipping the whole
         # train is left, and a portal train standing there would vanish from the plan)
-        forbid |= mine & (c.kind == CUT) & (c.t0 < e.ready)
+        forbid |= mine & (c.kind == CUT) & (c.t0 < e.ready) & (c.t0 >= e.free_at)
     return path.chosen if e.forced or e.kind == "portal" else []
 
 
@@ -105,6 +115,27 @@ def _reserve(ts: TimeSpace, ix: CandidateIndex, e: Entry, forbid) -> None:
     for node, lo, hi in e.held_arrivals:
         arriving = (c.dst == net.arrival_place(node)) & (c.src != c.dst)
         forbid |= others & arriving & (c.t1 >= lo) & (c.t1 <= hi)
+        # nor leave at that instant (a train departing its depot is there only then)
+        leaving = (c.src == net.departure_place(node)) & (c.src != c.dst)
+        forbid |= others & leaving & (c.t0 == hi)
+
+
+def _never_vanish(ts: TimeSpace, ix: CandidateIndex, model: CycleModel, forbid, extra) -> None:
+    """No plan takes a train off the railway, which the railway cannot do.
+
+    Offline, a train cancelled at a station leaves the plan (and the station);
+    online it would still stand there, uncounted, so cancelling on the way is
+    forbidden (a train not yet departed may still be cancelled: it never leaves).
+    Skipping a train already on the line (or committed to leave) costs far more
+    than any cancellation, so a plan drops one only if nothing else fits at all
+    (standing where its commitments leave it always does, `warm.py`).
+    """
+    c = ts.cand
+    forbid |= c.kind == CANCEL
+    vanish = 100 * (model.scenario.weights.cancel + 1)
+    for e in model.entries.values():
+        if e.on_railway and e.train in ix.by_train:
+            extra[(c.kind == SKIP) & (c.leg == ix.by_train[e.train][0])] += vanish
 
 
 def cycle_adjustment(
@@ -134,6 +165,7 @@ def cycle_adjustment(
         kept[committed] = False
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
+        _never_vanish(ts, ix, model, forbid, extra)
         return Adjustment(extra_cost=extra, forbid=forbid | kept | pinned)
 
     return adjust

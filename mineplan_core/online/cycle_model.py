@@ -53,6 +53,11 @@ class Entry:
     #: train really arrives there at hi, after the model has finished its journey)
     held_arrivals: list[tuple[str, int, int]] = field(default_factory=list)
 
+    @property
+    def on_railway(self) -> bool:
+        """Is the train on the line (or committed to leave)? Then no plan may drop it."""
+        return self.kind == "portal" or bool(self.forced)
+
     def cycle_leg(self, shift_leg: int) -> int:
         return shift_leg - self.leg_offset
 
