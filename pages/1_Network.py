@@ -9,6 +9,7 @@ from mineplan_core.ui.editors import (
     node_columns,
     possession_columns,
     show_problems,
+    show_problems_elsewhere,
     table_editor,
 )
 from mineplan_core.ui.present import figure_height, sized
@@ -20,7 +21,7 @@ shift = state.shift_start(ss)
 clock = clock_ok(ss["meta"].get("horizon_min"))
 
 st.title("Network")
-if not present:
+if not present and shell.can("edit"):
     st.caption(
         "Edit a cell and the scenario is checked at once: a problem names its table, row "
         "and column, your other edits stay, and solving uses the last valid version. "
@@ -35,7 +36,7 @@ def ids(name: str) -> list[str]:
 
 
 tables = ss["tables"]
-if present:
+if present or not shell.can("edit"):  # read-only tables: slides, or a viewer
     node_ids, link_ids = ids("nodes"), ids("links")
     left, right = st.columns(2)
     left.subheader("Nodes")
@@ -67,6 +68,8 @@ else:
 
 with general:
     show_problems(state.problems_for(ss, None))
+    if not present:
+        show_problems_elsewhere(ss, "Network")
 map_slot.plotly_chart(
     sized(network_map_figure(ss["scenario"]), figure_height(present, "map"), presentation=present),
     key="network_map",

@@ -7,20 +7,27 @@ from types import SimpleNamespace
 import streamlit as st
 
 from mineplan_core.experiments import VaryError, parse_varies, run_sweep
-from mineplan_core.experiments.figures import curve_figure, default_kpi, kpi_columns, kpi_label
+from mineplan_core.experiments.figures import (
+    curve_figure,
+    default_kpi,
+    kpi_columns,
+    kpi_label,
+    param_label,
+    results_view,
+)
 from mineplan_core.experiments.params import suggestions
 from mineplan_core.experiments.persist import save_sweep, saved_params
 from mineplan_core.generate import generate_scenario
 from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.store import NotFound, StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import verdict
+from mineplan_core.ui.describe import plural, vary_words, verdict
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.solving import plan_figure
 
 ss = shell.start()
 try:
-    store = default_store()
+    store = default_store().as_user(shell.user())  # every change checked and recorded
 except StoreSchemaError as exc:
     st.error(f"The scenario store cannot be opened: {exc}", icon=":material/database:")
     st.stop()
@@ -38,10 +45,6 @@ st.caption(
 )
 
 
-def plural(n: int, word: str) -> str:
-    return f"{n} {word}{'' if n == 1 else 's'}"
-
-
 def store_ref():
     """The stored version the current scenario was opened from, if still current."""
     ref = ss.get("store_ref")
@@ -50,6 +53,8 @@ def store_ref():
 
 def confirm_delete(key: str, what: str, action) -> None:
     """A Delete button that asks once more before calling `action`."""
+    if not shell.can("delete"):  # admins only
+        return
     if ss.get("confirm") != key:
         if st.button("Delete…", key=f"del_{key}", icon=":material/delete:"):
             ss["confirm"] = key
@@ -70,6 +75,8 @@ def confirm_delete(key: str, what: str, action) -> None:
 
 
 def rename(key: str, current: str, action) -> None:
+    if not shell.can("save"):  # planners and up
+        return
     c = st.columns([3, 1], vertical_alignment="bottom")
     name = c[0].text_input("Name", current, key=f"name_{key}")
     if c[1].button("Rename", key=f"ren_{key}") and name.strip() and name != current:
@@ -120,7 +127,7 @@ def new_experiment() -> None:
     try:
         params = parse_varies([s for s in (spec1, spec2) if s], base)
     except VaryError as exc:
-        st.error(str(exc))
+        st.error(vary_words(str(exc)))
         return
     bar = st.progress(0.0, text="starting the workers …")
 
@@ -151,7 +158,7 @@ def show_experiment(exp_id: int) -> None:
     kpis = kpi_columns(table)
     if not kpis:
         st.warning("No variant produced a plan; see the reasons below.")
-        st.dataframe(table, hide_index=True)
+        st.dataframe(results_view(table, params), hide_index=True)
         return
     kpi = st.selectbox(
         "KPI",
@@ -168,7 +175,7 @@ def show_experiment(exp_id: int) -> None:
     clicked = points[0].get("customdata") if points else None
     if isinstance(clicked, list):
         clicked = clicked[0]
-    st.dataframe(table.drop(columns=["plan_id"], errors="ignore"), hide_index=True)
+    st.dataframe(results_view(table, params), hide_index=True)
     variants = table["variant"].tolist()
     pick_key, last_key = f"variant_{exp_id}", f"clicked_{exp_id}"
     if clicked in variants and clicked != ss.get(last_key):  # a new click wins once
@@ -179,7 +186,7 @@ def show_experiment(exp_id: int) -> None:
 
 def show_variant(exp, row) -> None:
     plan_id = exp.plan_ids.get(int(row["variant"]))
-    values = ", ".join(f"{p.label} = {row[p.label]:g}" for p in saved_params(exp))
+    values = ", ".join(f"{param_label(p)} = {row[p.label]:g}" for p in saved_params(exp))
     if plan_id is None:
         st.error(f"Variant {row['variant']} ({values}): {row['status']} — {row['reason']}")
         return
@@ -192,7 +199,7 @@ def show_variant(exp, row) -> None:
     m[2].metric("Trains cancelled", plan.kpis.get("trains_cancelled"))
     m[3].metric("Total waiting (min)", f"{plan.kpis.get('total_wait_min', 0):.0f}")
     send_buttons(plan, f"v{plan_id}", variant=True)
-    show_plan_figure(plan)
+    show_plan_figure(plan, f"Variant {row['variant']} ({values})")
 
 
 def send_buttons(plan, key: str, variant: bool = False) -> None:
@@ -207,7 +214,9 @@ def send_buttons(plan, key: str, variant: bool = False) -> None:
         open_scenario(plan.scenario, None if variant else plan.ref)
 
 
-def show_plan_figure(plan) -> None:
+def show_plan_figure(plan, title: str | None = None) -> None:
+    """A stored plan's time-distance chart, titled by what it is (a variant keeps its
+    base scenario's name, so the base's title would say the wrong size, say)."""
     fig = plan_figure(
         "time_distance",
         plan.scenario.to_json(),
@@ -215,7 +224,9 @@ def show_plan_figure(plan) -> None:
         violations=tuple(tuple(v.items()) for v in plan.validation.get("violations", [])),
         shift_start=state.shift_start(ss),
     )
-    st.plotly_chart(sized(fig, figure_height(ss["presentation"])), key=f"td_{plan.id}")
+    fig = sized(fig, figure_height(ss["presentation"]))
+    fig.update_layout(title_text=f"{title or plan.name} — time-distance chart")
+    st.plotly_chart(fig, key=f"td_{plan.id}")
 
 
 def open_scenario(scenario, ref) -> None:
@@ -234,6 +245,8 @@ def open_scenario(scenario, ref) -> None:
 def save_current() -> None:
     """Save the current scenario: a new version of where it came from, or a new one."""
     ref, scenario = store_ref(), ss["scenario"]
+    if not shell.can("save"):  # planners and up
+        return
     st.markdown(f"**Current scenario:** {scenario.name}")
     c = st.columns(2, vertical_alignment="bottom")
     if ref and ref["scenario"] == scenario:
@@ -295,7 +308,7 @@ def library() -> None:
 def plans_section() -> None:
     st.markdown("**Saved plans**")
     session = ss.get("plans", [])
-    if session:
+    if session and shell.can("save"):
         labels = {p["id"]: p["label"] for p in session}
         pid = st.selectbox("Plan of this session", list(labels), format_func=labels.get)
         if st.button("Save this plan", icon=":material/save:"):
@@ -357,7 +370,8 @@ def saved_experiments() -> None:
 if ss.get("flash"):
     st.success(ss.pop("flash"), icon=":material/check:")
 # the chosen tab is kept across reruns (a save or delete reruns), and only it runs
-TABS = {"New experiment": new_experiment, "Saved experiments": saved_experiments}
+TABS = {"New experiment": new_experiment} if shell.can("sweep") else {}
+TABS["Saved experiments"] = saved_experiments
 TABS["Library"] = library
 tabs = st.tabs(list(TABS), key="exp_tab", on_change="rerun")
 for tab, show in zip(tabs, TABS.values(), strict=True):

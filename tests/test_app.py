@@ -178,6 +178,59 @@ def test_a_bad_cell_names_its_row_and_field_and_other_edits_stay(at):
     assert (s.link("A-B").capacity, s.link("B-G").run_min) == (3, 12)
 
 
+def test_text_in_a_number_cell_is_a_named_problem_and_the_last_value_stays(at):
+    """'abc' typed as B-G's capacity is named by row and column; the scenario keeps
+    capacity 2 (no silent default of 1) and the typed text stays in the table."""
+    load_case(at, 4)
+    go(at, "Network")
+    edit(at, "links", {1: {"capacity": "abc"}})
+    assert "Links row 2 (B-G), capacity:" in texts(at.error)
+    assert at.session_state["scenario"].link("B-G").capacity == 2
+    assert at.session_state["tables"]["links"]["capacity"].tolist()[1] == "abc"
+    edit(at, "links", {1: {"capacity": "3"}})
+    assert not at.error and at.session_state["scenario"].link("B-G").capacity == 3
+
+
+def listed(elements) -> int:
+    """Problem lines ("- ...") in the page's error and warning boxes."""
+    return sum(line.startswith("- ") for e in elements for line in e.value.splitlines())
+
+
+def test_the_sidebar_counts_the_problems_each_editing_page_lists(at):
+    """Problems on two pages: the sidebar's count is the number of problems the Network
+    page and the Trains page each list (their own and the other page's)."""
+    load_case(at, 2)
+    go(at, "Network")
+    edit(at, "links", {1: {"run_min": 0}})
+    go(at, "Trains")
+    edit(at, "trains", {0: {"stops": "Q"}})
+    [warning] = [w.value for w in at.sidebar.warning]
+    count = int(warning.split()[0])
+    assert count == 2 == len(at.session_state["problems"])
+    assert listed([*at.error, *at.warning]) == count
+    go(at, "Network")
+    assert listed([*at.error, *at.warning]) == count
+    assert "On the **Trains** page" in texts(at.warning)
+
+
+def test_a_problem_found_twice_is_counted_once(at, monkeypatch):
+    """The same sentence from two checks is one problem in the session's list (which
+    the sidebar counts and the pages show); different ones all stay."""
+    from mineplan_core.scenario import ScenarioError
+    from mineplan_core.ui import state
+
+    said = ["trains[0].stops[0]: 'Q' is not reachable from 'A'"] * 2
+    said.append("links[1].run_min: Input should be greater than 0")
+
+    def parse(_data):
+        raise ScenarioError(said)
+
+    monkeypatch.setattr(state, "parse_scenario", parse)
+    ss = {"meta": at.session_state["meta"], "tables": at.session_state["tables"]}
+    assert not state.rebuild(ss)
+    assert [p.table for p in ss["problems"]] == ["trains", "links"]
+
+
 def test_edits_survive_a_visit_to_another_page(at):
     """Streamlit forgets an editor's state off its page; the edited table does not."""
     load_case(at, 2)
@@ -186,7 +239,8 @@ def test_edits_survive_a_visit_to_another_page(at):
     go(at, "Trains")
     go(at, "Network")
     assert at.session_state["scenario"].link("B-G-loop").capacity == 2
-    assert at.data_editor(key=editor_key(at, "links")).value["capacity"].tolist() == [2, 2, 2]
+    shown = at.data_editor(key=editor_key(at, "links")).value["capacity"].tolist()
+    assert shown == ["2", "2", "2"]  # number cells are text cells (a non-number is named)
 
 
 def test_a_link_edit_reaches_the_solver(at):
@@ -337,6 +391,35 @@ def test_time_limited_solve_says_so_and_shows_the_best_plan(at):
     assert len(train_traces(charts(at)["time_distance"])) == 8
 
 
+def test_late_departures_show_in_the_kpis_the_train_table_and_compare(at):
+    """Case 4 with B-G closed 06:10-06:30: trains leave late though none waits on the
+    way; the Plan page counts those minutes and never says nobody waits; Compare too."""
+    load_case(at, 4)
+    go(at, "Plan")
+    solve(at)
+    go(at, "Network")
+    added = [{"link": "B-G", "start_min": "06:10:00", "end_min": "06:30:00"}]
+    edit(at, "possessions", {}, added_rows=added)
+    go(at, "Plan")
+    at.number_input[1].set_value(60.0)  # horizon (min): room for every trip
+    solve(at)
+    plan = at.session_state["plans"][-1]
+    sched = plan["schedule"]
+    first = sched.groupby("train")["start_min"].min()
+    asked = {t.id: t.depart_min for t in at.session_state["scenario"].trains}
+    late = sum(max(0.0, first[t] - asked[t]) for t in first.index)
+    assert late > 0  # the closure holds trains at their depots
+    assert metrics(at)["Late departures"] == f"{late:g} min"
+    shown = texts(at.markdown)
+    assert "No train waits anywhere" not in shown and "Late departures: **" in shown
+    table = at.dataframe[0].value
+    assert table["late_min"].sum() == late
+    go(at, "Compare")
+    [row] = [r for r in at.dataframe if "KPI" in r.value.columns]
+    kpis = row.value.set_index("KPI")
+    assert kpis.loc["Late departures (min)", "Plan B"] == f"{late:g}"
+
+
 # --- compare and presentation ----------------------------------------------------------
 
 
@@ -360,6 +443,41 @@ def test_compare_shows_what_changed_and_both_diagrams_on_the_same_axes(at):
         assert a["layout"][axis]["range"] == b["layout"][axis]["range"]
 
 
+def test_compare_draws_plan_b_without_its_removed_siding_full_width_with_named_columns(at):
+    """Plan B without the siding B-G-loop: B's chart has no trace, panel or label of it;
+    both charts take the page's width (not two narrow columns); every column of the KPI
+    table has a name and a value in every row."""
+    load_case(at, 3)
+    go(at, "Plan")
+    solve(at)
+    go(at, "Network")
+    edit(at, "links", {}, deleted_rows=[2])
+    go(at, "Plan")
+    solve(at)
+    go(at, "Compare")
+    figs = charts(at)
+    assert "B-G-loop" in json.dumps(figs["compare_a"])
+    assert "B-G-loop" not in json.dumps(figs["compare_b"])
+    assert not [c for c in at.columns if c.get("plotly_chart")]
+    [table] = [d.value for d in at.dataframe if "KPI" in d.value.columns]
+    assert all(str(c).strip() for c in table.columns)
+    assert table.replace("", None).notna().all().all()
+    assert "B better" in " ".join(table["Change B − A"]) or "A better" in " ".join(
+        table["Change B − A"]
+    )
+
+
+def test_scenario_words_one_train_and_a_generated_name_said_once(at):
+    """The sample's one train is '1 train'; a generated scenario is announced by its
+    name once ('Loaded Generated: 1 train, …'), never 'Generated Generated'."""
+    assert "· 1 train ·" in texts(at.sidebar.caption)
+    at.number_input(key="gen_trains").set_value(1)
+    [submit] = [b for b in at.button if b.label == "Generate"]
+    submit.click().run()
+    [flash] = [s.value for s in at.success]
+    assert flash.startswith("Loaded Generated: 1 train, ") and "Generated Generated" not in flash
+
+
 def test_compare_with_one_plan_explains_what_to_do(at):
     """With fewer than two plans the Compare page says how to make a what-if."""
     go(at, "Compare")
@@ -380,6 +498,44 @@ def test_presentation_mode_hides_editing_and_enlarges_figures(at):
     assert not at.data_editor
     at.button(key="exit_presentation").click().run()
     assert not at.session_state["presentation"] and at.data_editor
+
+
+SOLVER_WORDS = ("objective", "bound", "gap", "solve again", "heuristic", "mip", "solver")
+
+
+def shown_words(at: AppTest) -> str:
+    """Every text on the page a viewer reads (markdown, captions, boxes, metrics)."""
+    parts = [e.value for kind in ("markdown", "caption", "success", "warning", "error", "info")
+             for e in getattr(at, kind)]  # fmt: skip
+    parts += [f"{m.label} {m.value}" for m in at.metric]
+    return "\n".join(parts).lower()
+
+
+@pytest.mark.parametrize("page", ["Plan", "Compare"])
+def test_presentation_mode_shows_no_solver_internals(at, page):
+    """A manager's slides of Plan and Compare say nothing of objective, bound, gap,
+    method or 'solve again', and Plan leaves the model's time-space view out."""
+    load_case(at, 3)
+    go(at, "Plan")
+    solve(at)
+    go(at, "Network")
+    edit(at, "links", {2: {"capacity": 2}})  # plan 1 is now out of date: no "solve again"
+    go(at, "Plan")
+    solve(at)
+    go(at, page)
+    normal = shown_words(at)
+    assert any(w in normal for w in SOLVER_WORDS)  # they are there when working
+    at.session_state["presentation"] = True
+    go(at, page)
+    words = shown_words(at)
+    for w in SOLVER_WORDS:
+        assert w not in words, (w, words)
+    if page == "Plan":
+        assert set(charts(at)) == {"time_distance", "gantt"}
+        assert "checked independently: no conflicts" in words
+    else:
+        [table] = [t.value for t in at.table]
+        assert not {"Objective", "Bound", "Gap (%)", "Solve time (s)"} & set(table["KPI"])
 
 
 @pytest.mark.parametrize("page", ["Scenario", *PAGES])

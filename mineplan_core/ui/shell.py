@@ -5,27 +5,42 @@ however Streamlit runs it: through `app.py`'s navigation, or on its own (with a
 `pages/` folder Streamlit may run a page file directly, e.g. for the first
 request of a fresh server, or in `AppTest`). The sidebar comes last because the
 page may change the scenario (an edit, a load) that it summarises.
+
+`start` also signs the user in when the dashboard is served (`auth.gate`), and a
+page's controls ask `can(action)` before they show what the role may not do.
 """
 
 from __future__ import annotations
 
 import streamlit as st
 
-from . import state
-from .describe import scenario_size
+from . import auth, state
+from .auth import can, store, user
+from .describe import plural, scenario_size
 from .present import css
+from .solving import collect, current_job
+
+__all__ = ["can", "exit_presentation", "sidebar", "start", "store", "user"]
 
 
-def start():
-    """Page config, the session's state and the CSS; returns `st.session_state`."""
+def start(need: str = "view"):
+    """Page config, sign-in, the session's state and the CSS; returns `st.session_state`.
+
+    A user whose role may not `need` (an `access.ACTIONS` name) sees why, and the
+    page stops."""
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
         page_icon=":material/train:",
         layout="wide",
         initial_sidebar_state="expanded",
     )
+    auth.gate()
+    auth.require_page(need)
     ss = st.session_state
     state.init(ss)
+    finished = collect(ss)  # a solve that ended while the user was on another page
+    if finished is not None:
+        ss["solve_finished"] = finished["label"]
     st.html(css(ss["presentation"]))
     if ss["presentation"]:
         _, right = st.columns([5, 1])
@@ -46,6 +61,21 @@ def exit_presentation() -> None:
     st.session_state.pop("_presentation", None)
 
 
+@st.fragment(run_every=2)
+def _watch_solve() -> None:
+    """While the session's solve runs: say so, and look again every two seconds; when
+    it has ended, run the page again (which collects its plan and says so)."""
+    job = current_job(st.session_state)
+    if job is None:
+        return
+    if job.done:
+        st.rerun()
+    st.info(
+        f"Solving since {job.started_at} … (the Plan page shows its progress)",
+        icon=":material/hourglass_top:",
+    )
+
+
 def _copy(widget_key: str, state_key: str) -> None:
     st.session_state[state_key] = st.session_state[widget_key]
 
@@ -54,20 +84,26 @@ def sidebar() -> None:
     """The current scenario, its problems, the shift start and presentation mode."""
     ss = st.session_state
     with st.sidebar:
+        auth.identity()
         scenario = ss["scenario"]
         size = scenario_size(scenario)
         st.markdown(f"**{scenario.name}**")
         st.caption(
-            f"{size['nodes']} nodes · {size['links']} links · {size['trains']} trains · "
+            f"{plural(size['nodes'], 'node')} · {plural(size['links'], 'link')} · "
+            f"{plural(size['trains'], 'train')} · "
             f"{size['horizon_min']:g} min in {size['time_step_min']:g}-min steps"
         )
         if ss.get("problems"):
-            n = len(ss["problems"])
             st.warning(
-                f"{n} problem{'s' if n > 1 else ''} in your edits: solving uses the last "
-                "valid version.",
+                f"{plural(len(ss['problems']), 'problem')} in your edits (listed on the "
+                "Network and Trains pages): Plan solves again once they are fixed; the "
+                "pages show the last valid version.",
                 icon=":material/warning:",
             )
+        if current_job(ss) is not None:
+            _watch_solve()
+        if ss.get("solve_finished"):
+            st.success(f"Solved: {ss.pop('solve_finished')} (see Plan).", icon=":material/check:")
         # widget keys differ from the state keys, so the values survive pages without
         # this sidebar (Streamlit forgets the state of widgets not on the page)
         st.time_input(
@@ -89,4 +125,4 @@ def sidebar() -> None:
         )
         if ss["plans"]:
             n = len(ss["plans"])
-            st.caption(f"{n} plan{'s' if n > 1 else ''} solved in this session — see Compare.")
+            st.caption(f"{plural(n, 'plan')} solved in this session — see Compare.")
