@@ -305,9 +305,9 @@ def build_cycle_model(
             e = _finished(shift, ts, origin)
         else:
             e = _entry(shift, ts, now, origin, load_at, origin + n)
-        # a portal train arriving at the plan's very end still holds its track there
         if e is None:
             continue
+        # a portal train arriving at the plan's very end still holds its track there
         if e.arrive > (n if e.kind == "portal" else n - 1):
             beyond.append(e)
             continue

@@ -367,8 +367,8 @@ class ShiftSimulator:
         upto = self.s.n_steps if upto is None else min(upto, self.s.n_steps)
         rows = [(tid, leg, m) for tid, tr in self.trains.items() for leg, m in tr.rows]
         frame = rows_frame(rows, self.g)
-        if self.t < upto:  # the future is not a fact yet: only cut off the shift's end
-            return close_at(self.s, frame, self.s.plan_end_min, stand=False)
+        if self.t < upto:  # the future is not a fact yet: only cut it there
+            return close_at(self.s, frame, upto * self.g, stand=False)
         return close_at(self.s, frame, upto * self.g)
 
     def trains_table(self) -> pd.DataFrame:
