@@ -75,14 +75,14 @@ def repaired_warm_start(
 
     order = sorted(prefixes, key=key)
     order += [t for t in ix.by_train if t not in prefixes]
-    best, best_key = None, (np.inf, np.inf)
+    best, best_cost = None, np.inf
     standing: dict[str, np.ndarray] = {}
     present = [t for t, e in model.entries.items() if e.on_railway]
     for _ in range(3 + len(present)):  # a train left without a plan goes first next time
         x, lost = _lay(form, ix, order, prefixes, standing)
-        key = (sum(t in present for t in lost), float(form.cost @ x))  # none dropped first
-        if key < best_key:
-            best, best_key = x, key
+        cost = float(form.cost @ x)  # dropping a train on the line costs most (adjust.py)
+        if cost < best_cost:
+            best, best_cost = x, cost
         if not lost:
             break
         # a train on the railway cannot vanish: once the greedy loses one, it keeps its
