@@ -120,3 +120,19 @@ def test_closure_waits_for_a_train_already_authorised(stations):
     happened = session.summary()["possessions_happened"]
     assert happened == [{"link": "B-C", "start_min": 30.0, "end_min": 40.0}]
     _clean(session)
+
+
+def test_a_pin_that_can_no_longer_be_met_is_set_aside_not_the_train(stations):
+    """T1 pinned to leave B at 30; B-C then closes 25-40: the cycles that cannot meet the
+    pin keep T1 on the line (not dropped from the plan) and say the pin was set aside."""
+    close = parse_events([{"type": "close_link", "link": "B-C", "start_min": 25, "end_min": 40}])
+    pin = PinDeparture(train="T1", node="B", at_min=30)
+    session = run_replay(stations, FAST, events=close, pins=[pin])
+    blocked = [r for r in session.records if 25 <= r.now_min <= 30]
+    assert blocked
+    for rec in blocked:
+        status = dict(zip(rec.outcome.result.trains["train"], rec.outcome.result.trains["status"],
+                          strict=True))  # fmt: skip
+        assert status["T1"] != "cancelled"
+        assert any("set aside" in note for note in rec.outcome.notes.pins)
+    _clean(session)

@@ -34,6 +34,7 @@ from .model import (
     rows_frame,
     to_steps,
 )
+from .pins import pin_trains
 from .stability import plan_changes, reference
 from .warm import repaired_warm_start
 
@@ -153,7 +154,6 @@ def plan_cycle(
     notes = AdjustNotes()
     weights = (settings.stability_shift, settings.stability_route)
     until = previous.until if previous is not None else 0
-    adjust = cycle_adjustment(model, list(pins), refs, weights, until, notes)
     seen: dict[str, float] = {}
 
     use_warm = settings.warm_start and previous is not None
@@ -165,17 +165,28 @@ def plan_cycle(
         seen["objective"] = float(form.cost @ x)
         return x
 
-    left = max(0.2, budget - (time.perf_counter() - t0))
-    if model.scenario.trains:
-        result = plan_scenario(
+    def solve(active_pins: list) -> PlanResult:
+        if not model.scenario.trains:  # nothing to plan
+            return _nothing_to_plan(model)
+        return plan_scenario(
             model.scenario,
-            time_limit_s=left,
+            time_limit_s=max(0.2, budget - (time.perf_counter() - t0)),
             band_min=settings.band_min,
-            adjust=adjust,
+            adjust=cycle_adjustment(model, active_pins, refs, weights, until, notes),
             warm_start=warm,
         )
-    else:  # nothing to plan (the core's time-space build needs a train)
-        result = _nothing_to_plan(model)
+
+    pins = list(pins)
+    result = solve(pins)
+    # a pin the railway can no longer meet must not take a train off the line: it is
+    # set aside for this cycle (and said so) rather than the train dropped
+    dropped = {t for t, st in zip(result.trains["train"], result.trains["status"], strict=True)
+               if st == "cancelled" and model.entries[t].on_railway}  # fmt: skip
+    stuck = [p for p in pins if set(pin_trains(p)) & dropped]
+    if stuck:
+        result = solve([p for p in pins if p not in stuck])
+        notes.pins += [f"{p}: cannot be met without taking a train off the line; set aside"
+                       for p in stuck]  # fmt: skip
     holds = hold_points(shift)
     actions = publish_actions(model, result.schedule, holds)
     fut = future_rows(state, actions)

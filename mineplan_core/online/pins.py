@@ -3,8 +3,9 @@
 A pin is a hard rule for the next solves, applied by forbidding the candidates
 that contradict it (`timespace.Adjustment`); everything else is planned around
 it. A pin the railway can no longer meet (the train cannot be there by then)
-leaves the model no plan for that train but cancelling it, which the cycle
-reports; pins in the past are dropped.
+leaves the model no plan for that train but cancelling it; for a train already on
+the line the cycle sets the pin aside instead (`cycle.plan_cycle`), and says so.
+Pins in the past are dropped.
 
 * `PinDeparture(train, node, at_min)`: the train leaves `node` at `at_min` (on its
   next pass, or on leg `leg`);
@@ -47,6 +48,11 @@ class PinMeet:
     train_b: str
     link: str
     at_min: float
+
+
+def pin_trains(pin) -> tuple[str, ...]:
+    """The trains a pin binds."""
+    return (pin.train,) if isinstance(pin, PinDeparture) else (pin.train_a, pin.train_b)
 
 
 def section_links(scenario: Scenario, link: str) -> list[str]:
