@@ -23,7 +23,18 @@ from ..solve import PlanResult, plan_scenario
 from ..validate import ValidationReport, validate
 from .adjust import AdjustNotes, cycle_adjustment
 from .cycle_model import CycleModel, build_cycle_model
-from .model import Action, Move, RailwayState, actions_of, hold_points, rows_frame, to_steps
+from .model import (
+    Action,
+    Move,
+    RailwayState,
+    actions_of,
+    close_at,
+    ending_at,
+    hold_points,
+    rows_frame,
+    to_steps,
+)
+from .pins import pin_trains
 from .stability import plan_changes, reference
 from .warm import repaired_warm_start
 
@@ -101,7 +112,7 @@ def publish_actions(model: CycleModel, schedule: pd.DataFrame, holds: set[str]) 
     return out
 
 
-def future_rows(state: RailwayState, actions: dict[str, list[Action]], complete_only=False):
+def future_rows(state: RailwayState, actions: dict[str, list[Action]]):
     """(train, leg, Move) of the new plan: after each train's committed movements."""
     out = []
     for train, acts in actions.items():
@@ -112,8 +123,6 @@ def future_rows(state: RailwayState, actions: dict[str, list[Action]], complete_
         else:
             where, t = ts.node, ts.since
         for a in acts:
-            if complete_only and not a.complete:
-                break
             if t is not None and a.start > t:
                 out.append((train, a.leg, Move("wait", where, where, where, t, a.start)))
             out += [(train, a.leg, m) for m in a.moves]
@@ -145,26 +154,39 @@ def plan_cycle(
     notes = AdjustNotes()
     weights = (settings.stability_shift, settings.stability_route)
     until = previous.until if previous is not None else 0
-    adjust = cycle_adjustment(model, list(pins), refs, weights, until, notes)
     seen: dict[str, float] = {}
 
+    use_warm = settings.warm_start and previous is not None
+
     def warm(form):
-        x = repaired_warm_start(form, model, old)
+        # from scratch (no last plan) it is still the commitments-aware start that
+        # never lets a train on the railway vanish from the plan
+        x = repaired_warm_start(form, model, old if use_warm else {})
         seen["objective"] = float(form.cost @ x)
         return x
 
-    use_warm = settings.warm_start and previous is not None
-    left = max(0.2, budget - (time.perf_counter() - t0))
-    if model.scenario.trains:
-        result = plan_scenario(
+    def solve(active_pins: list) -> PlanResult:
+        if not model.scenario.trains:  # nothing to plan
+            return _nothing_to_plan(model)
+        return plan_scenario(
             model.scenario,
-            time_limit_s=left,
+            time_limit_s=max(0.2, budget - (time.perf_counter() - t0)),
             band_min=settings.band_min,
-            adjust=adjust,
-            warm_start=warm if use_warm else None,
+            adjust=cycle_adjustment(model, active_pins, refs, weights, until, notes),
+            warm_start=warm,
         )
-    else:  # nothing to plan (the core's time-space build needs a train)
-        result = _nothing_to_plan(model)
+
+    pins = list(pins)
+    result = solve(pins)
+    # a pin the railway can no longer meet must not take a train off the line: it is
+    # set aside for this cycle (and said so) rather than the train dropped
+    dropped = {t for t, st in zip(result.trains["train"], result.trains["status"], strict=True)
+               if st == "cancelled" and model.entries[t].on_railway}  # fmt: skip
+    stuck = [p for p in pins if set(pin_trains(p)) & dropped]
+    if stuck:
+        result = solve([p for p in pins if p not in stuck])
+        notes.pins += [f"{p}: cannot be met without taking a train off the line; set aside"
+                       for p in stuck]  # fmt: skip
     holds = hold_points(shift)
     actions = publish_actions(model, result.schedule, holds)
     fut = future_rows(state, actions)
@@ -172,8 +194,7 @@ def plan_cycle(
     schedule = pd.concat([ongoing, rows_frame(fut, g)], ignore_index=True)
     horizon_end = model.origin + model.scenario.n_steps
     published = Published(state.now, horizon_end, actions, schedule, rows_frame(fut, g))
-    whole = pd.concat([executed, rows_frame(future_rows(state, actions, True), g)])
-    report = validate(executed_scenario or shift, _renumber(whole))
+    report = _judge(shift, executed_scenario, state, result, executed, published)
     solve_s = time.perf_counter() - t0
     lo, hi = state.now * g, until * g
     changes = plan_changes(shift, previous.schedule if previous else None, schedule, lo, hi)
@@ -192,8 +213,24 @@ def _nothing_to_plan(model: CycleModel) -> PlanResult:
     return PlanResult(model.scenario, plan, ValidationReport(), summary, np.zeros(0), None)
 
 
-def _renumber(df: pd.DataFrame) -> pd.DataFrame:
-    """seq 1, 2, ... per train and leg in time order (rows come from several sources)."""
-    df = df.sort_values(["train", "start_min", "leg", "end_min"], kind="stable").copy()
-    df["seq"] = df.groupby(["train", "leg"]).cumcount() + 1
-    return df.reset_index(drop=True)
+def _judge(shift, happened, state, result, executed, published: Published) -> ValidationReport:
+    """Everything executed so far plus the published plan, up to the plan's end, against
+    the shift with the possessions that happened, and with each train's status as the
+    cycle plan has it (trains standing at the plan's end wait there: `close_at`)."""
+    end = min(published.until, shift.n_steps)
+    end_min = end * shift.time_step_min
+    rows = pd.concat([executed, published.future], ignore_index=True)
+    planned = dict(zip(result.trains["train"], result.trains["status"], strict=True))
+    # committed past the plan's end: en route at it, whatever the model made of it
+    beyond = {t for t, ts in state.trains.items() if ts.booked and ts.booked[-1].end > end}
+    rows = close_at(shift, rows, end_min)
+    status = []  # a train this cycle does not plan (committed past its end) has none
+    for t in shift.trains:
+        if state.trains[t.id].status == "done":
+            status.append((t.id, "completed", None))
+        elif t.id in beyond:
+            status.append((t.id, "en_route", None))
+        elif t.id in planned:
+            status.append((t.id, planned[t.id], None))
+    trains = pd.DataFrame(status, columns=TRAINS_COLUMNS)
+    return validate(ending_at(happened or shift, end), rows, trains)

@@ -3,8 +3,9 @@
 A pin is a hard rule for the next solves, applied by forbidding the candidates
 that contradict it (`timespace.Adjustment`); everything else is planned around
 it. A pin the railway can no longer meet (the train cannot be there by then)
-leaves the model no plan for that train but cancelling it, which the cycle
-reports; pins in the past are dropped.
+leaves the model no plan for that train but cancelling it; for a train already on
+the line the cycle sets the pin aside instead (`cycle.plan_cycle`), and says so.
+Pins in the past are dropped.
 
 * `PinDeparture(train, node, at_min)`: the train leaves `node` at `at_min` (on its
   next pass, or on leg `leg`);
@@ -24,7 +25,7 @@ import pandas as pd
 
 from ..network import WAIT
 from ..scenario import Scenario
-from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, START, TimeSpace
+from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, MOVING, START, TimeSpace
 from .cycle_model import CycleModel
 from .pathmap import CandidateIndex
 
@@ -47,6 +48,11 @@ class PinMeet:
     train_b: str
     link: str
     at_min: float
+
+
+def pin_trains(pin) -> tuple[str, ...]:
+    """The trains a pin binds."""
+    return (pin.train,) if isinstance(pin, PinDeparture) else (pin.train_a, pin.train_b)
 
 
 def section_links(scenario: Scenario, link: str) -> list[str]:
@@ -75,7 +81,7 @@ def _departure(ts, model, ix, pin: PinDeparture, forbid, notes) -> None:
         legs = [k for k in legs if model.shift_leg(pin.train, ts.legs[k].number) == pin.leg]
     for leg in legs:
         mine = c.leg == leg
-        leaving = mine & (c.kind == MOVE) & (c.src == p) & (kind_of != WAIT)
+        leaving = mine & np.isin(c.kind, MOVING) & (c.src == p) & (kind_of != WAIT)
         if not leaving.any():
             continue
         forbid |= leaving & (c.t0 != t)
@@ -99,7 +105,7 @@ def _meet(ts, model, ix, pin: PinMeet, forbid, notes) -> None:
         legs = _real_legs(model, ix, train)
         mine = np.isin(c.leg, legs)
         # on the section during [tau, tau + 1): the schedule's half-open reading
-        covers = (c.kind == MOVE) & (c.t0 <= tau) & (c.t1 > tau)
+        covers = np.isin(c.kind, MOVING) & (c.t0 <= tau) & (c.t1 > tau)
         forbid |= mine & covers & ~np.isin(link_of, links)
         forbid |= mine & (c.kind == START) & (c.leg == legs[0]) & (c.t0 > tau)
         sinks = np.isin(c.kind, [HORIZON, CANCEL, CUT]) | (
