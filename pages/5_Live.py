@@ -69,6 +69,7 @@ if session is None:
     st.info("Choose a shift and press **Start the shift**.")
     shell.sidebar()
     st.stop()
+session.wait()  # a click mid-cycle reruns the page at once: the cycle ends first
 
 scenario = session.scenario
 g = scenario.time_step_min

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import logging
 import statistics
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -79,6 +80,9 @@ class ReplaySession:
         self.jobs_placed: list[dict] = []
         self._placed: pd.DataFrame | None = None  # the latest allocation of open jobs
         self.requested: list[tuple[str, float, float]] = []
+        # Streamlit's fast reruns start a new script run while the old one is still in a
+        # cycle: one cycle at a time, and a rerun waits for the one in progress
+        self._busy = threading.Lock()
 
     @property
     def horizon(self) -> int:
@@ -116,8 +120,17 @@ class ReplaySession:
             return pd.DataFrame(columns=self.sim.executed().columns)
         return self.previous.schedule
 
+    def wait(self) -> None:
+        """Until the cycle in progress, if any, has ended."""
+        with self._busy:
+            pass
+
     def step(self) -> CycleRecord:
-        """Run one cycle at `now`, then simulate until the next one."""
+        """Run one cycle at `now`, then simulate until the next one (one call at a time)."""
+        with self._busy:
+            return self._step()
+
+    def _step(self) -> CycleRecord:
         now, sim = self.now, self.sim
         sim.advance(now)
         sim.settle(now)

@@ -20,6 +20,9 @@ PHASES = MappingProxyType(
         "lp": "LP relaxation: a bound on the best possible plan",
         "mip": "MIP: improving the plan",
         "windows": "Time windows: improving the plan piece by piece",
+        "trains": "Train groups: improving the plan a few trains at a time",
+        "improve": "Improving the plan",
+        "fallback": "Falling back to the best plan that validates",
         "done": "Done",
     }
 )

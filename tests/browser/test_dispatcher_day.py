@@ -133,7 +133,7 @@ def test_enter_in_a_setting_does_not_solve_and_a_solve_outlives_leaving_the_page
     expect(page.get_by_text("No plan yet")).to_be_visible()
     expect(page.locator('[data-testid="stExpander"]').filter(has_text="Solv")).to_have_count(0)
     page.get_by_role("button", name="Solve", exact=True).click()
-    expect(page.get_by_text(re.compile(r"Solving|Building|Heuristic")).first).to_be_visible()
+    expect(page.get_by_text(re.compile(r"Solving|Building|Heuristic|Improving")).first).to_be_visible()
     page.locator('[data-testid="stSidebarNav"]').get_by_role("link", name="Network").click()
     expect(page.get_by_role("heading", name="Network", exact=True)).to_be_visible()
     expect(page.get_by_text(re.compile(r"Solving since \d\d:\d\d:\d\d"))).to_be_visible()
