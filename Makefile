@@ -42,7 +42,7 @@ test: system-deps $(STAMP)
 # FUZZ_EXAMPLES sets how many per property.
 FUZZ_EXAMPLES ?= 400
 fuzz: system-deps $(STAMP)
-	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/test_properties.py
+	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

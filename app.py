@@ -11,7 +11,7 @@ from pathlib import Path
 
 import streamlit as st
 
-from mineplan_core.access import AccessDenied
+from mineplan_core.store.access import AccessDenied
 from mineplan_core.ui import auth, state
 
 PAGES = Path(__file__).resolve().parent / "pages"

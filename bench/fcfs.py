@@ -21,14 +21,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from mineplan_core.expansion import Expansion, expand  # noqa: E402
-from mineplan_core.kpis import plan_kpis  # noqa: E402
-from mineplan_core.plan import plan_tables  # noqa: E402
-from mineplan_core.routes import Plan, plan_cost  # noqa: E402
-from mineplan_core.scenario import Scenario, load_scenario  # noqa: E402
+from mineplan_core.model.expansion import Expansion, expand  # noqa: E402
+from mineplan_core.model.routes import Plan, plan_cost  # noqa: E402
+from mineplan_core.model.scenario import Scenario, load_scenario  # noqa: E402
+from mineplan_core.results.kpis import plan_kpis  # noqa: E402
+from mineplan_core.results.plan import plan_tables  # noqa: E402
+from mineplan_core.results.validate import validate  # noqa: E402
 from mineplan_core.solve.occupancy import Occupancy  # noqa: E402
 from mineplan_core.solve.prioritised import departure_order, plan_train  # noqa: E402
-from mineplan_core.validate import validate  # noqa: E402
 
 
 def fcfs_plan(exp: Expansion) -> Plan:

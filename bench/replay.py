@@ -44,7 +44,7 @@ OUT = ROOT / "bench" / "out"
 
 def script(scenario, seed: int) -> list:
     """The seeded disturbance script (busy first five hours)."""
-    from mineplan_core.online import events as ev
+    from mineplan_core.online.simulate import events as ev
 
     rng = np.random.default_rng(seed)
     trains = [t.id for t in scenario.trains]
@@ -66,8 +66,8 @@ def script(scenario, seed: int) -> list:
 
 def offline(scenario, events, limit_s: float):
     """The whole shift planned once knowing the late departures and closures."""
-    from mineplan_core.online import events as ev
-    from mineplan_core.scenario import Possession
+    from mineplan_core.model.scenario import Possession
+    from mineplan_core.online.simulate import events as ev
     from mineplan_core.solve import plan_scenario
 
     late = {e.train: e.minutes for e in events if isinstance(e, ev.LateDeparture)}
@@ -88,9 +88,9 @@ def offline(scenario, events, limit_s: float):
 
 def execute_offline(scenario, events, plan_schedule):
     """The offline plan executed by the simulator with the real disturbances, no re-planning."""
-    from mineplan_core.online.model import actions_of, hold_points, moves_of
-    from mineplan_core.online.simulator import ShiftSimulator
-    from mineplan_core.validate import validate
+    from mineplan_core.online.simulate.simulator import ShiftSimulator
+    from mineplan_core.online.state import actions_of, hold_points, moves_of
+    from mineplan_core.results.validate import validate
 
     sim = ShiftSimulator(scenario, events)
     holds = hold_points(scenario)
@@ -114,9 +114,9 @@ def stats(xs: list[float]) -> str:
 
 
 def main() -> int:
-    from mineplan_core.generate import generate_scenario
+    from mineplan_core.model.generate import generate_scenario
     from mineplan_core.online import OnlineSettings, ReplaySession
-    from mineplan_core.online.cycle import plan_cycle
+    from mineplan_core.online.replan.cycle import plan_cycle
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--budget", type=float, default=8.0, help="s per cycle (default 8)")

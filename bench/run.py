@@ -88,8 +88,8 @@ QUICK = ["paper1", "paper2", "paper3", "paper4", "easy 10 legs/4 h", "10 trains/
 
 
 def scenario_for(row: str):
-    from mineplan_core.generate import generate_scenario
-    from mineplan_core.scenario import load_scenario
+    from mineplan_core.model.generate import generate_scenario
+    from mineplan_core.model.scenario import load_scenario
 
     kind, arg = ROWS[row]
     if kind == "paper":
@@ -105,7 +105,7 @@ def command_for(row: str, budget: float, seed: int = 0) -> str:
 
 
 def run_one(row: str, budget: float, seed: int, parallel: bool) -> dict:
-    from mineplan_core.kpis import plan_kpis
+    from mineplan_core.results.kpis import plan_kpis
     from mineplan_core.solve import plan_scenario
     from mineplan_core.solve.params import SolveParams
 
@@ -130,12 +130,12 @@ def model_sizes(row: str) -> dict:
     """The expansion and the trust-region model around the first plan, built and timed."""
     import numpy as np
 
-    from mineplan_core.expansion import expand
-    from mineplan_core.formulation import build_formulation
+    from mineplan_core.model.expansion import expand
+    from mineplan_core.model.formulation import build_formulation
+    from mineplan_core.model.timespace import build_timespace
     from mineplan_core.solve.prioritised import prioritised_plan
     from mineplan_core.solve.region import region_windows
     from mineplan_core.solve.stages import exact_size
-    from mineplan_core.timespace import build_timespace
 
     s = scenario_for(row)
     t0 = time.perf_counter()

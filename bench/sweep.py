@@ -31,7 +31,7 @@ def run_all(time_limit_s: float, method: str | None = None) -> list[dict]:
     from distributed import LocalCluster
 
     from mineplan_core.experiments import parse_varies, run_sweep
-    from mineplan_core.generate import generate_scenario
+    from mineplan_core.model.generate import generate_scenario
 
     base = generate_scenario(trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1)
     params = parse_varies(SPECS, base)

@@ -5,7 +5,7 @@
 For each option set, the full MIP is solved from the heuristic's plan (the
 situation the product's last step is in) with two seeds; the table gives the
 time to a proven optimum (or the gap left at the limit). The winner, if any
-clearly beats the defaults, belongs in `mineplan_core/backends/highs.py`.
+clearly beats the defaults, belongs in `mineplan_core/solve/backends/highs.py`.
 """
 
 from __future__ import annotations
@@ -17,11 +17,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from mineplan_core.backends.highs import solve_highs  # noqa: E402
-from mineplan_core.formulation import build_formulation  # noqa: E402
-from mineplan_core.generate import generate_scenario  # noqa: E402
-from mineplan_core.heuristics.greedy import greedy_plan  # noqa: E402
-from mineplan_core.timespace import build_timespace  # noqa: E402
+from mineplan_core.model.formulation import build_formulation  # noqa: E402
+from mineplan_core.model.generate import generate_scenario  # noqa: E402
+from mineplan_core.model.timespace import build_timespace  # noqa: E402
+from mineplan_core.solve.backends.highs import solve_highs  # noqa: E402
+from mineplan_core.solve.greedy import greedy_plan  # noqa: E402
 
 OPTION_SETS = {
     "defaults": {},

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TextIO
 
 from .cliargs import COUNT, MINUTES, NON_NEGATIVE, SECONDS, WHOLE, OneLineParser, number
-from .scenario import ScenarioError, load_scenario
+from .model.scenario import ScenarioError, load_scenario
 
 #: exit codes (README): 0 a valid plan written, 1 validate found violations,
 #: 2 bad input, 3 no plan that passes validation could be made
@@ -203,8 +203,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _solve(args) -> int:
+    from .results.writers import write_outputs
     from .solve import plan_scenario
-    from .writers import write_outputs
 
     scenario = load_scenario(args.scenario)
     from .solve.params import KEEP
@@ -237,7 +237,7 @@ def _solve(args) -> int:
 
 
 def _validate(args) -> int:
-    from .validate import validate_file
+    from .results.validate import validate_file
 
     trains = args.trains
     beside = Path(args.schedule).with_name("trains.csv")
@@ -251,7 +251,7 @@ def _validate(args) -> int:
 
 
 def _generate(args) -> int:
-    from .generate import generate_scenario
+    from .model.generate import generate_scenario
 
     scenario = generate_scenario(
         trains=args.trains,

@@ -2,9 +2,9 @@
 
 import streamlit as st
 
-from mineplan_core.generate import generate_scenario
+from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.plots import network_map_figure
-from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, scenario_size, train_lines
 from mineplan_core.ui.present import figure_height, sized

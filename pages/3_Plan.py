@@ -2,8 +2,8 @@
 
 import streamlit as st
 
-from mineplan_core.export import figure_html_bytes, schedule_csv_bytes
-from mineplan_core.kpis import fmt_time, plan_kpis, timetable
+from mineplan_core.results.export import figure_html_bytes, schedule_csv_bytes
+from mineplan_core.results.kpis import fmt_time, plan_kpis, timetable
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import (
     plain_verdict,

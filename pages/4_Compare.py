@@ -5,7 +5,7 @@ from pathlib import Path
 import pandas as pd
 import streamlit as st
 
-from mineplan_core.kpis import plan_kpis
+from mineplan_core.results.kpis import plan_kpis
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_diff, verdict
 from mineplan_core.ui.present import figure_height, same_axes, sized

@@ -4,16 +4,16 @@ import json
 
 import streamlit as st
 
-from mineplan_core.generate import generate_scenario
-from mineplan_core.kpis import fmt_time
+from mineplan_core.model.generate import generate_scenario
 from mineplan_core.online import OnlineSettings, PinDeparture, PinMeet, ReplaySession, find_meets
-from mineplan_core.online.authority import (
+from mineplan_core.online.publish.authority import (
     authorities_document,
     movement_authorities,
     publish_authorities,
 )
-from mineplan_core.online.explain import why_waits
-from mineplan_core.online.plots import cycle_figure, live_figure
+from mineplan_core.online.publish.explain import why_waits
+from mineplan_core.plots.live import cycle_figure, live_figure
+from mineplan_core.results.kpis import fmt_time
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural
 from mineplan_core.ui.live import authorities_view, cycles_view, why_table

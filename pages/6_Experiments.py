@@ -7,7 +7,11 @@ from types import SimpleNamespace
 import streamlit as st
 
 from mineplan_core.experiments import VaryError, parse_varies, run_sweep
-from mineplan_core.experiments.figures import (
+from mineplan_core.experiments.params import suggestions
+from mineplan_core.experiments.persist import save_sweep, saved_params
+from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
+from mineplan_core.plots.experiments import (
     curve_figure,
     default_kpi,
     kpi_columns,
@@ -15,10 +19,6 @@ from mineplan_core.experiments.figures import (
     param_label,
     results_view,
 )
-from mineplan_core.experiments.params import suggestions
-from mineplan_core.experiments.persist import save_sweep, saved_params
-from mineplan_core.generate import generate_scenario
-from mineplan_core.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.store import NotFound, StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, vary_words, verdict

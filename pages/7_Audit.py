@@ -4,8 +4,8 @@ import json
 
 import streamlit as st
 
-from mineplan_core.access import AccessDenied
 from mineplan_core.store import audit_csv
+from mineplan_core.store.access import AccessDenied
 from mineplan_core.ui import shell
 from mineplan_core.ui.audit import OBJECT_KINDS, ROLE_CHOICES, chosen_role, window
 

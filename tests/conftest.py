@@ -23,7 +23,7 @@ def _throwaway_store():
             os.environ["MINEPLAN_DB"] = old
 
 
-# Property tests (tests/test_properties.py): a few dozen examples in `make test`,
+# Property tests (tests/pipeline/test_properties.py): a few dozen examples in `make test`,
 # many more under `make fuzz` (HYPOTHESIS_PROFILE=fuzz). No deadline: solve times
 # vary with the machine's load, and tests never fail on wall-clock time.
 settings.register_profile("default", max_examples=25, deadline=None, print_blob=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mineplan_core.scenario import Scenario, load_scenario
+from mineplan_core.model.scenario import Scenario, load_scenario
 
 DATA = Path(__file__).parent / "data"
 ROOT_DATA = Path(__file__).parent.parent / "data"
@@ -32,9 +32,9 @@ def replay_clean(scenario: Scenario, events: list, seed: int, settings):
     waits, movement authorities) can be made.
     Returns the finished session."""
     from mineplan_core.online import parse_events, run_replay
-    from mineplan_core.online.authority import movement_authorities
-    from mineplan_core.online.explain import why_waits
-    from mineplan_core.validate import validate
+    from mineplan_core.online.publish.authority import movement_authorities
+    from mineplan_core.online.publish.explain import why_waits
+    from mineplan_core.results.validate import validate
 
     session = run_replay(scenario, settings, events=parse_events(events), seed=seed)
     for rec in session.records:

@@ -52,7 +52,7 @@ def _progress(outcome: VariantOutcome, done: int, total: int) -> None:
 
 
 def sweep_command(args: argparse.Namespace) -> int:
-    from ..scenario import load_scenario
+    from ..model.scenario import load_scenario
     from .sweep import run_sweep, write_sweep
 
     base = load_scenario(args.scenario)
@@ -82,8 +82,8 @@ def sweep_command(args: argparse.Namespace) -> int:
         f"{len(bad)} failed or timed out, {result.wall_s:.1f} s on {result.engine}"
     )
     if args.save:
-        from ..access import os_user
         from ..store import default_store
+        from ..store.access import os_user
         from .persist import save_sweep
 
         store = default_store().as_user(os_user())  # recorded in the audit trail

@@ -21,7 +21,7 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 
-from ..scenario import Scenario, ScenarioError, parse_scenario
+from ..model.scenario import Scenario, ScenarioError, parse_scenario
 
 FIELDS = {
     "link": {"capacity": int, "run_min": float},

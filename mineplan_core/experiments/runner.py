@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from ..scenario import Scenario
+from ..model.scenario import Scenario
 
 
 @dataclass
@@ -67,7 +67,7 @@ def failed(task: VariantTask, status: str, reason: str, **extra) -> VariantOutco
 
 def run_variant(task: VariantTask) -> VariantOutcome:
     """Solve one variant and return its outcome (never raises)."""
-    from ..kpis import plan_kpis
+    from ..results.kpis import plan_kpis
     from ..solve import plan_scenario
 
     t0, cpu0 = time.perf_counter(), time.process_time()

@@ -21,7 +21,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 
-from ..scenario import Scenario, ScenarioError, parse_scenario
+from ..model.scenario import Scenario, ScenarioError, parse_scenario
 from .engines import make_engine
 from .params import Parameter, scenario_dict
 from .runner import VariantOutcome, VariantTask, failed, run_variant
@@ -145,7 +145,7 @@ def write_sweep(result: SweepResult, out_dir: str | Path) -> Path:
     A variant folder holds scenario.json plus, when it was solved, the solve
     command's schedule.csv, trains.csv and summary.json.
     """
-    from ..writers import atomic_folder, write_plan_files
+    from ..results.writers import atomic_folder, write_plan_files
 
     with atomic_folder(out_dir) as out:
         result.table().to_csv(out / "results.csv", index=False)

@@ -3,12 +3,12 @@ the shift simulator, pins, plan stability, "why it waits", maintenance allocatio
 and movement-authority publication. See docs/online.md.
 """
 
-from .cycle import CycleOutcome, OnlineSettings, Published, plan_cycle
-from .events import load_events, parse_events
-from .maintenance import MaintenanceJob, allocate_maintenance
-from .pins import PinDeparture, PinMeet, find_meets
+from .replan.cycle import CycleOutcome, OnlineSettings, Published, plan_cycle
+from .replan.maintenance import MaintenanceJob, allocate_maintenance
+from .replan.pins import PinDeparture, PinMeet, find_meets
 from .replay import CycleRecord, ReplaySession, run_replay
-from .simulator import ShiftSimulator
+from .simulate.events import load_events, parse_events
+from .simulate.simulator import ShiftSimulator
 
 __all__ = [
     "CycleOutcome",

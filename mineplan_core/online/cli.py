@@ -47,13 +47,13 @@ def register(subparsers) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     """Run the replay; 0 if the executed shift validates clean, 1 if not."""
-    from ..scenario import load_scenario
-    from ..writers import atomic_folder
-    from .cycle import OnlineSettings
-    from .events import load_events
-    from .maintenance import load_jobs
-    from .outputs import write_cycle, write_replay
+    from ..model.scenario import load_scenario
+    from ..results.writers import atomic_folder
+    from .publish.outputs import write_cycle, write_replay
+    from .replan.cycle import OnlineSettings
+    from .replan.maintenance import load_jobs
     from .replay import ReplaySession
+    from .simulate.events import load_events
 
     scenario = load_scenario(args.scenario)
     events = load_events(args.disturbances, scenario) if args.disturbances else []

@@ -24,13 +24,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..scenario import Scenario
-from ..validate import validate
-from . import events as ev
-from .cycle import CycleOutcome, OnlineSettings, Published, plan_cycle
-from .maintenance import MaintenanceJob, allocate_maintenance
-from .model import to_steps
-from .simulator import ShiftSimulator
+from ..model.scenario import Scenario
+from ..results.validate import validate
+from .replan.cycle import CycleOutcome, OnlineSettings, Published, plan_cycle
+from .replan.maintenance import MaintenanceJob, allocate_maintenance
+from .simulate import events as ev
+from .simulate.simulator import ShiftSimulator
+from .state import to_steps
 
 CYCLE_COLUMNS = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done"]
 log = logging.getLogger(__name__)

@@ -12,8 +12,8 @@ from datetime import datetime
 import pandas as pd
 import plotly.graph_objects as go
 
-from ..kpis import fmt_time
-from ..scenario import Scenario
+from ..model.scenario import Scenario
+from ..results.kpis import fmt_time
 from .style import POSSESSION_COLOR, apply_layout, to_x, train_colors
 
 PATTERN = {"run": "", "wait": ".", "load": "x"}

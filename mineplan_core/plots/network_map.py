@@ -13,7 +13,7 @@ from collections.abc import Iterable
 import networkx as nx
 import plotly.graph_objects as go
 
-from ..scenario import Scenario
+from ..model.scenario import Scenario
 from .style import INK, POSSESSION_COLOR, apply_layout
 
 LINK_STYLE = {

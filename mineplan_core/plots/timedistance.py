@@ -24,10 +24,17 @@ import pandas as pd
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from ..kpis import fmt_time, run_time_min
-from ..scenario import Scenario
+from ..model.scenario import Scenario
+from ..results.kpis import fmt_time, run_time_min
 from .labels import spread_labels
-from .style import POSSESSION_COLOR, VIOLATION_COLOR, apply_layout, scale, to_x, train_colors
+from .style import (
+    POSSESSION_COLOR,
+    VIOLATION_COLOR,
+    apply_layout,
+    scale,
+    to_x,
+    train_colors,
+)
 
 
 def km_positions(scenario: Scenario, route: list[str] | None = None) -> dict[str, float]:

@@ -17,9 +17,9 @@ import numpy as np
 import pandas as pd
 import plotly.graph_objects as go
 
-from ..kpis import fmt_time
-from ..network import RUN, PlaceNetwork, build_place_network
-from ..scenario import Scenario
+from ..model.network import RUN, PlaceNetwork, build_place_network
+from ..model.scenario import Scenario
+from ..results.kpis import fmt_time
 from .labels import place_words
 from .style import ARC_GREY, GRID_GREY, apply_layout, scale, train_colors
 

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..routes import Plan, Route
-from ..scenario import parse_scenario
+from ..model.routes import Plan, Route
+from ..model.scenario import parse_scenario
 from .params import Method, SolveParams
 
 

@@ -12,11 +12,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..backends import relative_gap
-from ..expansion import Expansion
-from ..plan import plan_tables
-from ..routes import Plan, plan_cost
-from ..validate import validate
+from ..model.expansion import Expansion
+from ..model.routes import Plan, plan_cost
+from ..results.plan import plan_tables
+from ..results.validate import validate
+from .backends import relative_gap
 from .params import BoundKind
 
 #: progress callback: (phase, message, objective, bound, gap); values may be nan

@@ -21,16 +21,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..backends.highs import solve_highs
-from ..expansion import Expansion
-from ..formulation import Taken, build_formulation
-from ..routes import CandidateLookup, Plan, Route, plan_cost, route_cost, routes_from_vector
-from ..timespace import CUT, MOVE, START, Adjustment, build_timespace
-from ..warmstart import directions_from_arcs
+from ..model.expansion import Expansion
+from ..model.formulation import Taken, build_formulation
+from ..model.routes import (
+    CandidateLookup,
+    Plan,
+    Route,
+    plan_cost,
+    route_cost,
+    routes_from_vector,
+)
+from ..model.timespace import CUT, MOVE, START, Adjustment, build_timespace
+from .backends.highs import solve_highs
 from .occupancy import Occupancy
 from .params import SolveParams
 from .prioritised import plan_train, trains_of
 from .region import at_edge, region_windows
+from .warmstart import directions_from_arcs
 
 
 class Local:

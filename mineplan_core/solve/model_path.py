@@ -13,16 +13,16 @@ import time
 
 import numpy as np
 
-from ..backends import SolveResult, relative_gap
-from ..formulation import Formulation, build_formulation
-from ..heuristics.greedy import greedy_plan
-from ..heuristics.improve import improve
-from ..plan import Plan, extract_plan
-from ..scenario import Scenario
-from ..timespace import CANCEL, SKIP, TimeSpace, build_timespace
-from ..validate import validate
-from ..warmstart import map_solution
+from ..model.formulation import Formulation, build_formulation
+from ..model.scenario import Scenario
+from ..model.timespace import CANCEL, SKIP, TimeSpace, build_timespace
+from ..results.plan import Plan, extract_plan
+from ..results.validate import validate
+from .backends import SolveResult, relative_gap
+from .greedy import greedy_plan
+from .improve import improve
 from .params import Method, SolveParams
+from .warmstart import map_solution
 
 
 def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, warm_start,
@@ -62,7 +62,7 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
     gap_target = params.mip_rel_gap
     method = params.method.value
     if params.solver != "highs":
-        from ..backends.pyomo import solve_pyomo
+        from .backends.pyomo import solve_pyomo
 
         say("mip", f"solving with {params.solver} through Pyomo", np.nan, np.nan, np.nan)
         res = solve_pyomo(
@@ -75,7 +75,7 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
         return _or_cancel_all(form, res), f"mip ({params.solver})", timings
     if method == "mip":
-        from ..backends.highs import solve_highs
+        from .backends.highs import solve_highs
 
         say("mip", "solving the MIP with HiGHS", np.nan, np.nan, np.nan)
         res = solve_highs(

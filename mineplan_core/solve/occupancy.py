@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..expansion import Expansion
-from ..network import LOAD
-from ..routes import Route
-from ..timespace import CUT
+from ..model.expansion import Expansion
+from ..model.network import LOAD
+from ..model.routes import Route
+from ..model.timespace import CUT
 
 
 class Occupancy:

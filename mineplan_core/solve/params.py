@@ -12,7 +12,7 @@ import dataclasses
 import enum
 from dataclasses import dataclass, field
 
-from ..scenario import Scenario
+from ..model.scenario import Scenario
 
 
 class Method(enum.StrEnum):

@@ -17,14 +17,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..backends import SolveResult, relative_gap
-from ..expansion import expand
-from ..formulation import Formulation
-from ..plan import Plan, extract_plan, plan_tables
-from ..routes import CandidateLookup, Route, plan_cost
-from ..scenario import Scenario
-from ..timespace import Adjustment, TimeSpace, check_size, unpruned_count
-from ..validate import ValidationReport, validate
+from ..model.expansion import expand
+from ..model.formulation import Formulation
+from ..model.routes import CandidateLookup, Route, plan_cost
+from ..model.scenario import Scenario
+from ..model.timespace import Adjustment, TimeSpace, check_size, unpruned_count
+from ..results.plan import Plan, extract_plan, plan_tables
+from ..results.validate import ValidationReport, validate
+from .backends import SolveResult, relative_gap
 from .incumbent import Incumbent, Progress
 from .model_path import solve_on_model, valid_fallback
 from .params import KEEP, BoundKind, Method, SolveParams, SolveStatus, SolveSummary

@@ -19,10 +19,10 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from ..expansion import Expansion
-from ..network import WAIT
-from ..routes import Plan, Route, plan_cost
-from ..timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START
+from ..model.expansion import Expansion
+from ..model.network import WAIT
+from ..model.routes import Plan, Route, plan_cost
+from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START
 from .occupancy import Occupancy
 
 #: between equally cheap paths a train waits where it blocks nobody (at its depot,

@@ -20,9 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..expansion import BIG, Expansion
-from ..routes import Plan, Route
-from ..timespace import CANCEL, CUT, HORIZON, SKIP
+from ..model.expansion import BIG, Expansion
+from ..model.routes import Plan, Route
+from ..model.timespace import CANCEL, CUT, HORIZON, SKIP
 
 
 def end_step(exp: Expansion, r: Route) -> int:

@@ -15,19 +15,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..backends import SolveResult, relative_gap
-from ..backends.highs import solve_highs
-from ..expansion import Expansion
-from ..formulation import Formulation, build_formulation
-from ..routes import CandidateLookup, Plan, plan_cost, routes_from_vector
-from ..timespace import TimeSpace, build_timespace
-from ..warmstart import directions_from_arcs
+from ..model.expansion import Expansion
+from ..model.formulation import Formulation, build_formulation
+from ..model.routes import CandidateLookup, Plan, plan_cost, routes_from_vector
+from ..model.timespace import TimeSpace, build_timespace
+from .backends import SolveResult, relative_gap
+from .backends.highs import solve_highs
 from .incumbent import Incumbent, Progress
 from .lns import Local, Operators, neighbourhood, neighbourhood_mip, recreate_order
 from .occupancy import Occupancy
 from .params import BoundKind, SolveParams, StageRecord
 from .prioritised import plan_train, prioritised_plan, trains_of
 from .region import region_windows
+from .warmstart import directions_from_arcs
 
 
 @dataclass

@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from ..backends import relative_gap
+from .backends import relative_gap
 from .elsewhere import Elsewhere
 from .incumbent import Incumbent
 from .params import Method, StageRecord

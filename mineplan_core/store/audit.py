@@ -23,7 +23,7 @@ import pandas as pd
 from sqlalchemy import func, or_, select
 from sqlalchemy.orm import Session
 
-from ..access import User, default_user, require
+from .access import User, default_user, require
 from .models import AuditRow, TombstoneRow
 from .records import NotFound, to_json_safe
 

@@ -41,14 +41,14 @@ def register(subparsers) -> None:
 
 
 def _store():
-    from ..access import os_user
     from . import default_store
+    from .access import os_user
 
     return default_store().as_user(os_user())
 
 
 def roles(args: argparse.Namespace) -> int:
-    from ..access import Role
+    from .access import Role
 
     store = _store()
     if args.roles_command == "list":

@@ -14,7 +14,7 @@ from datetime import datetime
 import pandas as pd
 from sqlalchemy import delete, select
 
-from ..access import AccessDenied, Role, User
+from .access import AccessDenied, Role, User
 from .audit import plain
 from .models import PublicationRow, RoleRow, now
 from .records import NotFound, table_from_json, table_to_json, to_json_safe

@@ -5,10 +5,10 @@ from __future__ import annotations
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from ..access import User
-from ..columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
-from ..kpis import plan_kpis
-from ..scenario import parse_scenario
+from ..model.scenario import parse_scenario
+from ..results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from ..results.kpis import plan_kpis
+from .access import User
 from .models import PlanRow, ScenarioRow, VersionRow
 from .records import (
     NotFound,

@@ -8,8 +8,8 @@ from datetime import datetime
 
 import pandas as pd
 
-from ..scenario import Scenario
-from ..writers import summary_json
+from ..model.scenario import Scenario
+from ..results.writers import summary_json
 
 
 class StaleScenario(Exception):

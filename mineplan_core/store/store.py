@@ -19,8 +19,8 @@ from sqlalchemy import delete, func, inspect, select, update
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session
 
-from ..access import User
-from ..scenario import Scenario, parse_scenario
+from ..model.scenario import Scenario, parse_scenario
+from .access import User
 from .audit import Audited, row_data
 from .db import WRITE, make_engine, resolve_url
 from .models import (

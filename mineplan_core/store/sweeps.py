@@ -7,7 +7,7 @@ from collections.abc import Iterable
 import pandas as pd
 from sqlalchemy import func, select
 
-from ..access import User
+from .access import User
 from .audit import row_data
 from .models import ExperimentRow, RunRow, ScenarioRow, VariantRow, VersionRow
 from .plans import PlanStore

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from datetime import UTC, date, datetime, time, timedelta
 
-from ..access import Role
+from ..store.access import Role
 
 #: object kinds in the audit trail, as the filter offers them
 OBJECT_KINDS = {

@@ -18,7 +18,8 @@ import ipaddress
 
 import streamlit as st
 
-from ..access import (
+from ..store import Store, StoreSchemaError, default_store
+from ..store.access import (
     AccessDenied,
     RoleSettings,
     User,
@@ -28,8 +29,7 @@ from ..access import (
     signed_in_user,
     user_id,
 )
-from ..access import can as user_can
-from ..store import Store, StoreSchemaError, default_store
+from ..store.access import can as user_can
 
 AUTH_KEYS = ("redirect_uri", "cookie_secret")
 PROVIDER_KEYS = ("client_id", "client_secret", "server_metadata_url")

@@ -9,8 +9,8 @@ from types import MappingProxyType
 
 import networkx as nx
 
-from ..kpis import fmt_time, kpi_delta
-from ..scenario import Scenario
+from ..model.scenario import Scenario
+from ..results.kpis import fmt_time, kpi_delta
 from .tables import COLUMNS, LABELS, TABLES, TIME_FIELDS, TITLES
 
 PHASES = MappingProxyType(

@@ -11,7 +11,7 @@ from types import MappingProxyType
 
 import pandas as pd
 
-from ..kpis import fmt_time
+from ..results.kpis import fmt_time
 
 #: why a train waits (`online.explain` causes) in words
 CAUSE_WORDS = MappingProxyType(

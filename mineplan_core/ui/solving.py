@@ -23,9 +23,14 @@ import plotly.io as pio
 import streamlit as st
 from streamlit.runtime.scriptrunner import add_script_run_ctx, get_script_run_ctx
 
-from ..export import figure_png_bytes, timetable_excel_bytes
-from ..plots import gantt_figure, network_map_figure, time_distance_figure, time_space_figure
-from ..scenario import Scenario, parse_scenario
+from ..model.scenario import Scenario, parse_scenario
+from ..plots import (
+    gantt_figure,
+    network_map_figure,
+    time_distance_figure,
+    time_space_figure,
+)
+from ..results.export import figure_png_bytes, timetable_excel_bytes
 from ..solve import plan_scenario
 from . import state
 
@@ -125,7 +130,7 @@ def follow(
 def available_solver_names() -> list[str]:
     """Installed solvers (checking Pyomo's plugins takes a moment, so once)."""
     try:
-        from ..backends.pyomo import available_solvers
+        from ..solve.backends.pyomo import available_solvers
 
         return available_solvers()
     except Exception:  # Pyomo missing or broken: HiGHS directly always works

@@ -22,7 +22,7 @@ from types import MappingProxyType
 
 import pandas as pd
 
-from ..scenario import Scenario, ScenarioError, load_scenario, parse_scenario
+from ..model.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from .tables import join_scenario, locate_problems, split_scenario, typed
 
 DATA = Path(__file__).resolve().parents[2] / "data"

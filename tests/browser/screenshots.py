@@ -19,7 +19,7 @@ from pathlib import Path
 
 from playwright.sync_api import expect, sync_playwright
 
-from mineplan_core.generate import generate_scenario
+from mineplan_core.model.generate import generate_scenario
 
 from .driver import LONG_MS, edit_cell, full_page, go, grid, open_app, solve, wait_idle
 from .server import ROOT, launch_chromium, streamlit_server

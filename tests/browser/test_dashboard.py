@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import expect
 
-from mineplan_core.scenario import load_scenario
+from mineplan_core.model.scenario import load_scenario
 from mineplan_core.solve import plan_scenario
 
 from .driver import edit_cell, edit_cell_until, go, grid, load_bundled, plot_traces, solve

@@ -9,7 +9,7 @@ import re
 import pytest
 from playwright.sync_api import Page, expect
 
-from mineplan_core.generate import generate_scenario
+from mineplan_core.model.generate import generate_scenario
 
 from .driver import (
     LONG_MS,

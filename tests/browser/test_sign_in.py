@@ -14,10 +14,10 @@ from urllib.parse import urlsplit
 import pytest
 from playwright.sync_api import Page, expect
 
-from mineplan_core.access import Role, User
-from mineplan_core.scenario import parse_scenario
+from mineplan_core.model.scenario import parse_scenario
 from mineplan_core.solve import plan_scenario
 from mineplan_core.store import Store
+from mineplan_core.store.access import Role, User
 from tests.helpers import paper_case
 
 from .driver import LONG_MS, go, load_bundled, solve, wait_idle

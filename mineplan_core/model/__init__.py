@@ -1,0 +1,1 @@
+"""The model: scenario -> network -> legs -> time-space network -> formulation."""

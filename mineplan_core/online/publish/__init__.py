@@ -1,0 +1,1 @@
+"""Publication: movement authorities, why trains wait, what changed, the replay files."""

@@ -1,0 +1,1 @@
+"""One re-planning cycle: the railway's state as a model, commitments, pins, warm start."""

@@ -1,0 +1,1 @@
+"""The shift simulator: what the railway does with a published plan and the disturbances."""

@@ -1,0 +1,1 @@
+"""Results: a solved vector as timetables, the validator, KPIs and the output files."""

@@ -1,0 +1,137 @@
+"""Arc solution -> per-train timetables (paper Section 5.3, post-processing).
+
+Each leg's chosen candidates form one path source -> ... -> sink; the legs of a
+train are joined in order (t_m1, t_m2, ... -> train m) and the path is written as
+occupations: runs on links (consecutive pieces of one link merged, waits on a
+siding included), waits at stations and load-out loops, loading at load-outs.
+Candidates are mapped back by their index arrays, never by parsing names.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pandas as pd
+
+from ..model.expansion import Expansion
+from ..model.network import LOAD, RUN, WAIT, PlaceNetwork
+from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START, TimeSpace
+from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+
+if TYPE_CHECKING:
+    from ..model.routes import Route
+
+LEG_END = {
+    COMPLETE: "completed",
+    HORIZON: "en_route",
+    CUT: "en_route",
+    CANCEL: "cancelled",
+    SKIP: "not_run",
+}
+
+
+@dataclass
+class Plan:
+    """A timetable: occupations per train, and how each leg and train ended."""
+
+    schedule: pd.DataFrame
+    legs: pd.DataFrame  # train, leg, status, start_min, end_min
+    trains: pd.DataFrame  # train, status, finish_min
+
+
+def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
+    """Candidate indices chosen for each leg, in path order (start ... sink)."""
+    chosen = np.flatnonzero(x[: len(ts.cand)] > 0.5)
+    c = ts.cand
+    # zero-length arcs (start, sinks) sort around the moves that share their step
+    rank = np.select([c.kind[chosen] == START, c.kind[chosen] == MOVE], [0, 1], 2)
+    # (a cut move ends its leg: it sorts with the sinks, after the moves into its place)
+    order = np.lexsort((c.t1[chosen], rank, c.t0[chosen], c.leg[chosen]))
+    chosen = chosen[order]
+    bounds = np.searchsorted(c.leg[chosen], np.arange(len(ts.legs) + 1))
+    return [chosen[bounds[i] : bounds[i + 1]] for i in range(len(ts.legs))]
+
+
+def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
+    """Turn a 0/1 solution vector into schedule, legs and trains tables."""
+    from ..model.routes import routes_from_vector
+
+    return plan_tables(ts.expansion, routes_from_vector(ts, x))
+
+
+def plan_tables(exp: Expansion, routes: list[Route]) -> Plan:
+    """Each leg's route as schedule rows, and how each leg and train ended."""
+    g, n = exp.scenario.time_step_min, exp.n_steps
+    rows: list[tuple] = []
+    leg_rows: list[tuple] = []
+    for leg, r in zip(exp.legs, routes, strict=True):
+        end_kind = r.end if r.start is not None else SKIP
+        start = None if r.start is None else float(r.start * g)
+        end = None
+        if end_kind != SKIP:
+            end = float((n if end_kind in (CUT, HORIZON) else r.end_step) * g)
+        leg_rows.append((leg.train, leg.number, LEG_END[end_kind], start, end))
+        moves = [(a, t0, t0 + int(exp.net.arc_steps[a]), False)
+                 for a, t0 in zip(r.arcs.tolist(), r.t0.tolist(), strict=True)]  # fmt: skip
+        if end_kind == CUT:
+            moves.append((r.end_arc, r.end_step, n, True))
+        for seq, block in enumerate(_blocks(exp.net, moves), start=1):
+            rows.append((leg.train, leg.number, seq, *block))
+    schedule = pd.DataFrame(rows, columns=SCHEDULE_COLUMNS)
+    schedule["start_min"] = schedule["start_min"] * g
+    schedule["end_min"] = schedule["end_min"] * g
+    legs = pd.DataFrame(leg_rows, columns=["train", "leg", "status", "start_min", "end_min"])
+    return Plan(schedule=schedule, legs=legs, trains=_train_status(exp, legs))
+
+
+def _blocks(net: PlaceNetwork, moves: list[tuple[int, int, int, bool]]):
+    """Merge a leg's moves (arc, t0, t1, cut off) into occupations
+    (resource, from, to, t0, t1, activity)."""
+    current: list | None = None
+    for a, t0, t1, cut in moves:
+        kind, link = int(net.arc_kind[a]), int(net.arc_link[a])
+        src = net.places[int(net.arc_from[a])]
+        # a cut move (the plan ends on it) enters no place: to_node is left empty
+        to = None if cut else net.places[int(net.arc_to[a])].node
+        if kind == LOAD:
+            block = [src.node, src.node, src.node, t0, t1, "load"]
+        elif link >= 0:  # a piece of a link, or waiting on a siding
+            block = [net.link_ids[link], src.node, to, t0, t1, "run"]
+        else:  # waiting at a station or in a load-out loop
+            block = [src.node, src.node, src.node, t0, t1, "wait"]
+        if current is not None and _continues(current, block, kind):
+            current[2], current[4] = block[2] or current[2], block[4]
+            continue
+        if current is not None:
+            yield tuple(current)
+        current = block
+    if current is not None:
+        yield tuple(current)
+
+
+def _continues(current: list, block: list, kind: int) -> bool:
+    """Does `block` extend `current` (same link still being run, same wait going on)?"""
+    if current[0] != block[0] or current[5] != block[5] or current[4] != block[3]:
+        return False
+    if block[5] == "run":
+        # a new run of the same link starts only where the previous one reached a node
+        return current[2] is None
+    return kind in (WAIT, RUN)
+
+
+def _train_status(exp: Expansion, legs: pd.DataFrame) -> pd.DataFrame:
+    out = []
+    for train in exp.scenario.trains:
+        mine = legs[legs["train"] == train.id]
+        statuses = set(mine["status"])
+        first = mine.iloc[0]["status"] if len(mine) else "not_run"
+        if "cancelled" in statuses or first == "not_run":
+            status, finish = "cancelled", None
+        elif "en_route" in statuses:
+            status, finish = "en_route", None
+        else:
+            status, finish = "completed", mine.iloc[-1]["end_min"]
+        out.append((train.id, status, finish))
+    return pd.DataFrame(out, columns=TRAINS_COLUMNS)

@@ -1,0 +1,142 @@
+"""Time-window decomposition: re-optimise the plan one overlapping window at a time.
+
+For long horizons (24 h and more) the full MIP is too big to improve quickly. The
+plan is improved window by window instead: inside [T, T + W) every arc of every
+leg is free, outside it everything is fixed to the current plan, and the small MIP
+that remains (warm-started from the plan, so never worse) is solved. Windows
+overlap by half, so a meet or a queue that straddles one boundary lies inside
+the next window. The stitched plan is simply the current vector: it satisfies
+every row of the full model by construction, and the validator checks it again.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..model.formulation import Formulation
+from .backends.highs import solve_highs
+
+
+def window_masks(form: Formulation, start: int, width: int) -> np.ndarray:
+    """Variables free in the window [start, start + width): arcs wholly inside it."""
+    c = form.ts.cand
+    free = np.zeros(form.n_vars, dtype=bool)
+    free[: form.n_x] = (c.t0 >= start) & (c.t1 < start + width)
+    free[form.n_x :] = (form.y_step > start) & (form.y_step < start + width)
+    return free
+
+
+def train_masks(form: Formulation, legs: list[int]) -> np.ndarray:
+    """Variables free when the trains owning `legs` are re-planned: all their arcs."""
+    free = np.zeros(form.n_vars, dtype=bool)
+    free[: form.n_x] = np.isin(form.ts.cand.leg, legs)
+    free[form.n_x :] = True  # directions follow from the arcs
+    return free
+
+
+def _sub_mip(form: Formulation, best: np.ndarray, free: np.ndarray, limit: float, settings):
+    return solve_highs(
+        form,
+        time_limit_s=limit,
+        mip_rel_gap=settings.mip_rel_gap,
+        threads=settings.threads,
+        seed=settings.seed,
+        warm_start=best,
+        fix_zero=~free,
+        fix_values=best,
+        # presolve off: with a warm start and fixed columns HiGHS 1.16's
+        # presolve loses better points (measured: 1778 vs 1827 at 60 legs)
+        options={"presolve": "off"},
+    )
+
+
+def improve_by_trains(
+    form: Formulation,
+    x: np.ndarray,
+    deadline: float,
+    settings,
+    say,
+    group: int = 4,
+    sub_limit_s: float = 5.0,
+    max_passes: int = 2,
+    should_stop=None,
+) -> tuple[np.ndarray, int]:
+    """Re-plan `group` trains at a time (neighbours in departure order), the rest fixed.
+
+    Unlike a time window this may reorder trains (who loads first, who waits at
+    the meet), which is where prioritised planning loses most.
+    """
+    from .greedy import train_order
+
+    trains = train_order(form)
+    say("trains", f"re-planning groups of {group} trains", float(form.cost @ x), np.nan, np.nan)
+    best = np.asarray(x, dtype=float).copy()
+    objective = float(form.cost @ best)
+    improved = 0
+    stride = max(1, group // 2)
+    for _ in range(max_passes):
+        gained = False
+        for first in range(0, max(1, len(trains) - group + stride), stride):
+            left = deadline - time.perf_counter()
+            if left < 0.2 or (should_stop is not None and should_stop()):
+                return best, improved
+            legs = [leg for t in trains[first : first + group] for leg in t]
+            sub = _sub_mip(form, best, train_masks(form, legs), min(sub_limit_s, left), settings)
+            if sub.has_solution and sub.objective < objective - 1e-9:
+                best, objective = sub.x, sub.objective
+                improved += 1
+                gained = True
+                names = ", ".join(form.ts.legs[t[0]].train for t in trains[first : first + group])
+                say("trains", f"re-planning {names} improved the plan", objective, np.nan, np.nan)
+        if not gained:
+            break
+    return best, improved
+
+
+def improve_by_windows(
+    form: Formulation,
+    x: np.ndarray,
+    deadline: float,
+    settings,
+    say,
+    window_min: float = 120.0,
+    sub_limit_s: float = 5.0,
+    max_passes: int = 2,
+) -> tuple[np.ndarray, int]:
+    """Sweep overlapping windows until no window improves or time runs out.
+
+    Returns the improved vector and the number of windows whose MIP improved it.
+    """
+    n = form.ts.n_steps
+    g = form.ts.scenario.time_step_min
+    width = max(2, int(round(window_min / g)))
+    stride = max(1, width // 2)
+    best = np.asarray(x, dtype=float).copy()
+    objective = float(form.cost @ best)
+    improved = 0
+    for _ in range(max_passes):
+        gained = False
+        for start in range(0, max(1, n - stride + 1), stride):
+            left = deadline - time.perf_counter()
+            if left < 0.2:
+                return best, improved
+            free = window_masks(form, start, width)
+            if not free.any():
+                continue
+            sub = _sub_mip(form, best, free, min(sub_limit_s, left), settings)
+            if sub.has_solution and sub.objective < objective - 1e-9:
+                best, objective = sub.x, sub.objective
+                improved += 1
+                gained = True
+                say(
+                    "windows",
+                    f"window {start * g:g}-{(start + width) * g:g} min improved the plan",
+                    objective,
+                    np.nan,
+                    np.nan,
+                )
+        if not gained:
+            break
+    return best, improved

@@ -1,0 +1,63 @@
+"""The expanded place network (paper Section 3.3, space half)."""
+
+from mineplan_core.model.network import LOAD, RUN, WAIT, build_place_network
+from tests.helpers import paper_case, tiny
+
+
+def test_loadout_split_into_entry_and_exit_with_loading_arc():
+    """A load-out becomes entry and exit places joined by a loading arc of P steps."""
+    net = build_place_network(paper_case(1))
+    g_in, g_out = net.place_index["G:in"], net.place_index["G:out"]
+    loads = [a for a in range(net.n_arcs) if net.arc_kind[a] == LOAD]
+    assert len(loads) == 1
+    a = loads[0]
+    assert (net.arc_from[a], net.arc_to[a], net.arc_steps[a]) == (g_in, g_out, 1)
+
+
+def test_capacity_two_link_gets_one_dummy_node_and_two_segments():
+    """A 10-minute capacity-2 link at 5-minute steps is two 1-step segments."""
+    net = build_place_network(paper_case(1))
+    assert "B-G#1" in net.place_index
+    segments = [r for r in net.resources if r.link == "B-G"]
+    assert [r.capacity for r in segments] == [1, 1]
+    runs = [
+        a
+        for a in range(net.n_arcs)
+        if net.arc_kind[a] == RUN and net.link_ids[net.arc_link[a]] == "B-G"
+    ]
+    assert sorted(int(net.arc_steps[a]) for a in runs) == [1, 1, 1, 1]
+
+
+def test_short_capacity_two_link_keeps_one_segment_of_capacity_two():
+    """A link shorter than its capacity in steps holds `capacity` trains on one segment."""
+    net = build_place_network(paper_case(1))
+    (seg,) = [r for r in net.resources if r.link == "A-B"]
+    assert seg.capacity == 2
+    assert not any(p.id.startswith("A-B#") for p in net.places)
+
+
+def test_siding_has_waiting_node_and_one_shared_resource():
+    """A siding gets a siding node per direction with a waiting arc each (a waiting train
+    faces the way it came); halves and waits share one resource and one capacity group."""
+    net = build_place_network(paper_case(1))
+    ahead, back = net.place_index["B-G-loop~>"], net.place_index["B-G-loop~<"]
+    assert net.places[ahead].group == net.places[back].group
+    for mid, direction in ((ahead, 1), (back, -1)):
+        waits = [a for a in range(net.n_arcs)
+                 if net.arc_kind[a] == WAIT and net.arc_from[a] == mid]  # fmt: skip
+        assert len(waits) == 1 and net.arc_dir[waits[0]] == direction
+    siding_arcs = [
+        a
+        for a in range(net.n_arcs)
+        if net.arc_link[a] >= 0 and net.link_ids[net.arc_link[a]] == "B-G-loop"
+    ]
+    assert len(siding_arcs) == 6  # two halves each way + a wait each way
+    assert len({net.arc_resources[a] for a in siding_arcs}) == 1
+
+
+def test_station_waits_and_junctions_do_not():
+    """Stations have waiting arcs; stations hold `tracks` trains (node-capacity group)."""
+    net = build_place_network(tiny("single_track_opposing"))
+    a = net.place_index["A"]
+    assert any(net.arc_kind[i] == WAIT and net.arc_from[i] == a for i in range(net.n_arcs))
+    assert net.groups[net.places[a].group].capacity == 2

@@ -1,0 +1,117 @@
+"""Downloads: schedule CSV, timetable workbook, PNG through kaleido + system Chromium, HTML."""
+
+from __future__ import annotations
+
+import io
+import os
+from datetime import datetime
+from pathlib import Path
+
+import pandas as pd
+from openpyxl import load_workbook
+
+from mineplan_core.model.scenario import load_scenario
+from mineplan_core.plots import time_distance_figure
+from mineplan_core.results.export import (
+    ensure_browser,
+    figure_html_bytes,
+    figure_png_bytes,
+    schedule_csv_bytes,
+    timetable_excel_bytes,
+)
+
+DATA = Path(__file__).resolve().parents[2] / "data"
+COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
+COLS += ["activity"]
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def plan():
+    """Paper case 3: Mtest01 runs and loads, Mtest02 takes the siding, Mtest03 cancelled."""
+    s = load_scenario(DATA / "paper_case3.json")
+    schedule = pd.DataFrame(
+        [
+            ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
+            ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
+            ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
+            ("Mtest02", 1, 1, "B-G-loop", "G", "B", 10, 20, "run"),
+        ],
+        columns=COLS,
+    )
+    trains = pd.DataFrame(
+        [
+            ("Mtest01", "completed", 20.0),
+            ("Mtest02", "completed", 20.0),
+            ("Mtest03", "cancelled", None),
+        ],
+        columns=["train", "status", "finish_min"],
+    )
+    return s, schedule, trains
+
+
+def test_schedule_csv_round_trips():
+    """The CSV has the schedule's columns and rows and reads back equal."""
+    _, schedule, _ = plan()
+    back = pd.read_csv(io.BytesIO(schedule_csv_bytes(schedule)))
+    assert list(back.columns) == COLS
+    pd.testing.assert_frame_equal(back, schedule, check_dtype=False)
+
+
+def test_excel_has_summary_and_one_sheet_per_train():
+    """The workbook has a Summary sheet then one sheet per train with its rows."""
+    s, schedule, trains = plan()
+    summary = {"status": "optimal", "objective": 35.0, "validation": {"ok": True, "violations": []}}
+    summary["trains_completed"] = 2
+    data = timetable_excel_bytes(s, schedule, trains, summary, shift_start=datetime(2024, 5, 1, 6))
+    wb = load_workbook(io.BytesIO(data))
+    assert wb.sheetnames == ["Summary", "All trains", "Mtest01", "Mtest02", "Mtest03"]
+    items = {r[0]: r[1] for r in wb["Summary"].iter_rows(min_row=4, values_only=True) if r[0]}
+    assert items["status"] == "optimal" and items["objective"] == 35.0
+    assert items["validation.ok"] is True
+    assert items["trains_completed"] == 2 and items["loads_total"] == 1
+    names = [r[0] for r in wb["Summary"].iter_rows(min_row=4, values_only=True)]
+    assert names.count("trains_completed") == 1  # summary and KPIs are not listed twice
+    rows = list(wb["Mtest01"].iter_rows(min_row=3, values_only=True))
+    header, body = rows[0], rows[1:]
+    assert header[:3] == ("leg", "seq", "activity")
+    assert [r[2] for r in body] == ["run", "run", "load"]
+    assert body[0][header.index("start")] == "06:00"
+    assert len(list(wb["Mtest03"].iter_rows(min_row=4))) == 0  # cancelled: header only
+
+
+def test_png_export_uses_the_system_chromium_offline():
+    """figure_png_bytes returns a PNG rendered by kaleido with the system Chromium."""
+    s, schedule, _ = plan()
+    assert ensure_browser() is not None and os.path.isfile(os.environ["BROWSER_PATH"])
+    png = figure_png_bytes(time_distance_figure(s, schedule), width=800, height=450, scale=1)
+    assert png.startswith(PNG_SIGNATURE)
+    assert int.from_bytes(png[16:20], "big") == 800  # IHDR width
+
+
+def test_html_export_is_standalone():
+    """The HTML page embeds plotly.js inline and the figure's traces."""
+    s, schedule, _ = plan()
+    html = figure_html_bytes(time_distance_figure(s, schedule)).decode("utf-8")
+    assert html.lstrip().lower().startswith(("<!doctype html>", "<html"))
+    assert "plotly" in html and "Mtest01" in html
+    assert '<script src="http' not in html and len(html) > 1_000_000  # plotly.js inline
+
+
+def test_excel_all_trains_sheet_lists_every_occupation_by_clock_time():
+    """The "All trains" sheet has every schedule row once, ordered by start, with the
+    train and HH:MM clock times from the shift start."""
+    s, schedule, trains = plan()
+    data = timetable_excel_bytes(s, schedule, trains, {}, shift_start=datetime(2024, 5, 1, 22, 0))
+    wb = load_workbook(io.BytesIO(data))
+    rows = list(wb["All trains"].iter_rows(min_row=3, values_only=True))
+    header, body = rows[0], rows[1:]
+    assert header[:2] == ("train", "leg")
+    col = {h: i for i, h in enumerate(header)}
+    assert len(body) == len(schedule)
+    got = [(r[col["train"]], r[col["start"]], r[col["end"]]) for r in body]
+    assert got == [
+        ("Mtest01", "22:00", "22:05"),
+        ("Mtest01", "22:05", "22:15"),
+        ("Mtest02", "22:10", "22:20"),
+        ("Mtest01", "22:15", "22:20"),
+    ]
