@@ -3,6 +3,9 @@
     python bench/replay.py                 # about 7 minutes on 2 cores
     python bench/replay.py --budget 30     # the product's default budget (10 % of a cycle)
     python bench/replay.py --no-shadow     # the product only (about 2 minutes)
+    python bench/replay.py --congested --no-shadow   # a congested shift (bench/run.py's
+                                           # "30 trains/12 h x2": departures twice as
+                                           # fast as the single track clears them)
 
 Scenario: `generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2,
 seed=1)` (15 trains depot -> load-out -> depot = 30 legs). Disturbances: a script
@@ -20,6 +23,9 @@ Measured:
   (the paper's re-solve), the plain MIP given the repaired warm start; time and
   objective, paired with the product's;
 * the executed shift: validated by the core validator (conflict-free or not);
+* the executed shift's objective next to the offline plan's, both scored the same way
+  on their timetables (`timetable_objective`: the paper's weights on running, waiting,
+  late departures and cancellations; trains not home by the shift's end are counted);
 * loads delivered and when the trains got home, against the offline plan with
   perfect knowledge of the late departures and closures (slow runs and loadings
   cannot be expressed in a scenario file), solved once for the whole shift, and
@@ -104,6 +110,26 @@ def execute_offline(scenario, events, plan_schedule):
     return executed, sim.trains_table(), validate(sim.executed_scenario(), executed)
 
 
+def timetable_objective(scenario, schedule, trains) -> tuple[float, int]:
+    """The paper's weights on a timetable: gamma per minute running or loading, alpha per
+    minute waiting (`wait_per_row`), beta per minute of late departure, M per cancelled
+    train. An executed shift and a plan are scored alike this way (the model's own
+    objective also charges rho for what is left at the horizon, which an executed shift
+    does not have); returns the score and the trains not home by the shift's end."""
+    from mineplan_core.results.kpis import departure_delays, wait_per_row
+
+    w = scenario.weights
+    wait = wait_per_row(scenario, schedule)
+    busy = schedule["activity"].isin(["run", "load"])
+    minutes = (schedule["end_min"] - schedule["start_min"]).astype(float)
+    moving = float((minutes[busy] - wait[busy]).sum())
+    late = departure_delays(scenario, schedule, trains)["delay_min"].fillna(0.0).sum()
+    cancelled = int((trains["status"] == "cancelled").sum())
+    not_home = int((trains["status"] != "completed").sum()) - cancelled
+    score = w.gamma * moving + w.alpha * float(wait.sum()) + w.beta * float(late)
+    return score + w.cancel * cancelled, not_home
+
+
 def finish_stats(trains) -> tuple[float, float]:
     done = trains["finish_min"].dropna()
     return (float(done.mean()) if len(done) else float("nan"), float(done.max()))
@@ -123,9 +149,18 @@ def main() -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--no-shadow", action="store_true", help="skip the paired cold solves")
     p.add_argument("--offline-limit", type=float, default=60.0)
+    p.add_argument(
+        "--congested", action="store_true",
+        help="30 trains over 12 h on 8 loops, departures twice as fast as the line clears",
+    )  # fmt: skip
     args = p.parse_args()
 
-    scenario = generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2, seed=1)
+    if args.congested:  # bench/run.py's "30 trains/12 h x2"
+        scenario = generate_scenario(
+            trains=30, hours=12, step_min=1, loops=8, loadouts=2, seed=3, congestion=2.0
+        )
+    else:
+        scenario = generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2, seed=1)
     events = script(scenario, args.seed)
     settings = OnlineSettings(cycle_min=5, lookahead_min=120, budget_s=args.budget)
     shadows = {  # the same cycle states planned other ways (not executed)
@@ -163,6 +198,10 @@ def main() -> int:
     on_mean, on_last = finish_stats(session.sim.trains_table())
     plan_mean, plan_last = finish_stats(off.trains)
     ex_mean, ex_last = finish_stats(off_trains)
+    on_obj, on_open = timetable_objective(known, executed, session.sim.trains_table())
+    # late departures are known to the offline plan (`known`): not charged to either
+    off_obj, off_open = timetable_objective(known, off.schedule, off.trains)
+    ex_obj, ex_open = timetable_objective(known, off_exec, off_trains)
 
     rows = [
         ("cycles (5 min, lookahead 120 min)", f"{len(times)} ({len(busy)} with trains to plan)"),
@@ -192,6 +231,10 @@ def main() -> int:
         ("loads in the offline plan (perfect knowledge)", f"{off_loads} ({off.summary['method']}"
          f", gap {100 * off.summary['gap']:.2f} %, {off_s:.0f} s)"),
         ("online / offline loads", f"{summary['loads_done'] / max(off_loads, 1):.1%}"),
+        ("timetable objective: executed online (trains not home)", f"{on_obj:.0f} ({on_open})"),
+        ("  offline plan (model objective)", f"{off_obj:.0f} ({off_open}; "
+         f"{off.summary['objective']:.0f})"),
+        ("  offline plan executed, no re-planning", f"{ex_obj:.0f} ({ex_open})"),
         ("trains home: mean / last finish (min), online", f"{on_mean:.1f} / {on_last:g}"),
         ("  offline plan", f"{plan_mean:.1f} / {plan_last:g}"),
         ("  offline plan executed, no re-planning", f"{ex_mean:.1f} / {ex_last:g} "
@@ -216,7 +259,6 @@ def main() -> int:
         )
     )
     executed.to_csv(OUT / "replay_executed.csv", index=False)
-    del known
     return 0 if ok else 1
 
 
