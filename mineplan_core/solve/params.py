@@ -75,6 +75,9 @@ class SolveParams:
     lns_half_life: float = 400.0
     #: back to the best plan after this many moves that found nothing better
     lns_restart: int = 300
+    #: stop the search after this many moves (None: at the deadline) — a work limit
+    #: that makes a run repeatable on any machine (tests, benchmarks)
+    max_moves: int | None = None
     #: the share of moves that are neighbourhood MIPs at first (adapts to their success)
     lns_mip_rate: float = 0.05
     #: trains set free in one neighbourhood MIP at most

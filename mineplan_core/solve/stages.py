@@ -7,8 +7,6 @@ has passed. The strategy (`strategy.py`) is a flat list of them.
 
 from __future__ import annotations
 
-import os
-import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -115,6 +113,11 @@ def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
     return [[trains[int(k)] for k in order] for order in orders]
 
 
+def neighbourhoods_until_stuck(ctx: Context, inc: Incumbent, deadline: float) -> None:
+    """The search as a warm start for the whole model: until it finds nothing better."""
+    neighbourhoods(ctx, inc, deadline, until_stuck=True)
+
+
 def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Prioritised planning again in other priority orders (`priority_orders`)."""
     t0 = time.perf_counter()
@@ -126,7 +129,9 @@ def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
 
-def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
+def neighbourhoods(
+    ctx: Context, inc: Incumbent, deadline: float, until_stuck: bool = False
+) -> None:
     """Large-neighbourhood search until the deadline (see `lns.py`): mostly ruin and
     recreate; now and then a neighbourhood MIP in the trust region around the plan.
 
@@ -134,7 +139,8 @@ def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
     (record-to-record travel: the search may cross a ridge to a better valley);
     the threshold halves every `lns_half_life` moves, and the search returns to the
     best plan after `lns_restart` moves that found nothing better. Only better
-    plans reach the incumbent.
+    plans reach the incumbent. `until_stuck`: end there instead (the whole model
+    follows on the same core). `max_moves` ends it too.
     """
     p = ctx.params
     exp = ctx.exp
@@ -150,6 +156,8 @@ def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
 
     ops = Operators(ctx.rng)
     while not ctx.done(deadline) and not ctx.proven(inc.objective):
+        if p.max_moves is not None and moves >= p.max_moves:
+            break
         moves += 1
         op = ops.pick()
         destroy, repair = ops.pairs[op]
@@ -172,6 +180,8 @@ def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
         ops.reward(op, 3.0 if best else 1.0 if improved else 0.3 if kept else 0.0)
         since_best = 0 if best else since_best + 1
         if since_best >= p.lns_restart:  # back to the best plan known
+            if until_stuck:
+                break
             local, since_best = Local(exp, inc.plan), 0
         if improved:
             fails, size = 0, max(lo, size - 1)
@@ -179,10 +189,6 @@ def neighbourhoods(ctx: Context, inc: Incumbent, deadline: float) -> None:
             fails += 1
             if fails % 8 == 0:
                 size = lo + (size - lo + 1) % (hi - lo + 1)  # sizes cycle lo .. hi
-        if os.environ.get("MINEPLAN_DEBUG_LNS") and (best or moves % 500 == 0):
-            print(moves, f"{time.perf_counter() - ctx.t_start:.1f}s", ops.pairs[op], size,
-                  local.cost, inc.objective,
-                  file=sys.stderr)  # fmt: skip
 
 
 class WholeModel:

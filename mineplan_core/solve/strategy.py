@@ -14,7 +14,8 @@ Method auto, read top to bottom:
    * a shift whose plan is already near its uncoupled bound (an easy shift):
      HiGHS on the trust region around the plan — a proof there holds in the region;
    * a congested shift: a second search with another seed, in its own process.
-   Without a second core, a small whole model gets the second half of the time.
+   Without a second core, a small whole model follows the search as soon as the
+   search stops finding better plans (at half the time at the latest).
 
 Everything a search does is counted in moves, not seconds, and the second core's
 result is offered only when it ends: the objective after a budget T is never
@@ -41,6 +42,7 @@ from .stages import (
     first_plan,
     lp_bound,
     neighbourhoods,
+    neighbourhoods_until_stuck,
     whole_model,
 )
 
@@ -66,7 +68,7 @@ def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
         return
     if small and not ctx.params.parallel:
         half = time.perf_counter() + 0.5 * ctx.left(deadline)
-        _stage(ctx, inc, half, neighbourhoods)
+        _stage(ctx, inc, half, neighbourhoods_until_stuck)
         _stage(ctx, inc, deadline, whole_model)
         return
     beside = None

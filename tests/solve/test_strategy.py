@@ -12,6 +12,7 @@ from mineplan_core.model.formulation import build_formulation
 from mineplan_core.model.generate import generate_scenario
 from mineplan_core.model.routes import CandidateLookup, plan_cost
 from mineplan_core.model.timespace import build_timespace
+from mineplan_core.results.kpis import plan_kpis
 from mineplan_core.solve import plan_scenario
 from mineplan_core.solve.params import SolveParams, SolveStatus
 from mineplan_core.solve.prioritised import prioritised_plan, trains_of
@@ -67,14 +68,14 @@ def test_the_widening_look_out_finds_the_same_route(congested, monkeypatch):
 
 
 def test_auto_beats_first_come_first_served(congested):
-    """Within a few seconds auto is better than the first-come-first-served baseline on
-    objective and never worse on loads delivered; its plan validates."""
+    """After a few hundred search moves (a work limit: the same on any machine) auto is
+    better than the first-come-first-served baseline on objective and never worse on
+    loads delivered; its plan validates."""
     base = fcfs(congested)
-    result = plan_scenario(congested, time_limit_s=4)
+    params = SolveParams.from_scenario(congested, time_limit_s=600)
+    result = plan_scenario(congested, params=params.replace(max_moves=300, parallel=False))
     assert result.validation.ok
     assert result.summary["objective"] < base["objective"]
-    from mineplan_core.results.kpis import plan_kpis
-
     loads = plan_kpis(congested, result.schedule, result.trains)["loads_delivered"]
     assert loads >= base["loads_delivered"]
 
