@@ -5,6 +5,10 @@
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cksum requirements.txt | cut -d' ' -f1)
+# the project installed editable (the `mineplan` command, importable from any folder, as
+# Dask workers need it); named after this checkout, so a venv shared by two checkouts
+# is pointed at the one that runs make
+EDITABLE := $(VENV)/.editable-$(shell echo '$(CURDIR)' | cksum | cut -d' ' -f1)
 PORT   ?= 8501
 ADDRESS ?= 0.0.0.0
 
@@ -23,37 +27,45 @@ $(STAMP): requirements.txt
 	rm -f $(VENV)/.installed-*
 	touch $(STAMP)
 
+# after the requirements (newer $(STAMP)) and when pyproject.toml changes; no network:
+# the build uses the venv's own setuptools
+$(EDITABLE): $(STAMP) pyproject.toml
+	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e . \
+	  2> $(VENV)/pip-editable.log || (cat $(VENV)/pip-editable.log; exit 1)
+	rm -f $(VENV)/.editable-*
+	touch $(EDITABLE)
+
 # one local dispatcher, no sign-in: this computer only
-run: system-deps $(STAMP)
+run: system-deps $(EDITABLE)
 	$(VENV)/bin/streamlit run app.py --server.address 127.0.0.1 --server.port $(PORT)
 
 # served to a team on ADDRESS: sign-in from .streamlit/secrets.toml, roles, audit trail
-serve: system-deps $(STAMP)
+serve: system-deps $(EDITABLE)
 	MINEPLAN_SERVE=1 $(VENV)/bin/streamlit run app.py --server.address $(ADDRESS) --server.port $(PORT)
 
-lint: $(STAMP)
+lint: $(EDITABLE)
 	$(PY) -m ruff check .
 
-test: system-deps $(STAMP)
+test: system-deps $(EDITABLE)
 	$(PY) -m ruff check .
 	$(PY) -m pytest
 
 # Property tests with many more examples than `make test` (about ten minutes on 2 cores);
 # FUZZ_EXAMPLES sets how many per property.
 FUZZ_EXAMPLES ?= 400
-fuzz: system-deps $(STAMP)
+fuzz: system-deps $(EDITABLE)
 	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py
 
-bench: $(STAMP)
+bench: $(EDITABLE)
 	$(PY) bench/run.py
 
-bench-sweep: $(STAMP)
+bench-sweep: $(EDITABLE)
 	$(PY) bench/sweep.py
 
-bench-replay: $(STAMP)
+bench-replay: $(EDITABLE)
 	$(PY) bench/replay.py
 
-screenshots: system-deps $(STAMP)
+screenshots: system-deps $(EDITABLE)
 	$(PY) -m tests.browser.screenshots docs/screenshots
 
 clean:
