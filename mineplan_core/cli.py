@@ -14,7 +14,10 @@ from pathlib import Path
 from typing import TextIO
 
 from .cliargs import COUNT, MINUTES, NON_NEGATIVE, SECONDS, WHOLE, OneLineParser, number
+from .experiments import cli as experiments_cli
 from .model.scenario import ScenarioError, load_scenario
+from .online import cli as online_cli
+from .store import cli as store_cli
 
 #: exit codes (README): 0 a valid plan written, 1 validate found violations,
 #: 2 bad input, 3 no plan that passes validation could be made
@@ -66,18 +69,8 @@ def _register_optional(sub) -> None:
     Each such module has `register(subparsers)` adding its parser with
     `set_defaults(func=handler)`, handler(args) -> exit code.
     """
-    import importlib
-
-    for module in (
-        "mineplan_core.online.cli",
-        "mineplan_core.experiments.cli",
-        "mineplan_core.store.cli",
-    ):
-        try:
-            importlib.import_module(module).register(sub)
-        except ModuleNotFoundError as exc:
-            if exc.name is None or not module.startswith(exc.name):
-                raise
+    for module in (online_cli, experiments_cli, store_cli):
+        module.register(sub)
 
 
 class _Stderr(logging.StreamHandler):
