@@ -4,6 +4,7 @@ with no PYTHONPATH, so the project is found only because it is installed."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -55,23 +56,15 @@ def _start(cmd: list[str], folder: Path, env: dict[str, str], log: str) -> subpr
 
 
 def _stop(proc: subprocess.Popen) -> None:
-    """SIGTERM to the process's group (a nanny closes its worker), SIGKILL if it lingers."""
-    for sig, grace in ((signal.SIGTERM, 15), (signal.SIGKILL, 5)):
-        if proc.poll() is not None:
-            break
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            break
-        try:
-            proc.wait(timeout=grace)
-        except subprocess.TimeoutExpired:
-            continue
-    # the group may outlive its leader (a worker whose nanny died): end it too
-    try:
+    """SIGTERM to the process's group (a nanny closes its worker), SIGKILL if it lingers;
+    then SIGKILL to what is left of the group (a worker whose nanny died first)."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        proc.wait(timeout=15)
+    with contextlib.suppress(ProcessLookupError):
         os.killpg(proc.pid, signal.SIGKILL)
-    except ProcessLookupError:
-        pass
+    proc.wait()
 
 
 def _scheduler_address(path: Path, proc: subprocess.Popen, log: Path) -> str:
@@ -112,14 +105,11 @@ def cluster(tmp_path: Path) -> Iterator[Cluster]:
         cluster.processes.append(scheduler)
         cluster.address = _scheduler_address(info, scheduler, tmp_path / "scheduler.log")
         for n in range(1, N_WORKERS + 1):
-            cluster.processes.append(
-                _start(
-                    [str(BIN / "dask"), "worker", cluster.address, "--name", f"w{n}",
-                     "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1",
-                     "--local-directory", str(tmp_path / f"w{n}"), "--death-timeout", "60"],
-                    tmp_path, env, f"worker{n}.log",
-                )  # fmt: skip
-            )
+            worker = [str(BIN / "dask"), "worker", cluster.address, "--name", f"w{n}",
+                      "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1",
+                      "--local-directory", str(tmp_path / f"w{n}"),
+                      "--death-timeout", "60"]  # fmt: skip
+            cluster.processes.append(_start(worker, tmp_path, env, f"worker{n}.log"))
         yield cluster
     finally:
         for proc in reversed(cluster.processes):  # workers first, then the scheduler
