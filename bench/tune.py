@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from mineplan_core.model.formulation import build_formulation  # noqa: E402
 from mineplan_core.model.generate import generate_scenario  # noqa: E402
 from mineplan_core.model.timespace import build_timespace  # noqa: E402
-from mineplan_core.solve.backends.highs import solve_highs  # noqa: E402
+from mineplan_core.solve.backends.highs import HighsOptions, solve_mip  # noqa: E402
 from mineplan_core.solve.greedy import greedy_plan  # noqa: E402
 
 OPTION_SETS = {
@@ -49,9 +49,8 @@ def main() -> int:
         for name, options in OPTION_SETS.items():
             for seed in (0, 1):
                 t = time.perf_counter()
-                r = solve_highs(
-                    form, time_limit_s=args.limit, warm_start=x0, seed=seed, options=options
-                )
+                opts = HighsOptions(time_limit_s=args.limit, seed=seed, extra=options)
+                r = solve_mip(form, opts, warm_start=x0)
                 print(
                     f"| {case} | {name} | {seed} | {time.perf_counter() - t:.1f} | {r.status} "
                     f"| {r.objective:.1f} | {100 * r.gap:.2f} |",

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..model.formulation import Formulation
 from .backends import SolveResult, relative_gap
-from .backends.highs import race_highs, solve_highs
+from .backends.highs import HighsOptions, RaceRun, race_highs, solve_lp, solve_mip
 from .greedy import lp_guided_greedy, uncoupled_bound
 from .windows import improve_by_trains, improve_by_windows
 
@@ -38,7 +38,7 @@ GUIDE_WEIGHTS = (5.0, 20.0, 100.0)
 
 
 def _lp(form: Formulation, limit: float, threads: int) -> SolveResult:
-    return solve_highs(form, time_limit_s=limit, relax=True, threads=threads)
+    return solve_lp(form, HighsOptions(time_limit_s=limit, threads=threads))
 
 
 class _Best:
@@ -131,16 +131,14 @@ def _lp_support_mip(form, best: _Best, x_lp, rc, limit, settings, say, timings) 
     say(
         "mip", f"LP-guided MIP on {int((~fix_zero).sum())} arcs", best.objective, best.bound, np.nan
     )
-    sub = solve_highs(
-        form,
+    opts = HighsOptions(
         time_limit_s=limit,
         mip_rel_gap=settings.mip_rel_gap,
         threads=settings.threads,
         seed=settings.seed,
-        warm_start=best.x,
-        fix_zero=fix_zero,
-        options={"presolve": "off"},  # see windows.py
+        extra={"presolve": "off"},  # see windows.py
     )
+    sub = solve_mip(form, opts, warm_start=best.x, fix_zero=fix_zero)
     timings["handoff_s"] += sub.handoff_s
     timings["solve_s"] += sub.solve_s
     if sub.has_solution:
@@ -167,21 +165,22 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
         np.nan,
     )
     portfolio = PORTFOLIO if settings.parallel else PORTFOLIO[1:]
-    variants = [
-        {
-            "seed": v["seed"] + settings.seed,
-            "warm_start": best.x if v["warm"] else None,
-            "options": v.get("options"),
-        }
+    runs = [
+        RaceRun(
+            seed=v["seed"] + settings.seed,
+            extra=v.get("options", {}),
+            warm_start=best.x if v["warm"] else None,
+        )
         for v in portfolio
     ]
+    opts = HighsOptions(
+        time_limit_s=limit, mip_rel_gap=settings.mip_rel_gap, threads=settings.threads
+    )
     full = race_highs(
         form,
-        variants,
+        runs,
+        opts,
         fix_zero=exact,
-        time_limit_s=limit,
-        mip_rel_gap=settings.mip_rel_gap,
-        threads=settings.threads,
         on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, max(b, bound), g),
     )
     timings["handoff_s"] += full.handoff_s

@@ -32,7 +32,7 @@ from ..model.routes import (
     routes_from_vector,
 )
 from ..model.timespace import CUT, MOVE, START, Adjustment, build_timespace
-from .backends.highs import solve_highs
+from .backends.highs import HighsOptions, solve_mip
 from .occupancy import Occupancy
 from .params import SolveParams
 from .prioritised import plan_train, trains_of
@@ -224,14 +224,13 @@ def neighbourhood_mip(local: Local, chosen: list[int], delta: np.ndarray, params
         warm = np.zeros(form.n_vars)
         warm[: form.n_x] = x
         warm[form.n_x :] = directions_from_arcs(form, warm)
-        res = solve_highs(
-            form,
+        opts = HighsOptions(
             time_limit_s=time_s,
             threads=params.threads,
             seed=params.seed,
-            warm_start=warm,
-            options={"presolve": "off", "mip_max_nodes": params.sub_mip_nodes},
+            extra={"presolve": "off", "mip_max_nodes": params.sub_mip_nodes},
         )
+        res = solve_mip(form, opts, warm_start=warm)
         if not res.has_solution or res.objective >= float(form.cost @ warm) - 1e-6:
             return False
         routes = routes_from_vector(ts, np.round(res.x))

@@ -75,15 +75,18 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
         return _or_cancel_all(form, res), f"mip ({params.solver})", timings
     if method == "mip":
-        from .backends.highs import solve_highs
+        from .backends.highs import HighsOptions, solve_mip
 
         say("mip", "solving the MIP with HiGHS", np.nan, np.nan, np.nan)
-        res = solve_highs(
-            form,
+        opts = HighsOptions(
             time_limit_s=max(deadline - time.perf_counter(), 0.1),
             mip_rel_gap=gap_target,
             threads=params.threads,
             seed=params.seed,
+        )
+        res = solve_mip(
+            form,
+            opts,
             warm_start=warm,
             on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, b, g),
         )

@@ -18,7 +18,7 @@ from ..model.formulation import Formulation, build_formulation
 from ..model.routes import CandidateLookup, Plan, plan_cost, routes_from_vector
 from ..model.timespace import TimeSpace, build_timespace
 from .backends import SolveResult, relative_gap
-from .backends.highs import solve_highs
+from .backends.highs import HighsOptions, solve_lp, solve_mip
 from .incumbent import Incumbent, Progress
 from .lns import Local, Operators, neighbourhood, neighbourhood_mip, recreate_order
 from .occupancy import Occupancy
@@ -225,7 +225,7 @@ class WholeModel:
         if self.lp_kind != BoundKind.REGION and np.isfinite(ctx.beside_bound):
             lp = SolveResult("optimal", None, ctx.beside_bound, ctx.beside_bound, 0.0, 0.0)
         else:  # not solved before the search began
-            lp = solve_highs(self.form, time_limit_s=left, relax=True, threads=p.threads)
+            lp = solve_lp(self.form, HighsOptions(time_limit_s=left, threads=p.threads))
             ctx.timings["lp_s"] += lp.solve_s
             ctx.timings["handoff_s"] += lp.handoff_s
         warm = self.warm(plan)
@@ -240,12 +240,15 @@ class WholeModel:
             if relative_gap(best, lp.objective) <= p.mip_rel_gap + 1e-9:
                 self.result = SolveResult("optimal", None, best, lp.objective, 0.0, 0.0)
                 return
-        res = solve_highs(
-            self.form,
+        opts = HighsOptions(
             time_limit_s=max(0.05, deadline - time.perf_counter()),
             mip_rel_gap=p.mip_rel_gap,
             threads=p.threads,
             seed=p.seed,
+        )
+        res = solve_mip(
+            self.form,
+            opts,
             warm_start=warm,
             on_start=self._started,
         )
@@ -295,8 +298,8 @@ class RegionModel(WholeModel):
 def lp_bound(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """The LP relaxation of a small whole model: a global bound in milliseconds."""
     ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
-    lp = solve_highs(build_formulation(ts), time_limit_s=max(0.05, ctx.left(deadline)),
-                     relax=True, threads=ctx.params.threads)  # fmt: skip
+    opts = HighsOptions(time_limit_s=max(0.05, ctx.left(deadline)), threads=ctx.params.threads)
+    lp = solve_lp(build_formulation(ts), opts)
     ctx.timings["lp_s"] += lp.solve_s
     if lp.status == "optimal":
         inc.raise_bound(lp.objective, BoundKind.LP)

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from ..model.formulation import Formulation
-from .backends.highs import solve_highs
+from .backends.highs import HighsOptions, solve_mip
 
 
 def window_masks(form: Formulation, start: int, width: int) -> np.ndarray:
@@ -37,19 +37,16 @@ def train_masks(form: Formulation, legs: list[int]) -> np.ndarray:
 
 
 def _sub_mip(form: Formulation, best: np.ndarray, free: np.ndarray, limit: float, settings):
-    return solve_highs(
-        form,
+    opts = HighsOptions(
         time_limit_s=limit,
         mip_rel_gap=settings.mip_rel_gap,
         threads=settings.threads,
         seed=settings.seed,
-        warm_start=best,
-        fix_zero=~free,
-        fix_values=best,
         # presolve off: with a warm start and fixed columns HiGHS 1.16's
         # presolve loses better points (measured: 1778 vs 1827 at 60 legs)
-        options={"presolve": "off"},
+        extra={"presolve": "off"},
     )
+    return solve_mip(form, opts, warm_start=best, fix_zero=~free, fix_values=best)
 
 
 def improve_by_trains(

@@ -12,7 +12,7 @@ from mineplan_core.model.formulation import build_formulation
 from mineplan_core.model.timespace import build_timespace
 from mineplan_core.results.plan import extract_plan
 from mineplan_core.results.validate import validate
-from mineplan_core.solve.backends.highs import solve_highs
+from mineplan_core.solve.backends.highs import HighsOptions, solve_mip
 from tests.helpers import runs, tiny
 
 
@@ -23,7 +23,7 @@ def _solve(scenario, drop: str | None = None):
         rows = next(f.rows for f in form.families if f.name == drop)
         assert rows.stop > rows.start, f"family {drop} has no rows here"
         form.row_hi[rows], form.row_lo[rows] = np.inf, -np.inf
-    res = solve_highs(form, time_limit_s=30)
+    res = solve_mip(form, HighsOptions(time_limit_s=30))
     assert res.status == "optimal"
     plan = extract_plan(ts, res.x)
     return res, plan, validate(scenario, plan.schedule)

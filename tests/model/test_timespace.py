@@ -23,10 +23,10 @@ def test_pruning_removes_variables_and_keeps_the_optimum():
 
 def _raw_mip_objective(s) -> float:
     from mineplan_core.model.formulation import build_formulation
-    from mineplan_core.solve.backends.highs import solve_highs
+    from mineplan_core.solve.backends.highs import HighsOptions, solve_mip
 
     form = build_formulation(build_timespace(s, prune=False))
-    return solve_highs(form, time_limit_s=30).objective
+    return solve_mip(form, HighsOptions(time_limit_s=30)).objective
 
 
 def test_no_move_before_the_train_could_be_there():

@@ -12,7 +12,7 @@ from mineplan_core.model.timespace import build_timespace
 from mineplan_core.results.plan import extract_plan
 from mineplan_core.results.validate import validate
 from mineplan_core.solve import plan_scenario
-from mineplan_core.solve.backends.highs import solve_highs
+from mineplan_core.solve.backends.highs import HighsOptions, solve_mip
 from mineplan_core.solve.greedy import greedy_plan
 from mineplan_core.solve.improve import improve
 from mineplan_core.solve.windows import improve_by_windows
@@ -56,7 +56,7 @@ def test_greedy_matches_the_optimum_on_the_paper_cases():
     for k in (1, 2, 3, 4):
         form = build_formulation(build_timespace(paper_case(k)))
         x = greedy_plan(form)
-        assert form.cost @ x == pytest.approx(solve_highs(form).objective)
+        assert form.cost @ x == pytest.approx(solve_mip(form).objective)
 
 
 def test_greedy_valid_on_a_congested_shift(shift):
@@ -83,7 +83,7 @@ def test_auto_reaches_the_proven_optimum_on_the_shift(shift):
     """With time enough, auto proves optimality and matches a plain MIP's optimum."""
     s, ts, form = shift
     result = plan_scenario(s, time_limit_s=300, method="auto", band_min=60)
-    plain = solve_highs(form, time_limit_s=300)
+    plain = solve_mip(form, HighsOptions(time_limit_s=300))
     assert result.summary["status"] == "optimal" and plain.status == "optimal"
     assert result.summary["objective"] == pytest.approx(plain.objective)
     assert result.validation.ok
@@ -125,11 +125,11 @@ def test_time_limit_returns_best_plan_with_bound_and_gap(shift):
 
 def test_race_of_two_seeds_returns_the_optimum_with_a_valid_bound(shift):
     """Two seeded HiGHS runs raced in threads agree with a single run's optimum."""
-    from mineplan_core.solve.backends.highs import race_highs
+    from mineplan_core.solve.backends.highs import RaceRun, race_highs
 
     _, _, form = shift
-    single = solve_highs(form, time_limit_s=300)
-    raced = race_highs(form, [{"seed": 0}, {"seed": 1}], time_limit_s=300)
+    single = solve_mip(form, HighsOptions(time_limit_s=300))
+    raced = race_highs(form, [RaceRun(seed=0), RaceRun(seed=1)], HighsOptions(time_limit_s=300))
     assert raced.status == "optimal"
     assert raced.objective == pytest.approx(single.objective)
     assert raced.bound <= raced.objective + 1e-6
@@ -142,9 +142,9 @@ def test_uncoupled_bound_is_below_the_optimum():
     for name, k in (("single_track_opposing", None), ("loadout_queue", None), (None, 4)):
         s = tiny(name) if name else paper_case(k)
         form = build_formulation(build_timespace(s))
-        assert uncoupled_bound(form) <= solve_highs(form).objective + 1e-9
+        assert uncoupled_bound(form) <= solve_mip(form).objective + 1e-9
     alone = build_formulation(build_timespace(paper_case(1)))
-    assert uncoupled_bound(alone) == pytest.approx(solve_highs(alone).objective)
+    assert uncoupled_bound(alone) == pytest.approx(solve_mip(alone).objective)
 
 
 def test_plan_carries_over_to_a_rebuilt_model(shift):
@@ -182,5 +182,5 @@ def test_single_core_setting_still_solves_to_optimality(shift):
     result = plan_scenario(serial, time_limit_s=300, band_min=60)
     assert result.summary["status"] == "optimal"
     assert result.summary["objective"] == pytest.approx(
-        solve_highs(form, time_limit_s=300).objective
+        solve_mip(form, HighsOptions(time_limit_s=300)).objective
     )

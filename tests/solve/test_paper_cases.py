@@ -5,7 +5,7 @@ import pytest
 from mineplan_core.model.formulation import build_formulation
 from mineplan_core.model.timespace import build_timespace
 from mineplan_core.solve import plan_scenario
-from mineplan_core.solve.backends.highs import solve_highs
+from mineplan_core.solve.backends.highs import HighsOptions, solve_mip
 from mineplan_core.solve.backends.pyomo import solve_pyomo
 from tests.helpers import paper_case, runs
 
@@ -45,7 +45,7 @@ def test_case4_trains_from_a_run_one_headway_apart():
 def test_highs_and_pyomo_backends_agree(k):
     """The direct highspy path and the Pyomo model built from the same arrays find one optimum."""
     form = build_formulation(build_timespace(paper_case(k)))
-    direct = solve_highs(form, time_limit_s=30)
+    direct = solve_mip(form, HighsOptions(time_limit_s=30))
     via_pyomo = solve_pyomo(form, solver="pyomo-highs", time_limit_s=30)
     assert direct.status == via_pyomo.status == "optimal"
     assert direct.objective == pytest.approx(via_pyomo.objective)

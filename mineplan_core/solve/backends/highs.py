@@ -1,4 +1,8 @@
-"""Hand the formulation's arrays straight to highspy (the default, fast path)."""
+"""Hand the formulation's arrays straight to highspy (the default, fast path).
+
+Two entry points, `solve_lp` (the LP relaxation) and `solve_mip`, both taking the
+run's settings as one `HighsOptions`; `race_highs` runs a portfolio of MIPs.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,9 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
 
 import highspy
 import numpy as np
@@ -46,83 +52,121 @@ _STATUS = {
     highspy.HighsModelStatus.kSolutionLimit: "feasible",
 }
 
+#: called with the `Highs` object just before it runs (a racer may cancel it)
+OnStart = Callable[[highspy.Highs], None]
 
-def solve_highs(
+
+@dataclass(frozen=True)
+class HighsOptions:
+    """How one HiGHS run is set up: its limits, tolerance, threads, seed and any
+    further HiGHS options by their HiGHS name (`extra`, e.g. {"presolve": "off"})."""
+
+    time_limit_s: float = 60.0
+    mip_rel_gap: float = 0.0
+    threads: int = 1
+    seed: int = 0
+    extra: Mapping[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RaceRun:
+    """One run of a portfolio: its seed and extra HiGHS options (over the shared
+    ones) and its warm start (None: from scratch)."""
+
+    seed: int = 0
+    extra: Mapping[str, object] = field(default_factory=dict)
+    warm_start: np.ndarray | None = None
+
+
+def solve_lp(form: Formulation, opts: HighsOptions = HighsOptions()) -> SolveResult:
+    """The LP relaxation with HiGHS: its optimum is a bound, with reduced costs."""
+    t0 = time.perf_counter()
+    h = _highs(opts)
+    h.passModel(_model(form, integer=False))
+    handoff = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    h.run()
+    solve_s = time.perf_counter() - t1
+    status, x = _outcome(h)
+    solution = h.getSolution()
+    reduced = np.asarray(solution.col_dual) if solution.dual_valid else None
+    # the objective of the point actually returned, not the solver's own report
+    objective = float(form.cost @ x) if x is not None else float("inf")
+    bound = objective if status == "optimal" else -float("inf")
+    gap = relative_gap(objective, bound) if x is not None else float("inf")
+    return SolveResult(status, x, objective, bound, gap, solve_s, handoff, "highs-lp", reduced)
+
+
+def solve_mip(
     form: Formulation,
+    opts: HighsOptions = HighsOptions(),
     *,
-    time_limit_s: float = 60.0,
-    mip_rel_gap: float = 0.0,
-    threads: int = 1,
-    seed: int = 0,
-    relax: bool = False,
     warm_start: np.ndarray | None = None,
     fix_zero: np.ndarray | None = None,
     fix_values: np.ndarray | None = None,
-    options: dict | None = None,
     on_progress: Progress | None = None,
-    on_start=None,
+    on_start: OnStart | None = None,
 ) -> SolveResult:
-    """Solve the MIP (or its LP relaxation with `relax`) with HiGHS.
+    """Solve the MIP with HiGHS.
 
     `warm_start` is a full 0/1 vector handed over with setSolution; `fix_zero`
     is a boolean mask of variables fixed (to 0, or to `fix_values` where given:
-    LP-guided improvement and window re-optimisation).
-    Fixed variables are left out of the model handed over rather than bounded at
-    0: smaller, and HiGHS 1.16 mis-maps a warm start through presolve when
-    fixed columns are present (it reported an objective below the LP bound).
+    LP-guided improvement and window re-optimisation); they are left out of the
+    model handed over (see `_FixedLeftOut`).
     """
-    if fix_zero is not None and fix_zero.any():
-        keep = np.flatnonzero(~fix_zero)
-        values = np.zeros(form.n_vars) if fix_values is None else fix_values
-        sub = solve_highs(
-            form.restricted(keep, values),
-            time_limit_s=time_limit_s,
-            mip_rel_gap=mip_rel_gap,
-            threads=threads,
-            seed=seed,
-            relax=relax,
-            warm_start=None if warm_start is None else warm_start[keep],
-            options=options,
-            on_progress=on_progress,
-            on_start=on_start,
-        )
-        if sub.x is not None:
-            full = values.astype(float).copy()
-            full[keep] = sub.x
-            sub.x = full
-            sub.objective = float(form.cost @ full)
-            sub.bound = sub.bound + float(form.cost[fix_zero] @ values[fix_zero])
-            sub.gap = relative_gap(sub.objective, sub.bound)
+    if fix_zero is None or not fix_zero.any():
+        return _run_mip(form, opts, warm_start, on_progress, on_start)
+    fixed = _FixedLeftOut(form, fix_zero, fix_values)
+    sub = _run_mip(fixed.form, opts, fixed.restrict(warm_start), on_progress, on_start)
+    return fixed.lift(sub)
+
+
+class _FixedLeftOut:
+    """Fixed variables left out of the model handed to HiGHS rather than bounded.
+
+    Smaller, and a work-around: HiGHS 1.16 mis-maps a warm start through presolve
+    when fixed columns are present (it reported an objective below the LP bound).
+    """
+
+    def __init__(self, full: Formulation, fix_zero: np.ndarray, fix_values: np.ndarray | None):
+        self.full, self.fix_zero = full, fix_zero
+        self.keep = np.flatnonzero(~fix_zero)
+        self.values = np.zeros(full.n_vars) if fix_values is None else fix_values
+        self.form = full.restricted(self.keep, self.values)
+
+    def restrict(self, x: np.ndarray | None) -> np.ndarray | None:
+        """A full vector cut to the variables left free."""
+        return None if x is None else x[self.keep]
+
+    def lift(self, sub: SolveResult) -> SolveResult:
+        """The restricted model's result on the full model: the fixed values put back,
+        and their cost added to the objective and the bound."""
+        if sub.x is None:
+            return sub
+        full = self.values.astype(float).copy()
+        full[self.keep] = sub.x
+        sub.x = full
+        sub.objective = float(self.full.cost @ full)
+        sub.bound = sub.bound + float(self.full.cost[self.fix_zero] @ self.values[self.fix_zero])
+        sub.gap = relative_gap(sub.objective, sub.bound)
         return sub
+
+
+def _run_mip(
+    form: Formulation,
+    opts: HighsOptions,
+    warm_start: np.ndarray | None,
+    on_progress: Progress | None,
+    on_start: OnStart | None,
+) -> SolveResult:
+    """One MIP run of HiGHS on `form` as it is (no variable fixed)."""
     t0 = time.perf_counter()
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("time_limit", float(max(time_limit_s, 0.01)))
-    h.setOptionValue("mip_rel_gap", float(mip_rel_gap))
-    h.setOptionValue("threads", int(threads))
-    h.setOptionValue("random_seed", int(seed))
-    for key, value in (options or {}).items():
-        h.setOptionValue(key, value)
-    lp = highspy.HighsLp()
-    n = form.n_vars
-    csc = form.matrix.tocsc()
-    lp.num_col_, lp.num_row_ = n, form.n_rows
-    lp.col_cost_ = form.cost
-    lp.col_lower_ = np.zeros(n)
-    lp.col_upper_ = np.ones(n)
-    lp.row_lower_ = form.row_lo
-    lp.row_upper_ = form.row_hi
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = csc.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = csc.indices.astype(np.int32)
-    lp.a_matrix_.value_ = csc.data
-    if not relax:
-        lp.integrality_ = np.full(n, highspy.HighsVarType.kInteger)
-    h.passModel(lp)
-    if warm_start is not None and not relax:
-        idx = np.arange(n, dtype=np.int32)
-        h.setSolution(n, idx, np.asarray(warm_start, dtype=np.float64))
-    if on_progress is not None and not relax:
+    h = _highs(opts)
+    h.passModel(_model(form, integer=True))
+    if warm_start is not None:
+        n = form.n_vars
+        h.setSolution(n, np.arange(n, dtype=np.int32), np.asarray(warm_start, dtype=np.float64))
+    if on_progress is not None:
 
         def _improved(event) -> None:
             d = event.data_out
@@ -136,60 +180,109 @@ def solve_highs(
     t1 = time.perf_counter()
     h.run()
     solve_s = time.perf_counter() - t1
-    model_status = h.getModelStatus()
-    info = h.getInfo()
-    status = _STATUS.get(model_status, "error")
-    has_x = info.primal_solution_status == 2  # kSolutionStatusFeasible
-    solution = h.getSolution()
-    x = np.asarray(solution.col_value) if has_x else None
-    reduced = np.asarray(solution.col_dual) if relax and solution.dual_valid else None
+    status, x = _outcome(h)
     # the objective of the point actually returned, not the solver's own report
-    objective = float(form.cost @ x) if has_x else float("inf")
-    if relax:
-        bound = objective if status == "optimal" else -float("inf")
-    else:
-        bound = float(info.mip_dual_bound)
-        reported = float(info.objective_function_value)
-        if has_x and abs(reported - objective) > 1e-6 * max(1.0, abs(objective)):
-            # HiGHS 1.16 can lose track of a warm start through presolve and report an
-            # objective (and a bound) its returned point does not have: trust neither
-            bound, status = -float("inf"), "feasible"
-    if status == "time_limit" and has_x and relative_gap(objective, bound) <= mip_rel_gap:
+    objective = float(form.cost @ x) if x is not None else float("inf")
+    bound = float(h.getInfo().mip_dual_bound)
+    if x is not None and _lost_warm_start(h, objective):
+        bound, status = -float("inf"), "feasible"
+    if (
+        status == "time_limit"
+        and x is not None
+        and relative_gap(objective, bound) <= opts.mip_rel_gap
+    ):
         status = "optimal"
-    return SolveResult(
-        status=status,
-        x=x,
-        objective=objective,
-        bound=bound,
-        gap=relative_gap(objective, bound) if has_x else float("inf"),
-        solve_s=solve_s,
-        handoff_s=handoff,
-        backend="highs-lp" if relax else "highs",
-        reduced_costs=reduced,
-    )
+    gap = relative_gap(objective, bound) if x is not None else float("inf")
+    return SolveResult(status, x, objective, bound, gap, solve_s, handoff, "highs")
 
 
-def race_highs(form: Formulation, variants: list[dict], **kwargs) -> SolveResult:
+def _lost_warm_start(h: highspy.Highs, objective: float) -> bool:
+    """True when HiGHS reports an objective the point it returned does not have.
+
+    A work-around: HiGHS 1.16 can lose track of a warm start through presolve and
+    report an objective (and a dual bound) that do not belong to its returned
+    point; the caller then trusts neither (no bound, status "feasible").
+    """
+    reported = float(h.getInfo().objective_function_value)
+    return abs(reported - objective) > 1e-6 * max(1.0, abs(objective))
+
+
+def _highs(opts: HighsOptions) -> highspy.Highs:
+    """A quiet `Highs` with the run's options set."""
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("time_limit", float(max(opts.time_limit_s, 0.01)))
+    h.setOptionValue("mip_rel_gap", float(opts.mip_rel_gap))
+    h.setOptionValue("threads", int(opts.threads))
+    h.setOptionValue("random_seed", int(opts.seed))
+    for key, value in opts.extra.items():
+        h.setOptionValue(key, value)
+    return h
+
+
+def _model(form: Formulation, *, integer: bool) -> highspy.HighsLp:
+    """The formulation's arrays as a column-wise HiGHS model on 0/1 bounds."""
+    lp = highspy.HighsLp()
+    n = form.n_vars
+    csc = form.matrix.tocsc()
+    lp.num_col_, lp.num_row_ = n, form.n_rows
+    lp.col_cost_ = form.cost
+    lp.col_lower_ = np.zeros(n)
+    lp.col_upper_ = np.ones(n)
+    lp.row_lower_ = form.row_lo
+    lp.row_upper_ = form.row_hi
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = csc.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = csc.indices.astype(np.int32)
+    lp.a_matrix_.value_ = csc.data
+    if integer:
+        lp.integrality_ = np.full(n, highspy.HighsVarType.kInteger)
+    return lp
+
+
+def _outcome(h: highspy.Highs) -> tuple[str, np.ndarray | None]:
+    """The run's status word and its point (None when it has no feasible one)."""
+    status = _STATUS.get(h.getModelStatus(), "error")
+    has_x = h.getInfo().primal_solution_status == 2  # kSolutionStatusFeasible
+    return status, np.asarray(h.getSolution().col_value) if has_x else None
+
+
+def race_highs(
+    form: Formulation,
+    runs: Sequence[RaceRun],
+    opts: HighsOptions = HighsOptions(),
+    *,
+    fix_zero: np.ndarray | None = None,
+    on_progress: Progress | None = None,
+) -> SolveResult:
     """A portfolio: differently seeded / tuned MIP runs in parallel threads; the first
     to prove optimality stops the rest.
 
     HiGHS' run-to-run spread on this model is large (+-25 %), and highspy releases
     the GIL while it solves, so a race on two cores often halves the time to an
-    optimal plan. Every bound found is valid, so the best one is kept. `variants`
-    holds per-run keyword overrides (seed, options) of `solve_highs`.
+    optimal plan. Every bound found is valid, so the best one is kept. Each of
+    `runs` overrides the seed, adds HiGHS options to `opts` and brings its warm start.
     """
     finished = threading.Event()
-    handles: list = []
+    handles: list[highspy.Highs] = []
     lock = threading.Lock()
 
-    def register(h) -> None:
+    def register(h: highspy.Highs) -> None:
         with lock:
             handles.append(h)
             if finished.is_set():
                 h.cancelSolve()
 
-    def run(variant: dict) -> SolveResult:
-        res = solve_highs(form, on_start=register, **{**kwargs, **variant})
+    def run(one: RaceRun) -> SolveResult:
+        own = replace(opts, seed=one.seed, extra={**opts.extra, **one.extra})
+        res = solve_mip(
+            form,
+            own,
+            warm_start=one.warm_start,
+            fix_zero=fix_zero,
+            on_progress=on_progress,
+            on_start=register,
+        )
         if res.status == "optimal":
             with lock:
                 finished.set()
@@ -197,15 +290,15 @@ def race_highs(form: Formulation, variants: list[dict], **kwargs) -> SolveResult
                     h.cancelSolve()
         return res
 
-    with ThreadPoolExecutor(max_workers=len(variants)) as pool:
-        results = list(pool.map(run, variants))
+    with ThreadPoolExecutor(max_workers=len(runs)) as pool:
+        results = list(pool.map(run, runs))
     found = [r for r in results if r.has_solution]
     best = min(found, key=lambda r: r.objective) if found else results[0]
     bound = max(r.bound for r in results)
     best.bound = min(bound, best.objective) if best.has_solution else bound
     best.gap = relative_gap(best.objective, best.bound) if best.has_solution else float("inf")
-    if best.has_solution and best.gap <= kwargs.get("mip_rel_gap", 0.0) + 1e-9:
+    if best.has_solution and best.gap <= opts.mip_rel_gap + 1e-9:
         best.status = "optimal"
     best.solve_s = max(r.solve_s for r in results)
-    best.backend = f"highs portfolio of {len(variants)}"
+    best.backend = f"highs portfolio of {len(runs)}"
     return best
