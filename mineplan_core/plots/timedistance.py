@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from dataclasses import dataclass
 from datetime import datetime
 
 import pandas as pd
@@ -268,13 +269,7 @@ def time_distance_figure(
         if scenario.link(lid).from_ in pos and scenario.link(lid).to in pos
     }
     n_panels = 1 + max(lanes.values(), default=0)
-    fig = make_subplots(
-        rows=n_panels,
-        cols=1,
-        shared_xaxes=True,
-        vertical_spacing=0.07 if n_panels > 1 else 0.0,
-        row_heights=[0.68, *[0.32 / (n_panels - 1)] * (n_panels - 1)] if n_panels > 1 else None,
-    )
+    fig = _panels(n_panels)
     ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
     colors = train_colors(ids)
     for lane, trace in _possession_traces(scenario, pos, lanes, shift_start, k):
@@ -284,93 +279,158 @@ def time_distance_figure(
         rows = schedule[schedule["train"] == tid].sort_values(["start_min", "leg", "seq"])
         if rows.empty:
             continue
-        mine = {lane: _Line() for lane in range(n_panels)}
-        waits = {lane: _Line() for lane in range(n_panels)}
-        loads = _Line()
-        lines[tid] = mine
-        legs_seen: set = set()
-        for row in rows.itertuples():
-            t0, t1 = float(row.start_min), float(row.end_min)
-            a, z = _node(row.from_node), _node(row.to_node)
-            place = f"{a} → {z or '…'} on {row.resource}" if row.activity == "run" else a
-            text = (
-                f"<b>{tid}</b> · {row.activity}<br>{place}<br>"
-                f"{fmt_time(t0, shift_start)}–{fmt_time(t1, shift_start)} ({t1 - t0:g} min)"
-            )
-            # each leg is labelled with the train's name where it starts running
-            label = tid if row.activity == "run" and row.leg not in legs_seen else ""
-            if row.activity == "run":
-                legs_seen.add(row.leg)
-                lane = lanes.get(row.resource, 0)
-                _run_points(scenario, row, pos, mine, waits, lane, text, label)
-            else:
-                mine[0].add(t0, pos.get(a), text)
-                mine[0].add(t1, pos.get(a), text)
-                (loads if row.activity == "load" else waits[0]).segment(t0, t1, pos.get(a), text)
-        color = colors[tid]
-        common = dict(legendgroup=tid, hoverinfo="text", line_shape="linear")
-        for lane, line in mine.items():
-            if lane and not any(y is not None for y in line.y):
-                continue
-            fig.add_trace(
-                go.Scatter(
-                    x=[to_x(t, shift_start) for t in line.t],
-                    y=line.y,
-                    hovertext=line.text,
-                    text=line.label,
-                    mode="lines+markers+text",
-                    textposition="top left",
-                    textfont=dict(color=color, size=round(11 * k)),
-                    line=dict(color=color, width=3 * k),
-                    marker=dict(size=6 * k, color=color),
-                    name=tid,
-                    meta="train" if lane == 0 else "train_loop",
-                    showlegend=lane == 0,
-                    cliponaxis=False,
-                    **common,
-                ),
-                **_panel(lane),
-            )
-        parts = [(lane, "wait", w, 9, 0.35) for lane, w in waits.items()]
-        for lane, kind, part, width, opacity in [*parts, (0, "load", loads, 16, 0.8)]:
-            if part.t:
-                fig.add_trace(
-                    go.Scatter(
-                        x=[to_x(t, shift_start) for t in part.t],
-                        y=part.y,
-                        hovertext=part.text,
-                        mode="lines",
-                        line=dict(color=color, width=width * k),
-                        opacity=opacity,
-                        name=f"{tid} {kind}",
-                        showlegend=False,
-                        meta=kind,
-                        **common,
-                    ),
-                    **_panel(lane),
-                )
-    if violations:
-        by_lane: dict[int, list[dict]] = defaultdict(list)
-        for v in violations:
-            by_lane[_violation_lane(v, lanes)].append(v)
-        for i, (lane, found) in enumerate(sorted(by_lane.items())):
-            trace = _violation_trace(scenario, pos, lines, found, shift_start, k)
-            trace.showlegend = i == 0
+        drawn = _train_lines(scenario, tid, rows, pos, lanes, n_panels, shift_start)
+        lines[tid] = drawn.main
+        for lane, trace in _train_traces(tid, drawn, colors[tid], shift_start, k):
             fig.add_trace(trace, **_panel(lane))
+    for lane, trace in _violation_traces(scenario, pos, lines, lanes, violations, shift_start, k):
+        fig.add_trace(trace, **_panel(lane))
     _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation)
     return fig
 
 
+def _panels(n_panels: int) -> go.Figure:
+    """The empty figure: the main line's panel on top, one smaller panel per further
+    track below it, all on one time axis."""
+    return make_subplots(
+        rows=n_panels,
+        cols=1,
+        shared_xaxes=True,
+        vertical_spacing=0.07 if n_panels > 1 else 0.0,
+        row_heights=[0.68, *[0.32 / (n_panels - 1)] * (n_panels - 1)] if n_panels > 1 else None,
+    )
+
+
+@dataclass
+class _TrainLines:
+    """One train's drawing: its polyline, its waits per panel and its loading bars."""
+
+    main: dict[int, _Line]
+    waits: dict[int, _Line]
+    loads: _Line
+
+
+def _train_lines(scenario, tid, rows, pos, lanes, n_panels, shift_start) -> _TrainLines:
+    """The points of one train's schedule rows (sorted by time), panel by panel."""
+    drawn = _TrainLines(
+        main={lane: _Line() for lane in range(n_panels)},
+        waits={lane: _Line() for lane in range(n_panels)},
+        loads=_Line(),
+    )
+    legs_seen: set = set()
+    for row in rows.itertuples():
+        t0, t1 = float(row.start_min), float(row.end_min)
+        a, z = _node(row.from_node), _node(row.to_node)
+        place = f"{a} → {z or '…'} on {row.resource}" if row.activity == "run" else a
+        text = (
+            f"<b>{tid}</b> · {row.activity}<br>{place}<br>"
+            f"{fmt_time(t0, shift_start)}–{fmt_time(t1, shift_start)} ({t1 - t0:g} min)"
+        )
+        # each leg is labelled with the train's name where it starts running
+        label = tid if row.activity == "run" and row.leg not in legs_seen else ""
+        if row.activity == "run":
+            legs_seen.add(row.leg)
+            lane = lanes.get(row.resource, 0)
+            _run_points(scenario, row, pos, drawn.main, drawn.waits, lane, text, label)
+        else:
+            drawn.main[0].add(t0, pos.get(a), text)
+            drawn.main[0].add(t1, pos.get(a), text)
+            bar = drawn.loads if row.activity == "load" else drawn.waits[0]
+            bar.segment(t0, t1, pos.get(a), text)
+    return drawn
+
+
+def _train_traces(
+    tid: str, drawn: _TrainLines, color: str, shift_start, k: float
+) -> list[tuple[int, go.Scatter]]:
+    """(panel, trace) of one train: its line on each panel it uses, then its wait and
+    loading bars."""
+    common = dict(legendgroup=tid, hoverinfo="text", line_shape="linear")
+    out = []
+    for lane, line in drawn.main.items():
+        if lane and not any(y is not None for y in line.y):
+            continue
+        trace = go.Scatter(
+            x=[to_x(t, shift_start) for t in line.t],
+            y=line.y,
+            hovertext=line.text,
+            text=line.label,
+            mode="lines+markers+text",
+            textposition="top left",
+            textfont=dict(color=color, size=round(11 * k)),
+            line=dict(color=color, width=3 * k),
+            marker=dict(size=6 * k, color=color),
+            name=tid,
+            meta="train" if lane == 0 else "train_loop",
+            showlegend=lane == 0,
+            cliponaxis=False,
+            **common,
+        )
+        out.append((lane, trace))
+    parts = [(lane, "wait", w, 9, 0.35) for lane, w in drawn.waits.items()]
+    for lane, kind, part, width, opacity in [*parts, (0, "load", drawn.loads, 16, 0.8)]:
+        if part.t:
+            trace = go.Scatter(
+                x=[to_x(t, shift_start) for t in part.t],
+                y=part.y,
+                hovertext=part.text,
+                mode="lines",
+                line=dict(color=color, width=width * k),
+                opacity=opacity,
+                name=f"{tid} {kind}",
+                showlegend=False,
+                meta=kind,
+                **common,
+            )
+            out.append((lane, trace))
+    return out
+
+
+def _violation_traces(
+    scenario, pos, lines, lanes, violations: list[dict] | None, shift_start, k
+) -> list[tuple[int, go.Scatter]]:
+    """(panel, markers) of the violations, one trace per panel; one legend entry."""
+    by_lane: dict[int, list[dict]] = defaultdict(list)
+    for v in violations or []:
+        by_lane[_violation_lane(v, lanes)].append(v)
+    out = []
+    for i, (lane, found) in enumerate(sorted(by_lane.items())):
+        trace = _violation_trace(scenario, pos, lines, found, shift_start, k)
+        trace.showlegend = i == 0
+        out.append((lane, trace))
+    return out
+
+
 def _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation) -> None:
+    """Title, the km axis of each panel with its places, the lanes' track names and
+    the time axis (marked where the horizon ends when the plan runs past it)."""
+    apply_layout(fig, f"{scenario.name} — time-distance chart", presentation)
+    k = scale(presentation)
+    order = sorted(pos, key=pos.get)
+    pad = 0.04 * ((pos[order[-1]] - pos[order[0]]) if order else 1.0) or 0.4
+    _km_axes(fig, scenario, pos, lanes, order, pad)
+    _lane_names(fig, scenario, pos, lanes, k)
+    end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
+    if end > scenario.horizon_min:
+        _horizon_mark(fig, to_x(scenario.horizon_min, shift_start))
+    step = scenario.time_step_min
+    fig.update_xaxes(
+        range=[to_x(0, shift_start), to_x(end, shift_start)],
+        dtick=None if shift_start or end > 24 * step else step,
+        tickformat="%H:%M" if shift_start else None,
+        type="date" if shift_start else "linear",
+    )
+    n_panels = 1 + max(lanes.values(), default=0)
+    fig.update_xaxes(
+        title="Time" if shift_start else "Time from horizon start (min)", row=n_panels, col=1
+    )
+
+
+def _km_axes(fig, scenario, pos, lanes, order: list[str], pad: float) -> None:
+    """The km axis of the main panel (every place) and of each lane (its tracks' ends)."""
     kinds = {n.id: n.kind for n in scenario.nodes}
     marks = {"station": "", "junction": " (junction)", "loadout": " ◆"}
-    order = sorted(pos, key=pos.get)
-    end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
-    step = scenario.time_step_min
-    k = scale(presentation)
-    apply_layout(fig, f"{scenario.name} — time-distance chart", presentation)
     n_panels = 1 + max(lanes.values(), default=0)
-    pad = 0.04 * ((pos[order[-1]] - pos[order[0]]) if order else 1.0) or 0.4
 
     def ticks(nodes: list[str]) -> dict:
         texts = [f"<b>{n}</b>{marks[kinds[n]]}" for n in nodes]
@@ -399,7 +459,12 @@ def _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation) -> Non
             row=lane + 1,
             col=1,
         )
-        for link in mine:
+
+
+def _lane_names(fig, scenario, pos, lanes, k: float) -> None:
+    """A dotted line along each track of a lane, with the track's name on it."""
+    for lane in range(1, 1 + max(lanes.values(), default=0)):
+        for link in [scenario.link(lid) for lid, x in lanes.items() if x == lane]:
             mid = (pos[link.from_] + pos[link.to]) / 2
             fig.add_hline(
                 y=mid, line=dict(color="#9aa3ad", width=1, dash="dot"), layer="below",
@@ -410,22 +475,15 @@ def _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation) -> Non
                 text=f"{link.id} ({link.kind})", showarrow=False, xanchor="left",
                 yanchor="bottom", font=dict(size=11 * k, color="#6b7580"),
             )  # fmt: skip
-    if end > scenario.horizon_min:
-        x = to_x(scenario.horizon_min, shift_start)
-        fig.add_shape(
-            type="line", x0=x, x1=x, y0=0, y1=1, yref="paper",
-            line=dict(color="#6b7580", width=1.5, dash="dash"),
-        )  # fmt: skip
-        fig.add_annotation(
-            x=x, y=1, yref="paper", text="horizon end", showarrow=False,
-            xanchor="right", yanchor="top", font=dict(color="#6b7580"),
-        )  # fmt: skip
-    fig.update_xaxes(
-        range=[to_x(0, shift_start), to_x(end, shift_start)],
-        dtick=None if shift_start or end > 24 * step else step,
-        tickformat="%H:%M" if shift_start else None,
-        type="date" if shift_start else "linear",
-    )
-    fig.update_xaxes(
-        title="Time" if shift_start else "Time from horizon start (min)", row=n_panels, col=1
-    )
+
+
+def _horizon_mark(fig, x) -> None:
+    """A dashed line where the horizon ends (the plan runs past it)."""
+    fig.add_shape(
+        type="line", x0=x, x1=x, y0=0, y1=1, yref="paper",
+        line=dict(color="#6b7580", width=1.5, dash="dash"),
+    )  # fmt: skip
+    fig.add_annotation(
+        x=x, y=1, yref="paper", text="horizon end", showarrow=False,
+        xanchor="right", yanchor="top", font=dict(color="#6b7580"),
+    )  # fmt: skip
