@@ -51,86 +51,19 @@ def gantt_figure(
     """Per-resource occupation over time (x: minutes, or clock time with shift_start)."""
     order = resource_order(scenario)
     order += [r for r in dict.fromkeys(schedule["resource"]) if r not in order]
-    kinds = {n.id: n.kind for n in scenario.nodes} | {lk.id: lk.kind for lk in scenario.links}
     ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
     colors = train_colors(ids)
     lane, count = _lanes(schedule)
     width = 0.8 / count
     offset = -0.4 + lane * width
-
-    def span(start, end):
-        """Bar base and length in the x axis' units (ms for a date axis)."""
-        if shift_start is None:
-            return list(start), list(end - start)
-        return [to_x(s, shift_start) for s in start], list((end - start) * 60_000)
-
     fig = go.Figure()
     if scenario.possessions:
-        poss = pd.DataFrame([p.model_dump() for p in scenario.possessions])
-        base, length = span(poss["start_min"], poss["end_min"])
-        fig.add_trace(
-            go.Bar(
-                y=poss["link"],
-                base=base,
-                x=length,
-                orientation="h",
-                width=0.9,
-                marker=dict(
-                    color="rgba(178,34,34,0.12)",
-                    line=dict(color=POSSESSION_COLOR, width=1),
-                    pattern=dict(shape="/", fgcolor=POSSESSION_COLOR, solidity=0.2),
-                ),
-                name="Possession",
-                meta="possession",
-                legendrank=2000,
-                hovertext=[
-                    f"Possession {r.link}<br>{fmt_time(r.start_min, shift_start)}–"
-                    f"{fmt_time(r.end_min, shift_start)}"
-                    for r in poss.itertuples()
-                ],
-                hoverinfo="text",
-            )
-        )
+        fig.add_trace(_possession_bars(scenario, shift_start))
     for tid in ids:
         mine = schedule["train"] == tid
-        rows = schedule[mine]
-        if rows.empty:
-            continue
-        base, length = span(rows["start_min"], rows["end_min"])
-        fig.add_trace(
-            go.Bar(
-                y=rows["resource"],
-                base=base,
-                x=length,
-                orientation="h",
-                width=list(width[mine]),
-                offset=list(offset[mine]),
-                marker=dict(
-                    color=colors[tid],
-                    line=dict(color="white", width=1),
-                    pattern=dict(
-                        shape=[PATTERN.get(a, "") for a in rows["activity"]],
-                        fgcolor="white",
-                        fgopacity=0.45,
-                        solidity=0.25,
-                    ),
-                ),
-                text=[tid if a == "run" else f"{tid} {a}" for a in rows["activity"]],
-                textposition="inside",
-                insidetextanchor="middle",
-                textfont=dict(color="white"),
-                name=tid,
-                legendgroup=tid,
-                meta="train",
-                hovertext=[
-                    f"<b>{tid}</b> · {r.activity} on {r.resource}<br>"
-                    f"{fmt_time(r.start_min, shift_start)}–{fmt_time(r.end_min, shift_start)}"
-                    f" ({r.end_min - r.start_min:g} min)"
-                    for r in rows.itertuples()
-                ],
-                hoverinfo="text",
-            )
-        )
+        if mine.any():
+            rows, where = schedule[mine], (width[mine], offset[mine])
+            fig.add_trace(_train_bars(tid, rows, *where, colors[tid], shift_start))
     fig.add_trace(  # keeps idle resources on the axis
         go.Scatter(
             y=order,
@@ -142,6 +75,98 @@ def gantt_figure(
             meta="axis",
         )
     )
+    _axes(fig, scenario, schedule, order, shift_start)
+    return fig
+
+
+def _span(start: pd.Series, end: pd.Series, shift_start: datetime | None) -> tuple[list, list]:
+    """Bar base and length in the x axis' units (ms for a date axis)."""
+    if shift_start is None:
+        return list(start), list(end - start)
+    return [to_x(s, shift_start) for s in start], list((end - start) * 60_000)
+
+
+def _possession_bars(scenario: Scenario, shift_start: datetime | None) -> go.Bar:
+    """A red hatched bar per possession on its link's row."""
+    poss = pd.DataFrame([p.model_dump() for p in scenario.possessions])
+    base, length = _span(poss["start_min"], poss["end_min"], shift_start)
+    return go.Bar(
+        y=poss["link"],
+        base=base,
+        x=length,
+        orientation="h",
+        width=0.9,
+        marker=dict(
+            color="rgba(178,34,34,0.12)",
+            line=dict(color=POSSESSION_COLOR, width=1),
+            pattern=dict(shape="/", fgcolor=POSSESSION_COLOR, solidity=0.2),
+        ),
+        name="Possession",
+        meta="possession",
+        legendrank=2000,
+        hovertext=[
+            f"Possession {r.link}<br>{fmt_time(r.start_min, shift_start)}–"
+            f"{fmt_time(r.end_min, shift_start)}"
+            for r in poss.itertuples()
+        ],
+        hoverinfo="text",
+    )
+
+
+def _train_bars(
+    tid: str,
+    rows: pd.DataFrame,
+    width: pd.Series,
+    offset: pd.Series,
+    color: str,
+    shift_start: datetime | None,
+) -> go.Bar:
+    """One train's occupations: bars in its colour, patterned by activity, each in its
+    lane of the resource's row (`width`, `offset`)."""
+    base, length = _span(rows["start_min"], rows["end_min"], shift_start)
+    return go.Bar(
+        y=rows["resource"],
+        base=base,
+        x=length,
+        orientation="h",
+        width=list(width),
+        offset=list(offset),
+        marker=dict(
+            color=color,
+            line=dict(color="white", width=1),
+            pattern=dict(
+                shape=[PATTERN.get(a, "") for a in rows["activity"]],
+                fgcolor="white",
+                fgopacity=0.45,
+                solidity=0.25,
+            ),
+        ),
+        text=[tid if a == "run" else f"{tid} {a}" for a in rows["activity"]],
+        textposition="inside",
+        insidetextanchor="middle",
+        textfont=dict(color="white"),
+        name=tid,
+        legendgroup=tid,
+        meta="train",
+        hovertext=[
+            f"<b>{tid}</b> · {r.activity} on {r.resource}<br>"
+            f"{fmt_time(r.start_min, shift_start)}–{fmt_time(r.end_min, shift_start)}"
+            f" ({r.end_min - r.start_min:g} min)"
+            for r in rows.itertuples()
+        ],
+        hoverinfo="text",
+    )
+
+
+def _axes(
+    fig: go.Figure,
+    scenario: Scenario,
+    schedule: pd.DataFrame,
+    order: list[str],
+    shift_start: datetime | None,
+) -> None:
+    """Title, the resources as categories (named with their kind) and the time axis."""
+    kinds = {n.id: n.kind for n in scenario.nodes} | {lk.id: lk.kind for lk in scenario.links}
     apply_layout(fig, f"{scenario.name} — resource occupation")
     fig.update_layout(barmode="overlay", bargap=0.2)
     fig.update_yaxes(
@@ -160,4 +185,3 @@ def gantt_figure(
         range=[to_x(0, shift_start), to_x(end, shift_start)],
         tickformat="%H:%M" if shift_start else None,
     )
-    return fig

@@ -9,6 +9,7 @@ count, and links closed by possessions in red dashes.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 
 import networkx as nx
 import plotly.graph_objects as go
@@ -86,8 +87,52 @@ def network_map_figure(
     """Schematic track map; `closed_links` default: every link with a possession."""
     closed = {p.link for p in scenario.possessions} if closed_links is None else set(closed_links)
     pos = layout_positions(scenario)
+    groups, labels = _link_drawing(scenario, pos, closed)
+    fig = go.Figure()
+    for trace in _link_traces(groups):
+        fig.add_trace(trace)
+    fig.add_trace(labels.trace())
+    for trace in _node_traces(scenario, pos):
+        fig.add_trace(trace)
+    apply_layout(fig, f"{scenario.name} — network", False)
+    ys = [y for _, y in pos.values()]
+    fig.update_xaxes(title="km", showgrid=True, zeroline=False, mirror=False)
+    fig.update_yaxes(visible=False, range=[min(ys) - 0.9, max(ys) + 0.8])
+    return fig
+
+
+@dataclass
+class _LinkLabels:
+    """One text label per link (where it sits, its text, hover and text position)."""
+
+    x: list[float] = field(default_factory=list)
+    y: list[float] = field(default_factory=list)
+    text: list[str] = field(default_factory=list)
+    hover: list[str] = field(default_factory=list)
+    position: list[str] = field(default_factory=list)
+
+    def trace(self) -> go.Scatter:
+        return go.Scatter(
+            x=self.x,
+            y=self.y,
+            mode="text",
+            text=self.text,
+            textposition=self.position,
+            textfont=dict(size=11, color="#55606b"),
+            hovertext=self.hover,
+            hoverinfo="text",
+            showlegend=False,
+            meta="link_labels",
+        )
+
+
+def _link_drawing(
+    scenario: Scenario, pos: dict, closed: set[str]
+) -> tuple[dict[str, tuple[list, list]], _LinkLabels]:
+    """The links' polylines by style (main, siding, crossover, closed) and their labels;
+    a second track between two nodes is a loop beside the first."""
     groups: dict[str, tuple[list, list]] = {k: ([], []) for k in [*LINK_STYLE, "closed"]}
-    labels: tuple[list, list, list, list, list] = ([], [], [], [], [])
+    labels = _LinkLabels()
     seen: dict[frozenset, int] = {}
     span = max(x for x, _ in pos.values()) - min(x for x, _ in pos.values()) or 1.0
     for link in sorted(scenario.links, key=lambda lk: lk.kind == "siding"):
@@ -106,23 +151,28 @@ def network_map_figure(
         cap = f" · ×{link.capacity}" if link.capacity > 1 else ""
         back = f"/{link.back_min:g}" if link.back_min != link.run_min else ""
         nudge = 0 if p[1] == q[1] else 0.015 * span  # beside a slanted spur, not on it
-        labels[0].append(((xs[0] + xs[-1]) / 2 if nth == 0 else xs[mid]) + nudge)
-        labels[1].append((ys[0] + ys[-1]) / 2 if nth == 0 else ys[mid])
+        labels.x.append(((xs[0] + xs[-1]) / 2 if nth == 0 else xs[mid]) + nudge)
+        labels.y.append((ys[0] + ys[-1]) / 2 if nth == 0 else ys[mid])
         shut = " · closed" if link.id in closed else ""
-        labels[2].append(f"{link.id}<br>{link.run_min:g}{back} min{cap}{shut}")
-        labels[4].append("top center" if p[1] == q[1] else "middle right")
-        labels[3].append(
+        labels.text.append(f"{link.id}<br>{link.run_min:g}{back} min{cap}{shut}")
+        labels.position.append("top center" if p[1] == q[1] else "middle right")
+        labels.hover.append(
             f"<b>{link.id}</b> ({link.kind}{', CLOSED' if link.id in closed else ''})<br>"
             f"{link.from_} → {link.to}: {link.run_min:g} min, back {link.back_min:g} min<br>"
             f"capacity {link.capacity}"
         )
-    fig = go.Figure()
+    return groups, labels
+
+
+def _link_traces(groups: dict[str, tuple[list, list]]) -> list[go.Scatter]:
+    """One line trace per link style that has links; closed links dashed red."""
     names = {"main": "Main line", "siding": "Siding", "crossover": "Crossover"}
+    out = []
     for key, (xs, ys) in groups.items():
         if not xs:
             continue
         style = LINK_STYLE.get(key, dict(color=POSSESSION_COLOR, width=4, dash="dash"))
-        fig.add_trace(
+        out.append(
             go.Scatter(
                 x=xs,
                 y=ys,
@@ -133,26 +183,18 @@ def network_map_figure(
                 hoverinfo="skip",
             )
         )
-    fig.add_trace(
-        go.Scatter(
-            x=labels[0],
-            y=labels[1],
-            mode="text",
-            text=labels[2],
-            textposition=labels[4],
-            textfont=dict(size=11, color="#55606b"),
-            hovertext=labels[3],
-            hoverinfo="text",
-            showlegend=False,
-            meta="link_labels",
-        )
-    )
+    return out
+
+
+def _node_traces(scenario: Scenario, pos: dict) -> list[go.Scatter]:
+    """One marker trace per node kind present, each node labelled beside it."""
     names = {"station": "Station", "junction": "Junction", "loadout": "Load-out"}
+    out = []
     for kind, style in NODE_STYLE.items():
         nodes = [n for n in scenario.nodes if n.kind == kind]
         if not nodes:
             continue
-        fig.add_trace(
+        out.append(
             go.Scatter(
                 x=[pos[n.id][0] for n in nodes],
                 y=[pos[n.id][1] for n in nodes],
@@ -167,11 +209,7 @@ def network_map_figure(
                 meta=kind,
             )
         )
-    apply_layout(fig, f"{scenario.name} — network", False)
-    ys = [y for _, y in pos.values()]
-    fig.update_xaxes(title="km", showgrid=True, zeroline=False, mirror=False)
-    fig.update_yaxes(visible=False, range=[min(ys) - 0.9, max(ys) + 0.8])
-    return fig
+    return out
 
 
 def _label_side(scenario: Scenario, pos: dict, node: str) -> str:

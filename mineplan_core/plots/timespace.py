@@ -119,52 +119,10 @@ def time_space_figure(
     words = place_words(net.places, {link.id: (link.from_, link.to) for link in scenario.links})
     order = place_order(net)
     y_of = {p: row for row, p in enumerate(order)}
-    g, n = scenario.time_step_min, scenario.n_steps
-    times = np.arange(n + 1) * g
-    dense = n > 30  # thinner grid and fewer ticks on long horizons
+    dense = scenario.n_steps > 30  # thinner grid and fewer ticks on long horizons
     fig = go.Figure()
-    ax: list[float | None] = []
-    ay: list[float | None] = []
-    for a in range(net.n_arcs):
-        d = int(net.arc_steps[a])
-        u, v = y_of[int(net.arc_from[a])], y_of[int(net.arc_to[a])]
-        for t0 in range(0, n - d + 1):
-            ax += [t0 * g, (t0 + d) * g, None]
-            ay += [u, v, None]
-    fig.add_trace(
-        go.Scatter(
-            x=ax,
-            y=ay,
-            mode="lines",
-            line=dict(color=ARC_GREY, width=(0.5 if dense else 1) * k),
-            name="Network arcs",
-            meta="arcs",
-            hoverinfo="skip",
-            legendrank=2000,
-        )
-    )
-    gx = np.tile(times, len(order))
-    gy = np.repeat(np.arange(len(order)), len(times))
-    fig.add_trace(
-        go.Scatter(
-            x=gx,
-            y=gy,
-            mode="markers",
-            marker=dict(
-                size=(3 if dense else 7) * k,
-                color="white",
-                line=dict(color=GRID_GREY, width=1 if dense else 1.5),
-            ),
-            name="Places × instants",
-            meta="grid",
-            text=[
-                f"{words[order[r]]} at {fmt_time(t, shift_start)}"
-                for r, t in zip(gy, gx, strict=True)
-            ],
-            hoverinfo="text",
-            showlegend=False,
-        )
-    )
+    fig.add_trace(_arcs_trace(scenario, net, y_of, dense, k))
+    fig.add_trace(_grid_trace(scenario, order, words, dense, shift_start, k))
     ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
     colors = train_colors(ids)
     for tid in ids:
@@ -187,7 +145,62 @@ def time_space_figure(
             )
         )
     apply_layout(fig, f"{scenario.name} — time-space network", presentation)
-    every = max(1, math.ceil(n / 24))  # at most ~24 labelled instants
+    _axes(fig, scenario, order, words, shift_start)
+    return fig
+
+
+def _arcs_trace(scenario: Scenario, net, y_of: dict, dense: bool, k: float) -> go.Scatter:
+    """Every arc of the network at every instant it can start, in grey."""
+    g, n = scenario.time_step_min, scenario.n_steps
+    ax: list[float | None] = []
+    ay: list[float | None] = []
+    for a in range(net.n_arcs):
+        d = int(net.arc_steps[a])
+        u, v = y_of[int(net.arc_from[a])], y_of[int(net.arc_to[a])]
+        for t0 in range(0, n - d + 1):
+            ax += [t0 * g, (t0 + d) * g, None]
+            ay += [u, v, None]
+    return go.Scatter(
+        x=ax,
+        y=ay,
+        mode="lines",
+        line=dict(color=ARC_GREY, width=(0.5 if dense else 1) * k),
+        name="Network arcs",
+        meta="arcs",
+        hoverinfo="skip",
+        legendrank=2000,
+    )
+
+
+def _grid_trace(scenario: Scenario, order, words, dense: bool, shift_start, k: float) -> go.Scatter:
+    """A white dot for each place at each instant, named in words."""
+    times = np.arange(scenario.n_steps + 1) * scenario.time_step_min
+    gx = np.tile(times, len(order))
+    gy = np.repeat(np.arange(len(order)), len(times))
+    return go.Scatter(
+        x=gx,
+        y=gy,
+        mode="markers",
+        marker=dict(
+            size=(3 if dense else 7) * k,
+            color="white",
+            line=dict(color=GRID_GREY, width=1 if dense else 1.5),
+        ),
+        name="Places × instants",
+        meta="grid",
+        text=[
+            f"{words[order[r]]} at {fmt_time(t, shift_start)}" for r, t in zip(gy, gx, strict=True)
+        ],
+        hoverinfo="text",
+        showlegend=False,
+    )
+
+
+def _axes(fig: go.Figure, scenario: Scenario, order, words, shift_start) -> None:
+    """Time along x (at most ~24 labelled instants), the places by km along y."""
+    g, n = scenario.time_step_min, scenario.n_steps
+    times = np.arange(n + 1) * g
+    every = max(1, math.ceil(n / 24))
     fig.update_xaxes(
         title="Time" if shift_start else "Time from horizon start (min)",
         tickvals=times[::every],
@@ -204,4 +217,3 @@ def time_space_figure(
         showgrid=False,
         zeroline=False,
     )
-    return fig

@@ -387,3 +387,66 @@ def test_close_places_share_one_axis_label():
     joined = " ".join(texts)
     for n in s.nodes:
         assert f"<b>{n.id}</b>" in joined
+
+
+def test_every_figure_keeps_its_traces_in_order_with_their_names_and_panels():
+    """On paper case 3 with a loop possession and two violations, each figure draws
+    exactly these traces, in this order, named so and on these panels (the figures'
+    builders were cut into parts; their output must not move)."""
+    s, sch = case3_loaded()
+    s = with_possession(s, "B-G-loop", 2, 4)
+    found = dict(kind="capacity", message="m")
+    v = [
+        dict(found, train="Mtest02", resource="B-G-loop", start_min=6, end_min=8),
+        dict(found, train="Mtest01", resource="G", start_min=16, end_min=16),
+    ]
+    loop, main = "y2", "y"
+    expected = {
+        "time-distance": [
+            ("possession", "Possession", loop),
+            ("train", "Mtest01", main),
+            ("load", "Mtest01 load", main),
+            ("train", "Mtest02", main),
+            ("train_loop", "Mtest02", loop),
+            ("wait", "Mtest02 wait", main),
+            ("wait", "Mtest02 wait", loop),
+            ("train", "Mtest03", main),
+            ("train_loop", "Mtest03", loop),
+            ("wait", "Mtest03 wait", loop),
+            ("violation", "Violation", main),
+            ("violation", "Violation", loop),
+        ],
+        "time-space": [
+            ("arcs", "Network arcs", None),
+            ("grid", "Places × instants", None),
+            ("train", "Mtest01", None),
+            ("train", "Mtest02", None),
+            ("train", "Mtest03", None),
+        ],
+        "gantt": [
+            ("possession", "Possession", None),
+            ("train", "Mtest01", None),
+            ("train", "Mtest02", None),
+            ("train", "Mtest03", None),
+            ("axis", None, None),
+        ],
+        "map": [
+            ("main", "Main line", None),
+            ("closed", "Closed by possession", None),
+            ("link_labels", None, None),
+            ("station", "Station", None),
+            ("loadout", "Load-out", None),
+        ],
+    }
+    figs = {
+        "time-distance": time_distance_figure(s, sch, violations=v),
+        "time-space": time_space_figure(s, sch),
+        "gantt": gantt_figure(s, sch),
+        "map": network_map_figure(s),
+    }
+    for name, fig in figs.items():
+        assert [(t.meta, t.name, t.yaxis) for t in fig.data] == expected[name], name
+    axes = figs["time-distance"].layout
+    assert axes.yaxis.title.text == "Main line (km)"
+    assert axes.yaxis2.title.text == "Passing loops"
+    assert [a.text for a in axes.annotations] == ["B-G-loop (siding)", "horizon end"]
