@@ -1,0 +1,69 @@
+"""A simulated train and how it moves forward: its booked movements complete as the
+clock passes their ends (arrivals, stops reached, journeys ended)."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+from ...model.scenario import Train
+from ..state import Action, Move
+from .interlocking import Interlocking
+
+
+@dataclass
+class SimTrain:
+    """One train as the simulator knows it (the truth, not the dispatcher's view)."""
+
+    spec: Train
+    status: str = "pending"
+    node: str | None = None
+    since: int | None = None
+    next_stop: int = 0
+    ready: int = 0  # what the dispatcher knows
+    late: int = 0  # hidden delay of the first departure
+    hold_until: int = 0  # revealed hold: no movement starts before this
+    booked: deque = field(default_factory=deque)
+    plan: list[Action] = field(default_factory=list)
+    load: tuple[int, int] | None = None
+    finish: int | None = None
+    rows: list[tuple[int, Move]] = field(default_factory=list)
+
+
+def progress(tr: SimTrain, t: int, lock: Interlocking) -> None:
+    """Complete the train's booked movements that have ended by t (a journey that
+    ends closes its last visit) and mark it moving or loading if one has begun."""
+    while tr.booked and tr.booked[0].end <= t:
+        a = tr.booked.popleft()
+        if a.kind == "load":
+            tr.status, tr.node, tr.since = "standing", a.node, a.end
+            tr.load = (a.start, a.end)
+            continue
+        tr.node, tr.since, tr.status = a.dest, a.end, "standing"
+        tr.load = None
+        stops = tr.spec.stops
+        if tr.next_stop < len(stops) and a.dest == stops[tr.next_stop]:
+            tr.next_stop += 1
+            if tr.next_stop == len(stops):
+                tr.status, tr.finish = "done", a.end
+                tr.plan = []
+                lock.close_visit(a.dest, a.end, tr.spec.id)
+    if tr.booked and tr.booked[0].start <= t:
+        tr.status = "moving" if tr.booked[0].kind == "hop" else "loading"
+
+
+def position(tr: SimTrain) -> tuple[str | None, int | None]:
+    """Where and from when the train is free after its booked movements."""
+    if tr.booked:
+        last = tr.booked[-1]
+        return (last.dest if last.kind == "hop" else last.node), last.end
+    return tr.node, (tr.since if tr.status != "pending" else None)
+
+
+def ends_journey(tr: SimTrain, node: str | None) -> bool:
+    """Would arriving at `node` after the booked movements end the train's journey?"""
+    ns, stops = tr.next_stop, tr.spec.stops
+    for b in tr.booked:
+        if b.kind == "hop" and ns < len(stops) and b.dest == stops[ns]:
+            ns += 1
+    return ns == len(stops) - 1 and node == stops[-1]
