@@ -19,8 +19,10 @@ solver. Rules and the meaning of time follow the planner's model:
 * a journey ends at its last stop (completed), at the plan's end (en route: a
   run cut off there has an empty `to_node`), or, cancelled, at a station.
 
-Each family of rules is one checker (`journeys.py` per train, `resources.py`
-over all trains). A violation naming several trains joins their ids with commas.
+Each family of rules is one checker, named `check_<family>` as the formulation's
+constraint families are `add_<family>`: `single_rows.py` per row, `journeys.py`
+and `ending.py` per train, `resources.py` over all trains; `replay.py` holds what
+they share. A violation naming several trains joins their ids with commas.
 """
 
 from __future__ import annotations
@@ -32,7 +34,8 @@ import pandas as pd
 
 from ...model.scenario import Scenario
 from ..columns import SCHEDULE_COLUMNS
-from . import journeys, resources
+from . import ending, journeys, resources, single_rows
+from .replay import Replay, gather_visits
 from .report import ValidationReport, Violation
 from .rows import Row, check_columns, read_schedule, read_trains, statuses, typed_rows
 
@@ -57,7 +60,7 @@ def validate(
     plan's end is reported (`stops_short`): only a trains table can say it was
     cancelled there.
     """
-    v = journeys.Replay(scenario)
+    v = Replay(scenario)
     rows, bad_times = typed_rows(schedule)
     v.out.extend(bad_times)
     by_train: dict[str, list[Row]] = defaultdict(list)
@@ -69,26 +72,43 @@ def validate(
         _check_train(v, train_id, mine, None if status is None else status.get(train_id))
     for train_id, st in (status or {}).items():
         if train_id not in by_train and train_id in v.trains:
-            journeys.check_ending(v, v.trains[train_id], [], st)
-    resources.check_links(v)
-    resources.check_nodes(v)
+            ending.check_ending(v, v.trains[train_id], [], st)
+    for check in RESOURCE_CHECKS:
+        check(v)
     v.out.sort(key=lambda x: (x.start_min, x.end_min, x.kind, x.train, x.resource))
     return ValidationReport(v.out)
 
 
-def _check_train(v: journeys.Replay, train_id: str, rows: list[Row], status) -> None:
+#: the families judged over all trains' occupations at once
+RESOURCE_CHECKS = (
+    resources.check_opposing,
+    resources.check_link_capacity,
+    resources.check_possessions,
+    resources.check_node_capacity,
+    resources.check_loader_capacity,
+)
+
+
+def _check_train(v: Replay, train_id: str, rows: list[Row], status) -> None:
+    """One train's families in order; those following its legs only once its legs are
+    numbered 1, 2, ..., then its node visits are gathered."""
     train = v.trains.get(train_id)
     if train is None:
         v.add("unknown_train", train_id, rows[0].resource, rows[0].start, rows[-1].end,
               f"Train {train_id} is in the schedule ({len(rows)} row(s)) but not in the "
               "scenario.")  # fmt: skip
     for r in rows:
-        journeys.check_row(v, r)
+        single_rows.check_row(v, r)
     journeys.check_sequence(v, train_id, rows)
-    if train is not None and journeys.check_legs(v, train, rows):
-        journeys.check_path(v, train, rows)
-        journeys.check_ending(v, train, rows, status)
-    journeys.gather_visits(v, train_id, rows)
+    if train is not None:
+        journeys.check_departure(v, train, rows)
+        if journeys.check_leg_numbers(v, train, rows):
+            journeys.check_start(v, train, rows)
+            journeys.check_loading(v, train, rows)
+            journeys.check_path(v, train, rows)
+            ending.check_ending(v, train, rows, status)
+            ending.check_status(v, train, rows, status)
+    gather_visits(v, train_id, rows)
 
 
 def validate_file(

@@ -1,15 +1,16 @@
 """Shared resources, judged over every train at once: links, nodes, loaders.
 
-The occupations gathered from each train's rows (`journeys.py`) are swept in
-time: opposing trains on one link, more trains than a link, a station, a
-junction, a load-out loop or a loader holds, and runs during a possession.
+The occupations gathered from each train's rows (`replay.py`, `single_rows.py`)
+are swept in time, one checker per family: opposing trains on one link, more
+trains than a link, a station, a junction, a load-out loop or a loader holds, and
+runs during a possession.
 """
 
 from __future__ import annotations
 
 from collections import Counter, defaultdict
 
-from .journeys import Replay
+from .replay import Replay
 from .report import mins, names, span
 
 
@@ -49,14 +50,18 @@ def _overloads(
     return out
 
 
-def check_links(v: Replay) -> None:
-    """Opposing trains, capacity and possessions, link by link."""
-    closed: dict[str, list[tuple[float, float]]] = defaultdict(list)
-    for p in v.s.possessions:
-        closed[p.link].append((p.start_min, p.end_min))
+def check_opposing(v: Replay) -> None:
+    """No two trains on one link in opposite directions at once. Reports
+    opposing_trains."""
+    for link_id, runs in v.runs.items():
+        _opposing(v, link_id, runs)
+
+
+def check_link_capacity(v: Replay) -> None:
+    """No more trains on a link than it holds: per direction on a main line or
+    crossover, in either direction on a siding. Reports link_capacity."""
     for link_id, runs in v.runs.items():
         link = v.links[link_id]
-        _opposing(v, link_id, runs)
         if link.kind == "siding":
             groups = {"in either direction": [(s, e, t) for s, e, _, t in runs]}
         else:
@@ -72,6 +77,14 @@ def check_links(v: Replay) -> None:
                     f"{how} {span(lo, hi)}; its capacity is "
                     f"{link.capacity}.",
                 )  # fmt: skip
+
+
+def check_possessions(v: Replay) -> None:
+    """No run on a link while a possession closes it. Reports possession."""
+    closed: dict[str, list[tuple[float, float]]] = defaultdict(list)
+    for p in v.s.possessions:
+        closed[p.link].append((p.start_min, p.end_min))
+    for link_id, runs in v.runs.items():
         for p_start, p_end in closed.get(link_id, []):
             for s, e, _, t in runs:
                 if s < p_end and e > p_start:
@@ -80,6 +93,7 @@ def check_links(v: Replay) -> None:
                         f"Train {t} runs on link {link_id} during {mins(s)}-{mins(e)} min, "
                         f"but the link is closed {mins(p_start)}-{mins(p_end)} min.",
                     )  # fmt: skip
+
 
 def _opposing(v: Replay, link_id: str, runs: list[tuple[float, float, int, str]]) -> None:
     """Pairs of trains on one link in opposite directions at once (sweep)."""
@@ -108,8 +122,10 @@ def _opposing(v: Replay, link_id: str, runs: list[tuple[float, float, int, str]]
                 )  # fmt: skip
         active[d].add(i)
 
-def check_nodes(v: Replay) -> None:
-    """Station tracks, junctions, load-out loops and loaders."""
+
+def check_node_capacity(v: Replay) -> None:
+    """No more trains at a node than it holds: a station's tracks, one at a junction,
+    a load-out's loop. Reports station_capacity, junction_capacity and loop_capacity."""
     for node_id, visits in v.visits.items():
         node = v.nodes.get(node_id)
         if node is None:
@@ -126,6 +142,10 @@ def check_nodes(v: Replay) -> None:
                 f"{len(trains)} trains ({names(trains)}) are at {what} at once "
                 f"{span(lo, hi)}; it holds {cap}.",
             )  # fmt: skip
+
+
+def check_loader_capacity(v: Replay) -> None:
+    """A load-out loads one train at a time. Reports loader_capacity."""
     for node_id, loads in v.loads.items():
         for lo, hi, trains in _overloads(loads, 1, closed=False):
             v.add(

@@ -1,0 +1,77 @@
+"""How a train's journey ends: where its rows stop, and whether its status agrees."""
+
+from __future__ import annotations
+
+from ...model.scenario import Train
+from .replay import Replay
+from .report import mins
+from .rows import TOL, Row
+
+#: train -> (status, finish_min or None) as given in a trains table
+Status = tuple[str, float | None] | None
+
+
+def how_it_ends(v: Replay, train: Train, rows: list[Row]) -> tuple[str, str | None]:
+    """What the (non-empty) rows say: completed (the last stop reached), en_route (cut
+    off at the plan's end) or stopped (short of it); and where the train is then."""
+    last = rows[-1]
+    standing = last.activity in ("wait", "load")
+    where = last.resource if standing else last.to_node
+    if last.leg == len(train.stops) and where == train.stops[-1] and not standing:
+        return "completed", where
+    if v.at_end(last.end):
+        return "en_route", where
+    return "stopped", where
+
+
+def check_ending(v: Replay, train: Train, rows: list[Row], status: Status) -> None:
+    """Only a cancelled train stops short, at a station (nowhere else can a train be
+    taken off the line), and no train ends at a junction. Reports stops_short
+    (also a completed train without rows) and ends_at_junction."""
+    given = status[0] if status is not None else None
+    if not rows:
+        if given == "completed":
+            v.add("stops_short", train.id, train.depart_node, 0.0, 0.0,
+                  f"Train {train.id} is marked completed but has no rows.")  # fmt: skip
+        return
+    actual, where = how_it_ends(v, train, rows)
+    if actual != "stopped":
+        return
+    last = rows[-1]
+    node = v.nodes.get(where)
+    if node is not None and node.kind == "junction":
+        v.add("ends_at_junction", train.id, where, last.end, last.end,
+              f"Train {train.id}'s rows end at junction {where} at {mins(last.end)} min, "
+              "where no train can stand.")  # fmt: skip
+    elif where and (given != "cancelled" or node is None or node.kind != "station"):
+        # the planner takes a train off the line only at a station
+        more = len(train.stops) - last.leg + (0 if where == train.stops[last.leg - 1] else 1)
+        v.add("stops_short", train.id, where, last.end, last.end,
+              f"Train {train.id}'s rows end at {where} at {mins(last.end)} min with "
+              f"{more} stop(s) still to go, but it is not cancelled.")  # fmt: skip
+
+
+def check_status(v: Replay, train: Train, rows: list[Row], status: Status) -> None:
+    """The status given in the trains table agrees with the rows: completed trains
+    reached their last stop (at the finish given), en-route ones run to the plan's
+    end. Reports status_mismatch."""
+    if status is None or not rows:
+        return
+    given, finish = status
+    actual, where = how_it_ends(v, train, rows)
+    last = rows[-1]
+    # a train cancelled at a station at the plan's very end looks en route
+    expected = {
+        "completed": {"completed"},
+        "en_route": {"en_route", "cancelled"},
+        "stopped": {"cancelled"},
+    }
+    if given not in expected[actual]:
+        v.add("status_mismatch", train.id, where, last.end, last.end,
+              f"Train {train.id} is marked {given}, but its rows say "
+              f"{'it ' + actual if actual != 'stopped' else 'it stops short'} "
+              f"({last.activity} on {last.resource} ending at {mins(last.end)} min).")  # fmt: skip
+    elif given == "completed" and finish is not None and abs(finish - last.end) > TOL:
+        v.add("status_mismatch", train.id, where, last.end, finish,
+              f"Train {train.id} is marked completed at {mins(finish)} min, but its last row ends "
+              f"at {mins(last.end)} min.")  # fmt: skip
