@@ -1,29 +1,19 @@
 """Experiments: what-if sweeps (KPI curves, click a point for its plan) and the saved library."""
 
 import os
-from dataclasses import asdict
-from types import SimpleNamespace
 
 import streamlit as st
 
 from mineplan_core.experiments import VaryError, parse_varies, run_sweep
 from mineplan_core.experiments.params import suggestions
-from mineplan_core.experiments.persist import save_sweep, saved_params
+from mineplan_core.experiments.persist import save_sweep
 from mineplan_core.model.generate import generate_scenario
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
-from mineplan_core.plots.experiments import (
-    curve_figure,
-    default_kpi,
-    kpi_columns,
-    kpi_label,
-    param_label,
-    results_view,
-)
-from mineplan_core.store import NotFound, StaleScenario, StoreSchemaError, default_store
+from mineplan_core.store import StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import plural, vary_words, verdict
-from mineplan_core.ui.present import figure_height, sized
-from mineplan_core.ui.solving import plan_figure
+from mineplan_core.ui.describe import plural, vary_words
+from mineplan_core.ui.experiment_view import send_buttons, show_experiment, show_plan_figure
+from mineplan_core.ui.library import manage, open_scenario, remember, save_session_plan, store_ref
 
 ss = shell.start()
 try:
@@ -43,45 +33,6 @@ st.caption(
     "Vary one or two parameters of a scenario — a passing siding, a loop's capacity, a "
     "loading time — solve every combination in parallel and see the KPIs against them."
 )
-
-
-def store_ref():
-    """The stored version the current scenario was opened from, if still current."""
-    ref = ss.get("store_ref")
-    return ref if ref and ref.get("load") == ss.get("version") else None
-
-
-def confirm_delete(key: str, what: str, action) -> None:
-    """A Delete button that asks once more before calling `action`."""
-    if not shell.can("delete"):  # admins only
-        return
-    if ss.get("confirm") != key:
-        if st.button("Delete…", key=f"del_{key}", icon=":material/delete:"):
-            ss["confirm"] = key
-            st.rerun()
-        return
-    st.warning(f"Delete {what}? This cannot be undone.", icon=":material/warning:")
-    yes, no = st.columns(2)
-    if yes.button("Yes, delete", key=f"yes_{key}", type="primary"):
-        try:
-            action()
-        except NotFound as exc:
-            st.error(str(exc))
-        ss["confirm"] = None
-        st.rerun()
-    if no.button("Cancel", key=f"no_{key}"):
-        ss["confirm"] = None
-        st.rerun()
-
-
-def rename(key: str, current: str, action) -> None:
-    if not shell.can("save"):  # planners and up
-        return
-    c = st.columns([3, 1], vertical_alignment="bottom")
-    name = c[0].text_input("Name", current, key=f"name_{key}")
-    if c[1].button("Rename", key=f"ren_{key}") and name.strip() and name != current:
-        action(name.strip())
-        st.rerun()
 
 
 def choose_base():
@@ -141,110 +92,9 @@ def new_experiment() -> None:
     bar.progress(1.0, text=f"done in {result.wall_s:.1f} s on {result.engine}; saved")
 
 
-def show_experiment(exp_id: int) -> None:
-    """Results table, the KPI chart (click a point) and the chosen variant's plan."""
-    try:
-        exp = store.load_experiment(exp_id)
-    except NotFound:
-        ss["exp_open"] = None
-        return
-    params = saved_params(exp)
-    table = exp.results
-    st.subheader(exp.name)
-    st.caption(
-        f"Base: {exp.base.name} v{exp.base.version} · {len(table)} variants · "
-        f"{exp.settings.get('engine', '')} · {exp.settings.get('wall_s', 0):.1f} s"
-    )
-    kpis = kpi_columns(table)
-    if not kpis:
-        st.warning("No variant produced a plan; see the reasons below.")
-        st.dataframe(results_view(table, params), hide_index=True)
-        return
-    kpi = st.selectbox(
-        "KPI",
-        kpis,
-        index=kpis.index(default_kpi(table)),
-        format_func=kpi_label,
-        key=f"kpi_{exp_id}",
-    )
-    fig = curve_figure(table, params, kpi)
-    event = st.plotly_chart(
-        sized(fig, 420), on_select="rerun", selection_mode="points", key=f"curve_{exp_id}"
-    )
-    points = (event or {}).get("selection", {}).get("points", []) if event else []
-    clicked = points[0].get("customdata") if points else None
-    if isinstance(clicked, list):
-        clicked = clicked[0]
-    st.dataframe(results_view(table, params), hide_index=True)
-    variants = table["variant"].tolist()
-    pick_key, last_key = f"variant_{exp_id}", f"clicked_{exp_id}"
-    if clicked in variants and clicked != ss.get(last_key):  # a new click wins once
-        ss[pick_key] = ss[last_key] = int(clicked)
-    chosen = st.selectbox("Variant (or click a point)", variants, key=pick_key)
-    show_variant(exp, table[table["variant"] == chosen].iloc[0])
-
-
-def show_variant(exp, row) -> None:
-    plan_id = exp.plan_ids.get(int(row["variant"]))
-    values = ", ".join(f"{param_label(p)} = {row[p.label]:g}" for p in saved_params(exp))
-    if plan_id is None:
-        st.error(f"Variant {row['variant']} ({values}): {row['status']} — {row['reason']}")
-        return
-    plan = store.load_plan(plan_id)
-    level, text = verdict(plan.summary)
-    getattr(st, level)(f"Variant {row['variant']} ({values}): {text}")
-    m = st.columns(4)
-    m[0].metric("Loads delivered", plan.kpis.get("loads_total"))
-    m[1].metric("Trains completed", plan.kpis.get("trains_completed"))
-    m[2].metric("Trains cancelled", plan.kpis.get("trains_cancelled"))
-    m[3].metric("Total waiting (min)", f"{plan.kpis.get('total_wait_min', 0):.0f}")
-    send_buttons(plan, f"v{plan_id}", variant=True)
-    show_plan_figure(plan, f"Variant {row['variant']} ({values})")
-
-
-def send_buttons(plan, key: str, variant: bool = False) -> None:
-    """Send a stored plan to Compare, or make its scenario current (a variant's opens as
-    an unsaved scenario: saving it makes a new scenario, not a version of the variant)."""
-    c = st.columns(2)
-    if c[0].button("Send to Compare", key=f"cmp_{key}", icon=":material/compare_arrows:"):
-        solved = {"schedule": plan.schedule, "trains": plan.trains, "summary": plan.summary}
-        state.add_plan(ss, plan.scenario, solved, label=plan.name)
-        st.toast("Added to this session's plans (see Compare).")
-    if c[1].button("Open its scenario", key=f"open_{key}", icon=":material/open_in_new:"):
-        open_scenario(plan.scenario, None if variant else plan.ref)
-
-
-def show_plan_figure(plan, title: str | None = None) -> None:
-    """A stored plan's time-distance chart, titled by what it is (a variant keeps its
-    base scenario's name, so the base's title would say the wrong size, say)."""
-    fig = plan_figure(
-        "time_distance",
-        plan.scenario.to_json(),
-        plan.schedule,
-        violations=tuple(tuple(v.items()) for v in plan.validation.get("violations", [])),
-        shift_start=state.shift_start(ss),
-    )
-    fig = sized(fig, figure_height(ss["presentation"]))
-    fig.update_layout(title_text=f"{title or plan.name} — time-distance chart")
-    st.plotly_chart(fig, key=f"td_{plan.id}")
-
-
-def open_scenario(scenario, ref) -> None:
-    """Make a stored scenario the current one, remembering its version (`ref`, if any)."""
-    if ref is None:
-        state.load(ss, scenario, "Experiment variant")
-        ss["store_ref"] = None
-        ss["flash"] = f"Opened the variant's scenario {scenario.name!r} (not yet saved)."
-        st.rerun()
-    state.load(ss, scenario, f"Store: {ref.name} v{ref.version}")
-    ss["store_ref"] = {**asdict(ref), "load": ss["version"], "scenario": scenario}
-    ss["flash"] = f"Opened {ref.name} version {ref.version}: it is now the current scenario."
-    st.rerun()
-
-
 def save_current() -> None:
     """Save the current scenario: a new version of where it came from, or a new one."""
-    ref, scenario = store_ref(), ss["scenario"]
+    ref, scenario = store_ref(ss), ss["scenario"]
     if not shell.can("save"):  # planners and up
         return
     st.markdown(f"**Current scenario:** {scenario.name}")
@@ -257,10 +107,11 @@ def save_current() -> None:
             saved = store.save_scenario(
                 scenario, scenario_id=ref["id"], base_version=ref["version"]
             )
-            open_ref(saved, scenario)
+            remember(ss, saved, scenario, f"Saved {saved.name} as version {saved.version}.")
         name = c[1].text_input("New scenario name", scenario.name, key="save_new_name")
         if c[1].button("Save as a new scenario"):
-            open_ref(store.save_scenario(scenario, name=name), scenario)
+            saved = store.save_scenario(scenario, name=name)
+            remember(ss, saved, scenario, f"Saved {saved.name} as version {saved.version}.")
     except StaleScenario as exc:
         st.warning(
             f"{exc}. Save it as a new scenario, or open the latest version (your edits "
@@ -269,10 +120,14 @@ def save_current() -> None:
         )
 
 
-def open_ref(ref, scenario) -> None:
-    ss["store_ref"] = {**asdict(ref), "load": ss["version"], "scenario": scenario}
-    ss["flash"] = f"Saved {ref.name} as version {ref.version}."
-    st.rerun()
+def open_stored(scenario_id: int) -> None:
+    """Open the latest version of a saved scenario."""
+    opened = store.open_scenario(scenario_id)
+    open_scenario(ss, opened.scenario, opened.ref)
+
+
+def open_experiment(experiment_id: int) -> None:
+    ss["exp_open"] = experiment_id
 
 
 def library() -> None:
@@ -281,24 +136,22 @@ def library() -> None:
     scenarios = store.list_scenarios()
     st.markdown("**Saved scenarios**")
     if scenarios:
-        by_id = {s.id: s for s in scenarios}
-        sid = st.selectbox(
-            "Scenario",
-            list(by_id),
-            format_func=lambda i: (
-                f"{by_id[i].name} · v{by_id[i].version} · {by_id[i].n_plans} plans"
+        manage(
+            ss,
+            "s",
+            {s.id: s for s in scenarios},
+            label="Scenario",
+            describe=lambda s: f"{s.name} · v{s.version} · {s.n_plans} plans",
+            name=lambda s: s.name,
+            what=lambda s: (
+                f"scenario '{s.name}' with its {plural(s.version, 'version')} and "
+                f"{plural(s.n_plans, 'plan')}"
             ),
+            on_rename=store.rename_scenario,
+            on_delete=store.delete_scenario,
+            open_icon=":material/file_open:",
+            on_open=open_stored,
         )
-        info = by_id[sid]
-        if st.button("Open", key=f"open_s{sid}", icon=":material/file_open:"):
-            opened = store.open_scenario(sid)
-            open_scenario(opened.scenario, opened.ref)
-        rename(f"s{sid}", info.name, lambda n: store.rename_scenario(sid, n))
-        what = (
-            f"scenario '{info.name}' with its {plural(info.version, 'version')} and "
-            f"{plural(info.n_plans, 'plan')}"
-        )
-        confirm_delete(f"s{sid}", what, lambda: store.delete_scenario(sid))
     else:
         st.caption("Nothing saved yet.")
     st.divider()
@@ -312,17 +165,8 @@ def plans_section() -> None:
         labels = {p["id"]: p["label"] for p in session}
         pid = st.selectbox("Plan of this session", list(labels), format_func=labels.get)
         if st.button("Save this plan", icon=":material/save:"):
-            p = state.plan_by_id(ss, pid)
-            result = SimpleNamespace(
-                scenario=parse_scenario(p["scenario_json"]),
-                schedule=p["schedule"],
-                trains=p["trains"],
-                summary=p["summary"],
-            )
-            ref = store_ref()
             try:
-                kw = {"scenario_id": ref["id"], "base_version": ref["version"]} if ref else {}
-                saved, _ = store.save_solved(result, plan_name=p["label"], **kw)
+                saved = save_session_plan(store, state.plan_by_id(ss, pid), store_ref(ss))
                 st.toast(f"Saved with {saved.name} v{saved.version}.")
             except StaleScenario as exc:
                 st.warning(str(exc), icon=":material/sync_problem:")
@@ -330,20 +174,20 @@ def plans_section() -> None:
     if not plans:
         st.caption("No saved plans yet.")
         return
-    by_id = {p.id: p for p in plans}
-    chosen = st.selectbox(
-        "Saved plan",
-        list(by_id),
-        format_func=lambda i: (
-            f"{by_id[i].name} · {by_id[i].scenario.name} "
-            f"v{by_id[i].scenario.version} · {by_id[i].status}"
-        ),
+    chosen = manage(
+        ss,
+        "p",
+        {p.id: p for p in plans},
+        label="Saved plan",
+        describe=lambda p: f"{p.name} · {p.scenario.name} v{p.scenario.version} · {p.status}",
+        name=lambda p: p.name,
+        what=lambda p: f"plan '{p.name}'",
+        on_rename=store.rename_plan,
+        on_delete=store.delete_plan,
     )
-    rename(f"p{chosen}", by_id[chosen].name, lambda n: store.rename_plan(chosen, n))
-    confirm_delete(f"p{chosen}", f"plan '{by_id[chosen].name}'", lambda: store.delete_plan(chosen))
     plan = store.load_plan(chosen)
-    send_buttons(plan, f"p{chosen}")
-    show_plan_figure(plan)
+    send_buttons(ss, plan, f"p{chosen}")
+    show_plan_figure(ss, plan)
 
 
 def saved_experiments() -> None:
@@ -351,20 +195,19 @@ def saved_experiments() -> None:
     if not exps:
         st.caption("No saved experiments yet.")
         return
-    by_id = {e.id: e for e in exps}
-    eid = st.selectbox(
-        "Experiment",
-        list(by_id),
-        format_func=lambda i: (
-            f"{by_id[i].name} · {by_id[i].n_variants} variants · "
-            f"{by_id[i].created_at:%Y-%m-%d %H:%M}"
-        ),
+    manage(
+        ss,
+        "e",
+        {e.id: e for e in exps},
+        label="Experiment",
+        describe=lambda e: f"{e.name} · {e.n_variants} variants · {e.created_at:%Y-%m-%d %H:%M}",
+        name=lambda e: e.name,
+        what=lambda e: f"experiment '{e.name}' with the plans of its {e.n_variants} variants",
+        on_rename=store.rename_experiment,
+        on_delete=store.delete_experiment,
+        open_icon=":material/insights:",
+        on_open=open_experiment,
     )
-    if st.button("Open", key=f"open_e{eid}", icon=":material/insights:"):
-        ss["exp_open"] = eid
-    rename(f"e{eid}", by_id[eid].name, lambda n: store.rename_experiment(eid, n))
-    what = f"experiment '{by_id[eid].name}' with the plans of its {by_id[eid].n_variants} variants"
-    confirm_delete(f"e{eid}", what, lambda: store.delete_experiment(eid))
 
 
 if ss.get("flash"):
@@ -380,6 +223,6 @@ for tab, show in zip(tabs, TABS.values(), strict=True):
             show()
 if ss.get("exp_open"):
     st.divider()
-    show_experiment(ss["exp_open"])
+    show_experiment(ss, store, ss["exp_open"])
 st.caption(f"Store: {store.url}")
 shell.sidebar()

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import pandas as pd
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from ..model.scenario import parse_scenario
+from ..model.scenario import Scenario, parse_scenario
 from ..results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from ..results.kpis import plan_kpis
 from .access import User
@@ -54,7 +55,30 @@ class PlanStore(StoreBase):
         settings: dict | None = None,
         user: User | None = None,
     ) -> tuple[ScenarioRef, int]:
-        """Save a plan together with its scenario, in one transaction.
+        """Save a plan (a `PlanResult`) together with its scenario, in one transaction.
+
+        As `save_solved_tables`, with the result's scenario, tables and summary."""
+        return self.save_solved_tables(
+            result.scenario, result.schedule, result.trains, result.summary,
+            scenario_id=scenario_id, base_version=base_version, scenario_name=scenario_name,
+            plan_name=plan_name, settings=settings, user=user,
+        )  # fmt: skip
+
+    def save_solved_tables(
+        self,
+        scenario: Scenario,
+        schedule: pd.DataFrame,
+        trains: pd.DataFrame,
+        summary: dict,
+        *,
+        scenario_id: int | None = None,
+        base_version: int | None = None,
+        scenario_name: str | None = None,
+        plan_name: str | None = None,
+        settings: dict | None = None,
+        user: User | None = None,
+    ) -> tuple[ScenarioRef, int]:
+        """Save a plan given as its tables (what a dashboard session keeps) with its scenario.
 
         The scenario is saved as in `save_scenario` (new, a new version, or the
         unchanged version it already is; `StaleScenario` if someone saved meanwhile),
@@ -62,10 +86,10 @@ class PlanStore(StoreBase):
         """
         actor = self._allow(user, "save")
         with self._tx(write=True) as s:
-            ref = self._save_scenario(
-                s, actor, result.scenario, scenario_name, scenario_id, base_version
+            ref = self._save_scenario(s, actor, scenario, scenario_name, scenario_id, base_version)
+            plan_id = self._add_tables(
+                s, scenario, schedule, trains, summary, ref.version_id, plan_name, settings
             )
-            plan_id = self._add_plan(s, result, ref.version_id, plan_name, settings)
             return ref, self._saved_plan(s, actor, plan_id)
 
     def _saved_plan(self, s: Session, actor: User, plan_id: int) -> int:
@@ -79,22 +103,31 @@ class PlanStore(StoreBase):
         return plan_id
 
     def _add_plan(self, s: Session, result, version_id, name, settings) -> int:
+        return self._add_tables(
+            s, result.scenario, result.schedule, result.trains, result.summary,
+            version_id, name, settings,
+        )  # fmt: skip
+
+    def _add_tables(
+        self, s: Session, scenario: Scenario, schedule, trains, summary: dict,
+        version_id, name, settings,
+    ) -> int:  # fmt: skip
         version = s.get(VersionRow, version_id)
         if version is None:
             raise NotFound(f"scenario version {version_id} does not exist (deleted?)")
-        if version.data != scenario_data(result.scenario):
+        if version.data != scenario_data(scenario):
             raise ValueError(
                 f"the plan was not solved from scenario version {version_id}: save the "
                 "edited scenario first and save the plan against that version"
             )
-        kpis = plan_kpis(result.scenario, result.schedule, result.trains)
-        summary = to_json_safe(result.summary)
+        kpis = plan_kpis(scenario, schedule, trains)
+        summary = to_json_safe(summary)
         row = PlanRow(
             version_id=version_id,
-            name=name or f"{result.scenario.name}: {summary.get('status', 'plan')}",
+            name=name or f"{scenario.name}: {summary.get('status', 'plan')}",
             settings=to_json_safe(settings or {}),
-            schedule=table_to_json(result.schedule[SCHEDULE_COLUMNS]),
-            trains=table_to_json(result.trains[TRAINS_COLUMNS]),
+            schedule=table_to_json(schedule[SCHEDULE_COLUMNS]),
+            trains=table_to_json(trains[TRAINS_COLUMNS]),
             kpis=kpis_to_json(kpis),
             summary=summary,
             validation=summary.get("validation") or {},
