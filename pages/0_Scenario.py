@@ -138,5 +138,3 @@ with right:
             on_click="ignore",
             key="download_scenario",
         )
-
-shell.sidebar()

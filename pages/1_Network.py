@@ -75,5 +75,3 @@ map_slot.plotly_chart(
     key="network_map",
     config={"displaylogo": False},
 )
-
-shell.sidebar()

@@ -443,5 +443,3 @@ else:
                         row[3].error(f"PNG export failed: {exc}")
                     else:
                         st.rerun()
-
-shell.sidebar()

@@ -1,7 +1,5 @@
 """Compare: two plans of this session side by side — what changed and what it did."""
 
-from pathlib import Path
-
 import pandas as pd
 import streamlit as st
 
@@ -30,11 +28,7 @@ if len(plans) < 2:
         "Solve at least two plans to compare them. A what-if in three steps: solve a "
         "scenario on **Plan**; change something on **Network** or **Trains** (a siding's "
         "capacity, a departure time); solve again and come back here."
-        + (
-            " Plans saved in the library can be sent here from the **Experiments** page."
-            if any(Path(__file__).parent.glob("*Experiment*.py"))
-            else ""
-        ),
+        " Plans saved in the library can be sent here from the **Experiments** page.",
         icon=":material/info:",
     )
     if plans:
@@ -139,5 +133,3 @@ else:
     for fig, p, key in zip(same_axes(*figs), (a, b), ("compare_a", "compare_b"), strict=True):
         fig.update_layout(title_text=f"{'A' if key.endswith('a') else 'B'}: {p['label']}")
         st.plotly_chart(sized(fig, height), key=key, config={"displaylogo": False})
-
-shell.sidebar()

@@ -67,8 +67,7 @@ with st.form("live_settings", border=True):
 session: ReplaySession | None = ss.get("live")
 if session is None:
     st.info("Choose a shift and press **Start the shift**.")
-    shell.sidebar()
-    st.stop()
+    shell.stop()
 session.wait()  # a click mid-cycle reruns the page at once: the cycle ends first
 
 scenario = session.scenario
@@ -227,5 +226,3 @@ with auth:
         st.success(f"Published as #{pid} by {shell.user().label}.", icon=":material/send:")
 with log:
     st.dataframe(cycles_view(session.cycles_table(), shift), hide_index=True, width="stretch")
-
-shell.sidebar()

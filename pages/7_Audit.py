@@ -90,5 +90,3 @@ with people:
                 st.rerun()
     if ss.get("role_flash"):
         st.success(ss.pop("role_flash"), icon=":material/check:")
-
-shell.sidebar()

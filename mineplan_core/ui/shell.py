@@ -1,13 +1,14 @@
-"""What every dashboard page shares: session setup, CSS and the sidebar.
+"""What every dashboard page shares: the frame (page config, sign-in, session, CSS)
+and the sidebar.
 
-Each page starts with `ss = start()` and ends with `sidebar()`, so it works
-however Streamlit runs it: through `app.py`'s navigation, or on its own (with a
-`pages/` folder Streamlit may run a page file directly, e.g. for the first
-request of a fresh server, or in `AppTest`). The sidebar comes last because the
-page may change the scenario (an edit, a load) that it summarises.
+`app.py` draws both around `st.navigation`: `frame()` before the page, `sidebar()`
+after it (the page may change the scenario, e.g. an edit or a load, that the sidebar
+summarises). A page only calls `ss = start(need)`: it returns the session and stops
+a user whose role may not use the page. A page file run on its own (as `AppTest`
+does with one page) has no `app.py` around it, so `start` draws the frame itself.
 
-`start` also signs the user in when the dashboard is served (`auth.gate`), and a
-page's controls ask `can(action)` before they show what the role may not do.
+`frame` signs the user in when the dashboard is served (`auth.gate`), and a page's
+controls ask `can(action)` before they show what the role may not do.
 """
 
 from __future__ import annotations
@@ -20,22 +21,39 @@ from .describe import plural, scenario_size
 from .present import css
 from .solving import collect, current_job
 
-__all__ = ["can", "exit_presentation", "sidebar", "start", "store", "user"]
+__all__ = ["can", "exit_presentation", "frame", "sidebar", "start", "stop", "store", "user"]
+
+
+#: set in the session once `app.py` draws the frame around every page (a session's
+#: main script never changes, so the flag cannot go stale)
+FRAMED = "_frame_by_app"
+
+
+def frame():
+    """Page config, sign-in, the session's state and the CSS; returns `st.session_state`.
+
+    `app.py` calls it before its navigation, on every run."""
+    st.session_state[FRAMED] = True
+    return _frame()
 
 
 def start(need: str = "view"):
-    """Page config, sign-in, the session's state and the CSS; returns `st.session_state`.
+    """The session (`st.session_state`) for a page; a user whose role may not `need` (an
+    `access.ACTIONS` name) sees why, and the page stops."""
+    if not st.session_state.get(FRAMED):  # a page file run on its own
+        _frame()
+    auth.require_page(need)
+    return st.session_state
 
-    A user whose role may not `need` (an `access.ACTIONS` name) sees why, and the
-    page stops."""
+
+def _frame():
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
         page_icon=":material/train:",
         layout="wide",
         initial_sidebar_state="expanded",
     )
-    auth.gate()
-    auth.require_page(need)
+    auth.gate()  # served: sign in first (a sign-in screen and stop); single user: the OS user
     ss = st.session_state
     state.init(ss)
     finished = collect(ss)  # a solve that ended while the user was on another page
@@ -126,3 +144,10 @@ def sidebar() -> None:
         if ss["plans"]:
             n = len(ss["plans"])
             st.caption(f"{plural(n, 'plan')} solved in this session — see Compare.")
+
+
+def stop() -> None:
+    """End the page here, the sidebar still drawn (`st.stop` would end the whole run,
+    `app.py`'s sidebar after the page included)."""
+    sidebar()
+    st.stop()
