@@ -4,8 +4,9 @@ Run with `make run` (or `.venv/bin/streamlit run app.py`). The pages live in
 `pages/`; each lays out one view and calls `mineplan_core`, sharing the user's
 session through `mineplan_core.ui.state`. This script draws what every page shares
 (`mineplan_core.ui.shell`): the page config, sign-in and CSS before the page, the
-sidebar after it. Served to a team (`make serve`), it signs the user in first and
-lists only the pages their role may use (`mineplan_core.ui.auth`).
+sidebar after it (a page Streamlit runs on its own draws them itself, see `shell`).
+Served to a team (`make serve`), it signs the user in first and lists only the pages
+their role may use (`mineplan_core.ui.auth`).
 """
 
 import streamlit as st
@@ -36,7 +37,8 @@ if auth.can("audit"):
 # presentation mode hides the sidebar, so the pages are listed along the top then
 position = "top" if ss["presentation"] else "sidebar"
 try:
-    st.navigation(pages, position=position).run()
+    with shell.framing():
+        st.navigation(pages, position=position).run()
     shell.sidebar()  # after the page: it may change the scenario the sidebar sums up
 except AccessDenied as exc:  # the core refused (a role changed since the page was drawn)
     st.error(str(exc), icon=":material/lock:")

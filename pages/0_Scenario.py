@@ -138,3 +138,5 @@ with right:
             on_click="ignore",
             key="download_scenario",
         )
+
+shell.end()

@@ -75,3 +75,5 @@ map_slot.plotly_chart(
     key="network_map",
     config={"displaylogo": False},
 )
+
+shell.end()

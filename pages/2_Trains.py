@@ -96,3 +96,5 @@ else:
             st.error(ss.pop("fill_error"))
         if ss.get("fill_done"):
             st.success(ss.pop("fill_done"), icon=":material/check:")
+
+shell.end()

@@ -443,3 +443,5 @@ else:
                         row[3].error(f"PNG export failed: {exc}")
                     else:
                         st.rerun()
+
+shell.end()

@@ -133,3 +133,5 @@ else:
     for fig, p, key in zip(same_axes(*figs), (a, b), ("compare_a", "compare_b"), strict=True):
         fig.update_layout(title_text=f"{'A' if key.endswith('a') else 'B'}: {p['label']}")
         st.plotly_chart(sized(fig, height), key=key, config={"displaylogo": False})
+
+shell.end()

@@ -226,3 +226,5 @@ with auth:
         st.success(f"Published as #{pid} by {shell.user().label}.", icon=":material/send:")
 with log:
     st.dataframe(cycles_view(session.cycles_table(), shift), hide_index=True, width="stretch")
+
+shell.end()

@@ -225,3 +225,5 @@ if ss.get("exp_open"):
     st.divider()
     show_experiment(ss, store, ss["exp_open"])
 st.caption(f"Store: {store.url}")
+
+shell.end()

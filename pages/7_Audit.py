@@ -90,3 +90,5 @@ with people:
                 st.rerun()
     if ss.get("role_flash"):
         st.success(ss.pop("role_flash"), icon=":material/check:")
+
+shell.end()

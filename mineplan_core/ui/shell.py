@@ -1,17 +1,26 @@
 """What every dashboard page shares: the frame (page config, sign-in, session, CSS)
 and the sidebar.
 
-`app.py` draws both around `st.navigation`: `frame()` before the page, `sidebar()`
-after it (the page may change the scenario, e.g. an edit or a load, that the sidebar
-summarises). A page only calls `ss = start(need)`: it returns the session and stops
-a user whose role may not use the page. A page file run on its own (as `AppTest`
-does with one page) has no `app.py` around it, so `start` draws the frame itself.
+`app.py` draws both around its `st.navigation`: `frame()` before the page, the
+sidebar after it (the page may change the scenario, e.g. an edit or a load, that the
+sidebar summarises), the page running inside `framing()`. A page starts with
+`ss = start(need)` (its session; a user whose role may not `need` is stopped) and
+ends with `end()`.
+
+Streamlit also runs a page file on its own, without `app.py`: with a `pages/` folder
+it does so for the first request of a fresh server and for `AppTest.switch_page`,
+and `AppTest.from_file` may start from one page. Then `start` draws the frame and
+`end` the sidebar; inside `framing()` they draw nothing, so each is drawn once.
 
 `frame` signs the user in when the dashboard is served (`auth.gate`), and a page's
 controls ask `can(action)` before they show what the role may not do.
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 import streamlit as st
 
@@ -21,32 +30,21 @@ from .describe import plural, scenario_size
 from .present import css
 from .solving import collect, current_job
 
-__all__ = ["can", "exit_presentation", "frame", "sidebar", "start", "stop", "store", "user"]
+__all__ = [
+    "can", "end", "exit_presentation", "frame", "framing", "sidebar", "start", "stop",
+    "store", "user",
+]  # fmt: skip
+
+# True while `app.py` runs the page inside its frame; one value per script run (a
+# context variable: each session's script runs in its own thread)
+_FRAMED: ContextVar[bool] = ContextVar("mineplan_framed", default=False)
 
 
-#: set in the session once `app.py` draws the frame around every page (a session's
-#: main script never changes, so the flag cannot go stale)
-FRAMED = "_frame_by_app"
-
-
-def frame():
+def frame(need: str | None = None):
     """Page config, sign-in, the session's state and the CSS; returns `st.session_state`.
 
-    `app.py` calls it before its navigation, on every run."""
-    st.session_state[FRAMED] = True
-    return _frame()
-
-
-def start(need: str = "view"):
-    """The session (`st.session_state`) for a page; a user whose role may not `need` (an
-    `access.ACTIONS` name) sees why, and the page stops."""
-    if not st.session_state.get(FRAMED):  # a page file run on its own
-        _frame()
-    auth.require_page(need)
-    return st.session_state
-
-
-def _frame():
+    `app.py` calls it before its navigation on every run; a page run on its own, through
+    `start`, with its `need` (checked right after sign-in)."""
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
         page_icon=":material/train:",
@@ -54,6 +52,8 @@ def _frame():
         initial_sidebar_state="expanded",
     )
     auth.gate()  # served: sign in first (a sign-in screen and stop); single user: the OS user
+    if need is not None:
+        auth.require_page(need)
     ss = st.session_state
     state.init(ss)
     finished = collect(ss)  # a solve that ended while the user was on another page
@@ -71,6 +71,38 @@ def _frame():
             width="stretch",
         )
     return ss
+
+
+@contextmanager
+def framing() -> Iterator[None]:
+    """`app.py` runs its page in here: the page's `start` and `end` leave the frame to it."""
+    token = _FRAMED.set(True)
+    try:
+        yield
+    finally:
+        _FRAMED.reset(token)
+
+
+def start(need: str = "view"):
+    """The session (`st.session_state`) for a page; a user whose role may not `need` (an
+    `access.ACTIONS` name) sees why, and the page stops."""
+    if not _FRAMED.get():  # a page file run on its own: no app.py around it
+        return frame(need)
+    auth.require_page(need)
+    return st.session_state
+
+
+def end() -> None:
+    """The end of a page: the sidebar, unless `app.py` draws it after the page."""
+    if not _FRAMED.get():
+        sidebar()
+
+
+def stop() -> None:
+    """End the page here, the sidebar still drawn (`st.stop` ends the whole run, so
+    `app.py` would not draw it after the page)."""
+    sidebar()
+    st.stop()
 
 
 def exit_presentation() -> None:
@@ -144,10 +176,3 @@ def sidebar() -> None:
         if ss["plans"]:
             n = len(ss["plans"])
             st.caption(f"{plural(n, 'plan')} solved in this session — see Compare.")
-
-
-def stop() -> None:
-    """End the page here, the sidebar still drawn (`st.stop` would end the whole run,
-    `app.py`'s sidebar after the page included)."""
-    sidebar()
-    st.stop()
