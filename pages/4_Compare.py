@@ -6,6 +6,7 @@ import streamlit as st
 from mineplan_core.results.kpis import plan_kpis
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_diff, verdict
+from mineplan_core.ui.plan_view import plan_label
 from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of
 
@@ -39,7 +40,8 @@ else:
 
     ids = [p["id"] for p in newest_first]
 
-    label = {p["id"]: f"{p['label']} · {p['solved_at']}" for p in plans}.get
+    def label(plan_id: int) -> str:
+        return plan_label(state.plan_by_id(ss, plan_id))
 
     if present:
         a, b = newest_first[1], newest_first[0]

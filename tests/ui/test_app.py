@@ -93,23 +93,53 @@ def test_home_page_shows_the_bundled_sample_and_its_map(at):
     assert [b.label for b in at.download_button] == ["Download scenario JSON"]
 
 
+def editor_rows(at: AppTest) -> dict[str, int]:
+    """Rows of each data editor on the page, by table."""
+    return {e.key.split("_")[1]: len(e.value) for e in at.data_editor}
+
+
 @pytest.mark.parametrize("page", list(PAGES))
 def test_every_page_loads_without_exception(at, page):
-    """Each page renders its title and the shared sidebar, with no exception."""
+    """Each page renders, with the shared sidebar, what the bundled sample gives it: its
+    tables on Network and Trains; on Plan and Compare, what to do first."""
     go(at, page)
-    assert at.title, page
+    assert at.title[0].value == {"Compare": "Compare plans"}.get(page, page)
     assert any(t.label == "Presentation mode" for t in at.sidebar.toggle)
+    if page == "Network":
+        assert editor_rows(at) == {"nodes": 3, "links": 3, "possessions": 0}
+    elif page == "Trains":
+        assert editor_rows(at) == {"trains": 1}
+    elif page == "Plan":
+        assert "No plan yet" in texts(at.info)
+        assert [b.label for b in at.button if b.label == "Solve"] == ["Solve"]
+    else:
+        assert "Solve at least two plans" in texts(at.info)
 
 
 @pytest.mark.parametrize("page", ["Network", "Trains", "Plan", "Compare"])
 def test_every_page_loads_with_solved_plans(at, page):
-    """With two solved plans in the session every page still renders cleanly."""
+    """With two solved plans of paper case 2 each page shows them: its two trains, the
+    plan chooser newest first with the plan's KPIs, and Compare's #1 -> #2 table."""
     load_case(at, 2)
     go(at, "Plan")
     solve(at)
     solve(at)
     go(at, page)
-    assert at.title
+    labels = [p["label"] for p in at.session_state["plans"]]
+    assert labels == ["#1 Paper test case 2 (Table 3)", "#2 Paper test case 2 (Table 3)"]
+    if page == "Network":
+        assert editor_rows(at) == {"nodes": 3, "links": 3, "possessions": 0}
+    elif page == "Trains":
+        assert editor_rows(at) == {"trains": 2}
+    elif page == "Plan":
+        [chooser] = [s for s in at.selectbox if s.label == "Show plan"]
+        assert [o.split(" · ")[0] for o in chooser.options] == labels[::-1]
+        assert at.subheader[0].value == labels[1]
+        assert metrics(at)["Trains completed"] == "2"
+    else:
+        assert at.subheader[0].value == f"{labels[0]}  →  {labels[1]}"
+        assert "Same scenario and settings in A and B." in texts(at.markdown)
+        assert {"Trains completed", "Objective"} <= set(at.dataframe[0].value["KPI"])
 
 
 def test_loading_paper_case_2(at):
