@@ -40,8 +40,7 @@ else:
 
     ids = [p["id"] for p in newest_first]
 
-    def label(plan_id: int) -> str:
-        return plan_label(state.plan_by_id(ss, plan_id))
+    label = {p["id"]: plan_label(p) for p in plans}.get
 
     if present:
         a, b = newest_first[1], newest_first[0]
