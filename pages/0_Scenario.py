@@ -139,4 +139,4 @@ with right:
             key="download_scenario",
         )
 
-shell.sidebar()
+shell.end()

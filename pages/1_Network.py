@@ -76,4 +76,4 @@ map_slot.plotly_chart(
     config={"displaylogo": False},
 )
 
-shell.sidebar()
+shell.end()

@@ -97,4 +97,4 @@ else:
         if ss.get("fill_done"):
             st.success(ss.pop("fill_done"), icon=":material/check:")
 
-shell.sidebar()
+shell.end()

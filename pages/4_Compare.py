@@ -1,13 +1,12 @@
 """Compare: two plans of this session side by side — what changed and what it did."""
 
-from pathlib import Path
-
 import pandas as pd
 import streamlit as st
 
 from mineplan_core.results.kpis import plan_kpis
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_diff, verdict
+from mineplan_core.ui.plan_view import plan_label
 from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of
 
@@ -30,11 +29,7 @@ if len(plans) < 2:
         "Solve at least two plans to compare them. A what-if in three steps: solve a "
         "scenario on **Plan**; change something on **Network** or **Trains** (a siding's "
         "capacity, a departure time); solve again and come back here."
-        + (
-            " Plans saved in the library can be sent here from the **Experiments** page."
-            if any(Path(__file__).parent.glob("*Experiment*.py"))
-            else ""
-        ),
+        " Plans saved in the library can be sent here from the **Experiments** page.",
         icon=":material/info:",
     )
     if plans:
@@ -45,7 +40,7 @@ else:
 
     ids = [p["id"] for p in newest_first]
 
-    label = {p["id"]: f"{p['label']} · {p['solved_at']}" for p in plans}.get
+    label = {p["id"]: plan_label(p) for p in plans}.get
 
     if present:
         a, b = newest_first[1], newest_first[0]
@@ -140,4 +135,4 @@ else:
         fig.update_layout(title_text=f"{'A' if key.endswith('a') else 'B'}: {p['label']}")
         st.plotly_chart(sized(fig, height), key=key, config={"displaylogo": False})
 
-shell.sidebar()
+shell.end()

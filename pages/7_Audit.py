@@ -91,4 +91,4 @@ with people:
     if ss.get("role_flash"):
         st.success(ss.pop("role_flash"), icon=":material/check:")
 
-shell.sidebar()
+shell.end()

@@ -1,16 +1,26 @@
-"""What every dashboard page shares: session setup, CSS and the sidebar.
+"""What every dashboard page shares: the frame (page config, sign-in, session, CSS)
+and the sidebar.
 
-Each page starts with `ss = start()` and ends with `sidebar()`, so it works
-however Streamlit runs it: through `app.py`'s navigation, or on its own (with a
-`pages/` folder Streamlit may run a page file directly, e.g. for the first
-request of a fresh server, or in `AppTest`). The sidebar comes last because the
-page may change the scenario (an edit, a load) that it summarises.
+`app.py` draws both around its `st.navigation`: `frame()` before the page, the
+sidebar after it (the page may change the scenario, e.g. an edit or a load, that the
+sidebar summarises), the page running inside `framing()`. A page starts with
+`ss = start(need)` (its session; a user whose role may not `need` is stopped) and
+ends with `end()`.
 
-`start` also signs the user in when the dashboard is served (`auth.gate`), and a
-page's controls ask `can(action)` before they show what the role may not do.
+Streamlit also runs a page file on its own, without `app.py`: with a `pages/` folder
+it does so for the first request of a fresh server and for `AppTest.switch_page`,
+and `AppTest.from_file` may start from one page. Then `start` draws the frame and
+`end` the sidebar; inside `framing()` they draw nothing, so each is drawn once.
+
+`frame` signs the user in when the dashboard is served (`auth.gate`), and a page's
+controls ask `can(action)` before they show what the role may not do.
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 import streamlit as st
 
@@ -20,22 +30,30 @@ from .describe import plural, scenario_size
 from .present import css
 from .solving import collect, current_job
 
-__all__ = ["can", "exit_presentation", "sidebar", "start", "store", "user"]
+__all__ = [
+    "can", "end", "exit_presentation", "frame", "framing", "sidebar", "start", "stop",
+    "store", "user",
+]  # fmt: skip
+
+# True while `app.py` runs the page inside its frame; one value per script run (a
+# context variable: each session's script runs in its own thread)
+_FRAMED: ContextVar[bool] = ContextVar("mineplan_framed", default=False)
 
 
-def start(need: str = "view"):
+def frame(need: str | None = None):
     """Page config, sign-in, the session's state and the CSS; returns `st.session_state`.
 
-    A user whose role may not `need` (an `access.ACTIONS` name) sees why, and the
-    page stops."""
+    `app.py` calls it before its navigation on every run; a page run on its own, through
+    `start`, with its `need` (checked right after sign-in)."""
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
         page_icon=":material/train:",
         layout="wide",
         initial_sidebar_state="expanded",
     )
-    auth.gate()
-    auth.require_page(need)
+    auth.gate()  # served: sign in first (a sign-in screen and stop); single user: the OS user
+    if need is not None:
+        auth.require_page(need)
     ss = st.session_state
     state.init(ss)
     finished = collect(ss)  # a solve that ended while the user was on another page
@@ -53,6 +71,38 @@ def start(need: str = "view"):
             width="stretch",
         )
     return ss
+
+
+@contextmanager
+def framing() -> Iterator[None]:
+    """`app.py` runs its page in here: the page's `start` and `end` leave the frame to it."""
+    token = _FRAMED.set(True)
+    try:
+        yield
+    finally:
+        _FRAMED.reset(token)
+
+
+def start(need: str = "view"):
+    """The session (`st.session_state`) for a page; a user whose role may not `need` (an
+    `access.ACTIONS` name) sees why, and the page stops."""
+    if not _FRAMED.get():  # a page file run on its own: no app.py around it
+        return frame(need)
+    auth.require_page(need)
+    return st.session_state
+
+
+def end() -> None:
+    """The end of a page: the sidebar, unless `app.py` draws it after the page."""
+    if not _FRAMED.get():
+        sidebar()
+
+
+def stop() -> None:
+    """End the page here, the sidebar still drawn (`st.stop` ends the whole run, so
+    `app.py` would not draw it after the page)."""
+    sidebar()
+    st.stop()
 
 
 def exit_presentation() -> None:
