@@ -12,9 +12,10 @@ here: `backends/` hand the same arrays to highspy or Pyomo.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
-from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse import coo_matrix, csc_matrix, csr_matrix
 
 from .network import LOAD
 from .timespace import COMPLETE, MOVE, MOVING, SINK, SKIP, SOURCE, START, TimeSpace
@@ -48,6 +49,14 @@ class LinearProgram:
     def nnz(self) -> int:
         return self.matrix.nnz
 
+    @cached_property
+    def by_column(self) -> csc_matrix:
+        """The matrix in column order (the rows each variable is in), built on first use.
+
+        The matrix is never changed after the model is built, so one copy serves
+        every caller (prioritised planning asks for it once per train)."""
+        return self.matrix.tocsc()
+
     def restricted(self, keep: np.ndarray, values: np.ndarray) -> LinearProgram:
         """The same rows over only the columns `keep`, the others fixed at `values`."""
         fixed = np.ones(self.n_vars, dtype=bool)
@@ -68,8 +77,13 @@ class Formulation(LinearProgram):
     y_step: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     families: list[Family] = field(default_factory=list)
 
-    def family_sizes(self) -> dict[str, int]:
-        return {f.name: f.rows.stop - f.rows.start for f in self.families}
+    def family(self, name: str) -> Family:
+        """The row family called `name` (its rows are `family(name).rows`)."""
+        for f in self.families:
+            if f.name == name:
+                return f
+        known = ", ".join(f.name for f in self.families)
+        raise LookupError(f"the model has no row family called {name!r}; it has {known}")
 
 
 class _Rows:

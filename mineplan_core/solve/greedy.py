@@ -30,10 +30,10 @@ class Reservations:
 
     @classmethod
     def empty(cls, form: Formulation) -> Reservations:
-        fam = {f.name: f.rows for f in form.families}
         residual = np.full(form.n_rows, np.inf)
         for name in ("node_capacity", "track_capacity"):
-            residual[fam[name]] = form.row_hi[fam[name]]
+            rows = form.family(name).rows
+            residual[rows] = form.row_hi[rows]
         return cls(
             form,
             residual,
@@ -44,8 +44,8 @@ class Reservations:
     def reserve(self, chosen: np.ndarray) -> None:
         """Take the rows of `chosen` candidates; block whatever no longer fits."""
         form = self.form
-        csc, csr = _csc(form), _csr(form)
-        dir_rows = next(f.rows for f in form.families if f.name == "direction")
+        csc, csr = form.by_column, form.matrix
+        dir_rows = form.family("direction").rows
         for j in chosen:
             for r in csc.indices[csc.indptr[j] : csc.indptr[j + 1]]:
                 if dir_rows.start <= r < dir_rows.stop:
@@ -58,29 +58,13 @@ class Reservations:
     def _set_direction(self, k: int, start: int) -> None:
         pair, side = divmod(k, 2)  # rows come as (forward, backward) per (link, step)
         self.direction[pair] = 1 if side == 0 else -1
-        csr = _csr(self.form)
+        csr = self.form.matrix
         other = start + 2 * pair + (1 - side)
         cols = csr.indices[csr.indptr[other] : csr.indptr[other + 1]]
         self.blocked[cols[cols < self.form.n_x]] = True
 
     def y_values(self) -> np.ndarray:
         return (self.direction > 0).astype(float)
-
-
-_CACHE: dict[int, tuple] = {}
-
-
-def _csc(form: Formulation):
-    key = id(form)
-    if key not in _CACHE or _CACHE[key][0] is not form:
-        _CACHE.clear()
-        _CACHE[key] = (form, form.matrix.tocsc(), form.matrix)
-    return _CACHE[key][1]
-
-
-def _csr(form: Formulation):
-    _csc(form)
-    return _CACHE[id(form)][2]
 
 
 def plan_train(

@@ -49,7 +49,7 @@ def map_solution(
 
 def directions_from_arcs(form: Formulation, x: np.ndarray) -> np.ndarray:
     """y(l, q) = 1 where some train uses link l forwards at step q."""
-    rows = next(f.rows for f in form.families if f.name == "direction")
+    rows = form.family("direction").rows
     if rows.stop == rows.start:
         return np.zeros(0)
     xa = x.copy()

@@ -20,7 +20,7 @@ def _solve(scenario, drop: str | None = None):
     ts = build_timespace(scenario)
     form = build_formulation(ts)
     if drop is not None:
-        rows = next(f.rows for f in form.families if f.name == drop)
+        rows = form.family(drop).rows
         assert rows.stop > rows.start, f"family {drop} has no rows here"
         form.row_hi[rows], form.row_lo[rows] = np.inf, -np.inf
     res = solve_mip(form, HighsOptions(time_limit_s=30))
