@@ -14,7 +14,7 @@ and solutions refer to candidates by position, never by name.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -24,7 +24,6 @@ from .network import PlaceNetwork
 from .scenario import Scenario
 
 MOVE, START, COMPLETE, HORIZON, CANCEL, SKIP, CUT = range(7)
-KIND_NAMES = ("move", "start", "complete", "horizon", "cancel", "skip", "cut")
 #: candidates that occupy their space arc's resources over (t0, t1]
 MOVING = (MOVE, CUT)
 SOURCE = SINK = -1
@@ -80,13 +79,14 @@ class Adjustment:
     forbid: np.ndarray | None = None
 
     def apply(self, ts: TimeSpace) -> TimeSpace:
+        """A new TimeSpace with the adjusted candidates; `ts` and its arrays stay as they
+        were (a caller may still hold them: the unadjusted model, another cycle's)."""
         cand = ts.cand
         if self.extra_cost is not None:
-            cand.cost = cand.cost + self.extra_cost
+            cand = replace(cand, cost=cand.cost + self.extra_cost)
         if self.forbid is not None:
             cand = cand.take(~(self.forbid & (cand.kind != SKIP)))
-        ts.cand = cand
-        return ts
+        return replace(ts, cand=cand)
 
 
 class ModelTooLarge(ValueError):

@@ -4,7 +4,7 @@ import numpy as np
 
 from mineplan_core.model.generate import generate_scenario
 from mineplan_core.model.network import RUN
-from mineplan_core.model.timespace import MOVE, START, build_timespace
+from mineplan_core.model.timespace import MOVE, SKIP, START, Adjustment, build_timespace
 from mineplan_core.solve import plan_scenario
 from tests.helpers import paper_case, tiny
 
@@ -66,3 +66,23 @@ def test_delay_band_shrinks_the_model_and_reports_it():
     band = build_timespace(s, band_min=60)
     assert len(band.cand) < 0.7 * len(exact.cand)
     assert band.band_steps == 60
+
+
+def test_an_adjustment_leaves_the_original_model_as_it_was():
+    """Adjusting costs and forbidding candidates gives a new model with exactly those
+    changes; the original TimeSpace, its candidates and their cost array are untouched."""
+    ts = build_timespace(tiny("single_track_opposing"))
+    cost, n = ts.cand.cost.copy(), len(ts.cand)
+    cost_array = ts.cand.cost
+    extra = np.arange(n, dtype=float)
+    forbid = np.zeros(n, dtype=bool)
+    forbid[:3] = True
+    forbid[ts.cand.kind == SKIP] = True  # never removed: a plan must always exist
+    out = Adjustment(extra_cost=extra, forbid=forbid).apply(ts)
+    assert out is not ts and out.cand is not ts.cand
+    assert len(ts.cand) == n and ts.cand.cost is cost_array
+    assert np.array_equal(ts.cand.cost, cost)
+    kept = ~forbid | (ts.cand.kind == SKIP)
+    assert len(out.cand) == kept.sum()
+    assert np.array_equal(out.cand.cost, (cost + extra)[kept])
+    assert (out.cand.kind == SKIP).sum() == (ts.cand.kind == SKIP).sum()
