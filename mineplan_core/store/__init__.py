@@ -1,4 +1,4 @@
-"""The scenario store: scenarios (immutable versions), plans, experiments, replay runs.
+"""The scenario store: scenarios (immutable versions), plans, experiments.
 
 SQLAlchemy 2 over an SQLite file by default (`MINEPLAN_DB`, default `var/mineplan.db`)
 or any SQLAlchemy URL (PostgreSQL is tested). `Store(db)` opens one; `default_store()`

@@ -144,7 +144,11 @@ class VariantRow(Base):
 
 
 class RunRow(Base):
-    """A replay (online simulation) run of a scenario version: settings, summary, tables."""
+    """A replay (online simulation) run of a scenario version: settings, summary, tables.
+
+    Nothing writes these any more (replays go to folders, `online/publish/outputs.py`);
+    the table stays so that stores holding runs keep their schema, and deleting a
+    scenario still names its runs in the tombstone."""
 
     __tablename__ = "replay_runs"
     id: Mapped[int] = mapped_column(primary_key=True)

@@ -1,4 +1,4 @@
-"""The experiment and replay-run half of the store API (mixed into `Store`)."""
+"""The experiment half of the store API (mixed into `Store`)."""
 
 from __future__ import annotations
 
@@ -9,14 +9,14 @@ from sqlalchemy import func, select
 
 from .access import User
 from .audit import row_data
-from .models import ExperimentRow, RunRow, ScenarioRow, VariantRow, VersionRow
+from .models import ExperimentRow, ScenarioRow, VariantRow, VersionRow
 from .plans import PlanStore
 from .records import ExperimentInfo, NotFound, SavedExperiment, ScenarioRef, to_json_safe
 from .store import scenario_data
 
 
 class SweepStore(PlanStore):
-    """Experiments (with their variant scenarios and plans) and replay runs."""
+    """Experiments (with their variant scenarios and plans)."""
 
     def save_experiment(
         self,
@@ -136,64 +136,3 @@ class SweepStore(PlanStore):
             return kept
 
         return self._delete(ExperimentRow, "experiment", experiment_id, user, variants)
-
-    # ---- replay runs -------------------------------------------------------------
-
-    def save_run(
-        self,
-        *,
-        version_id: int,
-        name: str,
-        settings: dict,
-        summary: dict,
-        tables: dict,
-        user: User | None = None,
-    ) -> int:
-        """Save a replay run of a scenario version; `tables` maps names to DataFrames."""
-        from .records import table_to_json
-
-        actor = self._allow(user, "save")
-        with self._tx(write=True) as s:
-            if s.get(VersionRow, version_id) is None:
-                raise NotFound(f"scenario version {version_id} does not exist (deleted?)")
-            row = RunRow(
-                version_id=version_id,
-                name=name,
-                settings=to_json_safe(settings),
-                summary=to_json_safe(summary),
-                tables={k: table_to_json(df) for k, df in tables.items()},
-            )
-            s.add(row)
-            s.flush()
-            self._record(s, actor, "save", "replay_run", row.id, name, version_id=version_id)
-            return row.id
-
-    def load_run(self, run_id: int) -> dict:
-        """A replay run: name, scenario ref, settings, summary and its tables."""
-        from .records import table_from_json
-
-        with self._tx() as s:
-            r = s.get(RunRow, run_id)
-            if r is None:
-                raise NotFound(f"replay run {run_id} does not exist (deleted?)")
-            v = s.get(VersionRow, r.version_id)
-            sc = s.get(ScenarioRow, v.scenario_id)
-            return {
-                "id": r.id,
-                "name": r.name,
-                "scenario": ScenarioRef(sc.id, sc.name, v.number, v.id),
-                "settings": r.settings,
-                "summary": r.summary,
-                "tables": {k: table_from_json(t) for k, t in r.tables.items()},
-                "created_at": r.created_at,
-            }
-
-    def list_runs(self) -> list[tuple[int, str, int]]:
-        """(id, name, version id) of every replay run, newest first."""
-        with self._tx() as s:
-            q = select(RunRow.id, RunRow.name, RunRow.version_id).order_by(RunRow.id.desc())
-            return [tuple(r) for r in s.execute(q)]
-
-    def delete_run(self, run_id: int, *, user: User | None = None) -> int:
-        """Delete a replay run; its tombstone keeps the whole run. The tombstone id."""
-        return self._delete(RunRow, "replay_run", run_id, user)

@@ -8,7 +8,6 @@ import json
 from datetime import UTC, datetime, timedelta
 from types import SimpleNamespace
 
-import pandas as pd
 import pytest
 from sqlalchemy import inspect, text
 
@@ -48,7 +47,7 @@ def trail(store) -> list[tuple]:
 
 
 def test_every_change_records_who_and_when(store, solved):
-    """Versions, plans, experiments, runs, renames, publications, deletions and role
+    """Versions, plans, experiments, renames, publications, deletions and role
     changes each leave one audit row naming the user, their role and the time."""
     before = datetime.now(UTC) - timedelta(seconds=1)
     ref = store.save_scenario(solved.scenario, name="Line 1", user=PLANNER)
@@ -61,10 +60,6 @@ def test_every_change_records_who_and_when(store, solved):
         "sidings", base_version_id=ref.version_id, params=[], settings={},
         variants=[variant(solved)], user=PLANNER,
     )  # fmt: skip
-    store.save_run(
-        version_id=ref.version_id, name="shift", settings={}, summary={},
-        tables={"t": pd.DataFrame({"a": [1]})}, user=DISPATCHER,
-    )  # fmt: skip
     pub = publish_authorities(store, solved.scenario, solved.schedule, 0.0, user=DISPATCHER)
     store.delete_experiment(exp_id, user=ADMIN)
     store.set_role("pat@mine.test", Role.DISPATCHER, user=ADMIN)
@@ -76,7 +71,6 @@ def test_every_change_records_who_and_when(store, solved):
         ("pat@mine.test", "planner", "save", "plan", "p1"),
         ("pat@mine.test", "planner", "rename", "plan", "issued"),
         ("pat@mine.test", "planner", "save", "experiment", "sidings"),
-        ("dan@mine.test", "dispatcher", "save", "replay_run", "shift"),
         ("dan@mine.test", "dispatcher", "publish", "publication", solved.scenario.name),
         ("ada@mine.test", "admin", "delete", "experiment", "sidings"),
         ("ada@mine.test", "admin", "assign_role", "user", "pat@mine.test"),
@@ -87,8 +81,8 @@ def test_every_change_records_who_and_when(store, solved):
     assert [d["version"] for d in details[:2]] == [1, 2]
     assert details[3]["old_name"] == "p1"
     assert details[4]["variants"] == 1 and details[4]["plans"] == 1
-    assert details[6]["trains"] == 3
-    assert details[8] == {"old_role": None, "role": "dispatcher"}
+    assert details[5]["trains"] == 3
+    assert details[7] == {"old_role": None, "role": "dispatcher"}
     issued = store.load_publication(pub)
     want = movement_authorities(solved.scenario, solved.schedule, 0.0)
     assert issued["published_by"] == "dan@mine.test"
@@ -139,10 +133,6 @@ def test_deleting_leaves_a_tombstone_with_what_it_removed(store, solved):
     ref = store.save_scenario(solved.scenario, name="Line 1", user=PLANNER)
     keep = store.save_plan(solved, version_id=ref.version_id, name="keep", user=PLANNER)
     gone = store.save_plan(solved, version_id=ref.version_id, name="gone", user=PLANNER)
-    run = store.save_run(
-        version_id=ref.version_id, name="shift", settings={}, summary={"x": 1}, tables={},
-        user=PLANNER,
-    )  # fmt: skip
     plan_stone = store.delete_plan(gone, user=ADMIN)
     tomb = store.load_tombstone(plan_stone, user=ADMIN)
     assert (tomb["object_type"], tomb["name"], tomb["deleted_by"]) == ("plan", "gone", ADMIN.id)
@@ -155,7 +145,6 @@ def test_deleting_leaves_a_tombstone_with_what_it_removed(store, solved):
 
     assert parse_scenario(content["versions"][0]["data"]) == solved.scenario
     assert [p["name"] for p in content["plans"]] == ["keep"]
-    assert [r["id"] for r in content["replay_runs"]] == [run]
     assert store.list_scenarios() == [] and store.list_plans() == []
     log = store.audit_log(user=ADMIN, actors=[ADMIN.id])
     assert sorted(zip(log["object_type"], log["object_id"], strict=True)) == [

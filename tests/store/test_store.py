@@ -179,22 +179,6 @@ def test_experiment_save_is_one_transaction(store, solved):
     assert store.list_plans(include_variants=True) == []
 
 
-def test_replay_run_round_trip(store, solved):
-    """A replay run is stored against a version with its summary and tables."""
-    ref = store.save_scenario(solved.scenario)
-    run_id = store.save_run(
-        version_id=ref.version_id,
-        name="shift",
-        settings={"cycle_min": 5},
-        summary={"late_min": float("inf")},
-        tables={"events": pd.DataFrame({"t": [0, 5], "what": ["start", None]})},
-    )
-    run = store.load_run(run_id)
-    assert run["summary"] == {"late_min": None} and run["scenario"] == ref
-    what = run["tables"]["events"]["what"]
-    assert what[0] == "start" and pd.isna(what[1])
-
-
 def test_default_location_and_module_api(tmp_path, monkeypatch, solved):
     """MINEPLAN_DB picks the file (created on first use); list_plans/load_plan read it."""
     from mineplan_core import store as store_mod

@@ -79,9 +79,6 @@ class CycleModel:
     def origin(self) -> int:
         return self.now - self.back
 
-    def rel(self, t: int) -> int:
-        return t - self.origin
-
     def shift_leg(self, train: str, cycle_leg: int) -> int | None:
         """The shift leg a cycle leg stands for (None for a portal's own leg)."""
         e = self.entries[train]

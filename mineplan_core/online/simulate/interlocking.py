@@ -114,10 +114,6 @@ class Interlocking:
                 v[2] = t
                 return
 
-    def open_visitors(self, node: str, after: int) -> list[str]:
-        """Trains at `node` with no authority to leave, or leaving after `after`."""
-        return [t for t, _, b in self.visits.get(node, []) if b is None or b >= after]
-
     def add_closure(self, link: str, start: int, end: int) -> tuple[int, int] | None:
         """Close `link`; the closure starts once trains booked over it have cleared."""
         busy = [r[1] for r in self.runs.get(link, []) if r[1] > start and r[0] < end]
