@@ -1,7 +1,5 @@
 """Live: replay a shift with a clock, re-planning every cycle; inject delays, close links, pin."""
 
-import json
-
 import streamlit as st
 
 from mineplan_core.model.generate import generate_scenario
@@ -14,6 +12,7 @@ from mineplan_core.online.publish.authority import (
 from mineplan_core.online.publish.explain import why_waits
 from mineplan_core.plots.live import cycle_figure, live_figure
 from mineplan_core.results.kpis import fmt_time
+from mineplan_core.results.writers import json_text
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural
 from mineplan_core.ui.live import authorities_view, cycles_view, why_table
@@ -217,7 +216,7 @@ with changes:
 with auth:
     table = movement_authorities(scenario, planned, now_min)
     st.dataframe(authorities_view(table, shift), hide_index=True, width="stretch")
-    doc = json.dumps(authorities_document(table, now_min), indent=2)
+    doc = json_text(authorities_document(table, now_min))
     st.download_button("Authorities (JSON)", doc, "authorities.json", "application/json")
     if shell.can("publish") and st.button(
         "Publish to the trains", icon=":material/send:", disabled=table.empty, key="publish"

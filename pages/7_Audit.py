@@ -1,9 +1,8 @@
 """Audit (admins): who saved, renamed, deleted, published or assigned what, and when; roles."""
 
-import json
-
 import streamlit as st
 
+from mineplan_core.results.writers import json_text
 from mineplan_core.store import audit_csv
 from mineplan_core.store.access import AccessDenied
 from mineplan_core.ui import shell
@@ -54,7 +53,7 @@ with trail:
         tomb = store.load_tombstone(tid)
         st.download_button(
             "Tombstone (JSON)",
-            json.dumps(tomb, indent=2),
+            json_text(tomb),
             f"tombstone_{tid}.json",
             "application/json",
             on_click="ignore",

@@ -21,7 +21,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 
-from ..model.scenario import Scenario, ScenarioError, parse_scenario
+from ..model.scenario import Scenario, ScenarioError, parse_scenario, save_scenario
 from .engines import make_engine
 from .params import Parameter, scenario_dict
 from .runner import VariantOutcome, VariantTask, failed, run_variant
@@ -145,15 +145,15 @@ def write_sweep(result: SweepResult, out_dir: str | Path) -> Path:
     A variant folder holds scenario.json plus, when it was solved, the solve
     command's schedule.csv, trains.csv and summary.json.
     """
-    from ..results.writers import atomic_folder, write_plan_files
+    from ..results.writers import atomic_folder, write_csv, write_plan_files
 
     with atomic_folder(out_dir) as out:
-        result.table().to_csv(out / "results.csv", index=False)
+        write_csv(result.table(), out / "results.csv")
         for o in result.outcomes:
             folder = out / "variants" / f"{o.index:03d}"
             folder.mkdir(parents=True, exist_ok=True)
             if o.scenario is not None:
-                (folder / "scenario.json").write_text(o.scenario.to_json() + "\n", encoding="utf-8")
+                save_scenario(o.scenario, folder / "scenario.json")
             if o.ok:
                 plan = SimpleNamespace(schedule=o.schedule, trains=o.trains, summary=o.summary)
                 write_plan_files(plan, folder)

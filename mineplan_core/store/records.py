@@ -9,7 +9,7 @@ from datetime import datetime
 import pandas as pd
 
 from ..model.scenario import Scenario
-from ..results.writers import summary_json
+from ..results.writers import json_text
 
 
 class StaleScenario(Exception):
@@ -124,7 +124,7 @@ class SavedExperiment:
 
 def to_json_safe(value) -> dict | list:
     """A JSON round trip that turns inf/nan into null (JSON has neither)."""
-    return json.loads(summary_json(value))
+    return json.loads(json_text(value))
 
 
 def table_to_json(df: pd.DataFrame) -> dict:

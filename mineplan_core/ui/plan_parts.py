@@ -12,7 +12,8 @@ from collections.abc import Mapping, MutableMapping
 import pandas as pd
 import streamlit as st
 
-from ..results.export import figure_html_bytes, schedule_csv_bytes
+from ..plots.export import figure_html_bytes
+from ..results.writers import schedule_csv_bytes
 from .describe import progress_text, status_label, verdict
 from .plan_view import TRAIN_COLUMNS, longest_minutes
 from .present import sized

@@ -30,7 +30,8 @@ from ..plots import (
     time_distance_figure,
     time_space_figure,
 )
-from ..results.export import figure_png_bytes, timetable_excel_bytes
+from ..plots.export import figure_png_bytes
+from ..results.writers import timetable_excel_bytes
 from ..solve import plan_scenario
 from . import state
 

@@ -16,9 +16,6 @@ checked first), recorded in the store with the plan, who and when.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import pandas as pd
 
 from ...model.scenario import Scenario
@@ -59,15 +56,6 @@ def authorities_document(table: pd.DataFrame, now_min: float) -> dict:
         items = rows.drop(columns=["train"]).to_dict(orient="records")
         trains.append({"train": train, "authorities": items})
     return {"format": FORMAT, "issued_min": now_min, "trains": trains}
-
-
-def write_authorities(table: pd.DataFrame, now_min: float, out_dir: str | Path) -> None:
-    """DIR/authorities.csv and DIR/authorities.json."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "authorities.csv", index=False)
-    doc = authorities_document(table, now_min)
-    (out / "authorities.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
 
 
 def publish_authorities(

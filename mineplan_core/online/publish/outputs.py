@@ -1,5 +1,7 @@
 """Files of a replay (the CLI contract): one folder per cycle, the KPI log, the executed shift.
 
+The tables are assembled here; `results/writers.py` writes them.
+
 DIR/cycles/NNN/schedule.csv      the plan published at cycle NNN (schedule.csv columns)
 DIR/cycles/NNN/authorities.csv   its movement authorities (and .json, `authority.py`)
 DIR/cycles/NNN/waits.csv         why each train waits in it (`explain.py`)
@@ -15,9 +17,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
-from ...results.writers import summary_json
+from ...results.writers import write_csv, write_json
 from ..replay import CycleRecord, ReplaySession
-from .authority import movement_authorities, write_authorities
+from .authority import authorities_document, movement_authorities
 from .explain import why_waits
 
 
@@ -49,12 +51,12 @@ def write_cycle(session: ReplaySession, rec: CycleRecord, out_dir: str | Path) -
     folder = Path(out_dir) / "cycles" / f"{rec.cycle:03d}"
     folder.mkdir(parents=True, exist_ok=True)
     sched = rec.outcome.published.schedule[SCHEDULE_COLUMNS]
-    sched.to_csv(folder / "schedule.csv", index=False)
+    write_csv(sched, folder / "schedule.csv")
     auth = movement_authorities(session.scenario, sched, rec.now_min)
-    write_authorities(auth, rec.now_min, folder)
-    why_waits(session.scenario, sched).to_csv(folder / "waits.csv", index=False)
-    text = summary_json(cycle_summary(rec))
-    (folder / "summary.json").write_text(text + "\n", encoding="utf-8")
+    write_csv(auth, folder / "authorities.csv")
+    write_json(authorities_document(auth, rec.now_min), folder / "authorities.json")
+    write_csv(why_waits(session.scenario, sched), folder / "waits.csv")
+    write_json(cycle_summary(rec), folder / "summary.json")
     return folder
 
 
@@ -62,9 +64,8 @@ def write_replay(session: ReplaySession, out_dir: str | Path) -> Path:
     """The whole-shift files (cycle folders are written as the cycles run)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    session.cycles_table().to_csv(out / "cycles.csv", index=False)
-    session.sim.executed()[SCHEDULE_COLUMNS].to_csv(out / "executed.csv", index=False)
-    session.sim.trains_table()[TRAINS_COLUMNS].to_csv(out / "trains.csv", index=False)
-    summary = session.summary()
-    (out / "summary.json").write_text(summary_json(summary) + "\n", encoding="utf-8")
+    write_csv(session.cycles_table(), out / "cycles.csv")
+    write_csv(session.sim.executed(), out / "executed.csv", SCHEDULE_COLUMNS)
+    write_csv(session.sim.trains_table(), out / "trains.csv", TRAINS_COLUMNS)
+    write_json(session.summary(), out / "summary.json")
     return out

@@ -1,9 +1,9 @@
-"""Downloads: schedule CSV, timetable workbook, PNG through kaleido + system Chromium, HTML."""
+"""The writers: schedule CSV, timetable workbook, JSON without inf/nan, plan folders."""
 
 from __future__ import annotations
 
 import io
-import os
+import json
 from datetime import datetime
 from pathlib import Path
 
@@ -11,19 +11,17 @@ import pandas as pd
 from openpyxl import load_workbook
 
 from mineplan_core.model.scenario import load_scenario
-from mineplan_core.plots import time_distance_figure
-from mineplan_core.results.export import (
-    ensure_browser,
-    figure_html_bytes,
-    figure_png_bytes,
+from mineplan_core.results.writers import (
+    json_text,
     schedule_csv_bytes,
     timetable_excel_bytes,
+    write_csv,
+    write_json,
 )
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
 COLS += ["activity"]
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def plan():
@@ -79,24 +77,6 @@ def test_excel_has_summary_and_one_sheet_per_train():
     assert len(list(wb["Mtest03"].iter_rows(min_row=4))) == 0  # cancelled: header only
 
 
-def test_png_export_uses_the_system_chromium_offline():
-    """figure_png_bytes returns a PNG rendered by kaleido with the system Chromium."""
-    s, schedule, _ = plan()
-    assert ensure_browser() is not None and os.path.isfile(os.environ["BROWSER_PATH"])
-    png = figure_png_bytes(time_distance_figure(s, schedule), width=800, height=450, scale=1)
-    assert png.startswith(PNG_SIGNATURE)
-    assert int.from_bytes(png[16:20], "big") == 800  # IHDR width
-
-
-def test_html_export_is_standalone():
-    """The HTML page embeds plotly.js inline and the figure's traces."""
-    s, schedule, _ = plan()
-    html = figure_html_bytes(time_distance_figure(s, schedule)).decode("utf-8")
-    assert html.lstrip().lower().startswith(("<!doctype html>", "<html"))
-    assert "plotly" in html and "Mtest01" in html
-    assert '<script src="http' not in html and len(html) > 1_000_000  # plotly.js inline
-
-
 def test_excel_all_trains_sheet_lists_every_occupation_by_clock_time():
     """The "All trains" sheet has every schedule row once, ordered by start, with the
     train and HH:MM clock times from the shift start."""
@@ -115,3 +95,18 @@ def test_excel_all_trains_sheet_lists_every_occupation_by_clock_time():
         ("Mtest02", "22:10", "22:20"),
         ("Mtest01", "22:15", "22:20"),
     ]
+
+
+def test_json_has_no_inf_or_nan_and_csv_keeps_the_columns_asked_for(tmp_path):
+    """JSON output writes inf and nan as null (JSON has neither) and ends with a newline;
+    a CSV written with columns has exactly those, in that order."""
+    value = {"gap": float("inf"), "bound": float("nan"), "legs": (1, 2.5), "ok": True}
+    want = {"gap": None, "bound": None, "legs": [1, 2.5], "ok": True}
+    assert json.loads(json_text(value)) == want
+    write_json(value, tmp_path / "summary.json")
+    text = (tmp_path / "summary.json").read_text(encoding="utf-8")
+    assert text.endswith("}\n") and "Infinity" not in text and "NaN" not in text
+    _, schedule, _ = plan()
+    write_csv(schedule, tmp_path / "s.csv", ["activity", "train"])
+    back = pd.read_csv(tmp_path / "s.csv")
+    assert list(back.columns) == ["activity", "train"] and len(back) == len(schedule)
