@@ -10,18 +10,15 @@ Candidates are mapped back by their index arrays, never by parsing names.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from ..model.expansion import Expansion
 from ..model.network import LOAD, RUN, WAIT, PlaceNetwork
+from ..model.routes import Route, routes_from_vector
 from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START, TimeSpace
 from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
-
-if TYPE_CHECKING:
-    from ..model.routes import Route
 
 LEG_END = {
     COMPLETE: "completed",
@@ -56,8 +53,6 @@ def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
 
 def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
     """Turn a 0/1 solution vector into schedule, legs and trains tables."""
-    from ..model.routes import routes_from_vector
-
     return plan_tables(ts.expansion, routes_from_vector(ts, x))
 
 

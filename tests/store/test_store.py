@@ -9,7 +9,7 @@ import pytest
 
 from mineplan_core.model.scenario import parse_scenario
 from mineplan_core.solve import plan_scenario
-from mineplan_core.store import NotFound, StaleScenario, Store
+from mineplan_core.store import NotFound, StaleScenario, Store, StoreSchemaError
 from mineplan_core.store.db import resolve_url
 from tests.helpers import paper_case
 
@@ -241,7 +241,6 @@ def test_a_store_of_another_schema_version_is_refused_clearly(store):
     """Tables of another (or no) schema version raise StoreSchemaError naming both."""
     from sqlalchemy import text
 
-    from mineplan_core.store import StoreSchemaError
     from mineplan_core.store.models import SCHEMA_VERSION
 
     for other in ("0", str(SCHEMA_VERSION + 1)):
