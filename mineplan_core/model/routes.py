@@ -130,10 +130,22 @@ class CandidateLookup:
         return x
 
 
+def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
+    """Candidate indices chosen for each leg, in path order (start ... sink): the order
+    the timetable is written in."""
+    chosen = np.flatnonzero(x[: len(ts.cand)] > 0.5)
+    c = ts.cand
+    # zero-length arcs (start, sinks) sort around the moves that share their step
+    rank = np.select([c.kind[chosen] == START, c.kind[chosen] == MOVE], [0, 1], 2)
+    # (a cut move ends its leg: it sorts with the sinks, after the moves into its place)
+    order = np.lexsort((c.t1[chosen], rank, c.t0[chosen], c.leg[chosen]))
+    chosen = chosen[order]
+    bounds = np.searchsorted(c.leg[chosen], np.arange(len(ts.legs) + 1))
+    return [chosen[bounds[i] : bounds[i + 1]] for i in range(len(ts.legs))]
+
+
 def routes_from_vector(ts: TimeSpace, x: np.ndarray) -> Plan:
     """Read each leg's route back from a model's 0/1 solution."""
-    from ..results.plan import leg_paths  # the path order the timetable is written in
-
     c = ts.cand
     plan: Plan = []
     for leg, path in zip(ts.legs, leg_paths(ts, x), strict=True):

@@ -17,7 +17,7 @@ import pandas as pd
 from ..model.expansion import Expansion
 from ..model.network import LOAD, RUN, WAIT, PlaceNetwork
 from ..model.routes import Route, routes_from_vector
-from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START, TimeSpace
+from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, SKIP, TimeSpace
 from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 
 LEG_END = {
@@ -36,19 +36,6 @@ class Plan:
     schedule: pd.DataFrame
     legs: pd.DataFrame  # train, leg, status, start_min, end_min
     trains: pd.DataFrame  # train, status, finish_min
-
-
-def leg_paths(ts: TimeSpace, x: np.ndarray) -> list[np.ndarray]:
-    """Candidate indices chosen for each leg, in path order (start ... sink)."""
-    chosen = np.flatnonzero(x[: len(ts.cand)] > 0.5)
-    c = ts.cand
-    # zero-length arcs (start, sinks) sort around the moves that share their step
-    rank = np.select([c.kind[chosen] == START, c.kind[chosen] == MOVE], [0, 1], 2)
-    # (a cut move ends its leg: it sorts with the sinks, after the moves into its place)
-    order = np.lexsort((c.t1[chosen], rank, c.t0[chosen], c.leg[chosen]))
-    chosen = chosen[order]
-    bounds = np.searchsorted(c.leg[chosen], np.arange(len(ts.legs) + 1))
-    return [chosen[bounds[i] : bounds[i + 1]] for i in range(len(ts.legs))]
 
 
 def extract_plan(ts: TimeSpace, x: np.ndarray) -> Plan:
