@@ -4,10 +4,49 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pandas as pd
+
 from mineplan_core.model.scenario import Scenario, load_scenario
 
 DATA = Path(__file__).parent / "data"
 ROOT_DATA = Path(__file__).parent.parent / "data"
+
+# The output files' columns as the contract states them, written out here and not imported
+# from mineplan_core.results.columns, so that a change there cannot silently pass the tests.
+SCHEDULE_COLS = ["train", "leg", "seq", "resource", "from_node", "to_node",
+                 "start_min", "end_min", "activity"]  # fmt: skip
+TRAINS_COLS = ["train", "status", "finish_min"]
+
+#: paper case 3's Mtest01: A->B->G on the main line, then it loads at G
+MTEST01_LOADS = [
+    ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
+    ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
+    ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
+]
+#: paper case 3 with Mtest01 loading, Mtest02 waiting 5 at G then 10 more on the siding
+#: (a 20-min run of 10) and Mtest03 cut off on the siding
+CASE3_LOADED = [
+    *MTEST01_LOADS,
+    ("Mtest02", 1, 1, "G", "G", "G", 0, 5, "wait"),
+    ("Mtest02", 1, 2, "B-G-loop", "G", "B", 5, 25, "run"),
+    ("Mtest03", 1, 1, "B-G-loop", "B", None, 5, 20, "run"),
+]
+
+
+def schedule_frame(rows: list[tuple]) -> pd.DataFrame:
+    """A hand-written schedule: rows in SCHEDULE_COLS order."""
+    return pd.DataFrame(rows, columns=SCHEDULE_COLS)
+
+
+def trains_frame(rows: list[tuple]) -> pd.DataFrame:
+    """A hand-written trains table: rows in TRAINS_COLS order."""
+    return pd.DataFrame(rows, columns=TRAINS_COLS)
+
+
+def case3_siding() -> tuple[Scenario, pd.DataFrame]:
+    """Paper case 3: Mtest01 runs and loads, Mtest02 takes the siding 10-20."""
+    rows = [*MTEST01_LOADS, ("Mtest02", 1, 1, "B-G-loop", "G", "B", 10, 20, "run")]
+    return paper_case(3), schedule_frame(rows)
 
 
 def tiny(name: str) -> Scenario:

@@ -3,38 +3,17 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-import pandas as pd
-
-from mineplan_core.model.scenario import load_scenario
 from mineplan_core.plots import time_distance_figure
 from mineplan_core.plots.export import ensure_browser, figure_html_bytes, figure_png_bytes
+from tests.helpers import case3_siding
 
-DATA = Path(__file__).resolve().parents[2] / "data"
-COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
-COLS += ["activity"]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def plan():
-    """Paper case 3: Mtest01 runs and loads, Mtest02 takes the siding."""
-    s = load_scenario(DATA / "paper_case3.json")
-    schedule = pd.DataFrame(
-        [
-            ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
-            ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
-            ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
-            ("Mtest02", 1, 1, "B-G-loop", "G", "B", 10, 20, "run"),
-        ],
-        columns=COLS,
-    )
-    return s, schedule
 
 
 def test_png_export_uses_the_system_chromium_offline():
     """figure_png_bytes returns a PNG rendered by kaleido with the system Chromium."""
-    s, schedule = plan()
+    s, schedule = case3_siding()
     assert ensure_browser() is not None and os.path.isfile(os.environ["BROWSER_PATH"])
     png = figure_png_bytes(time_distance_figure(s, schedule), width=800, height=450, scale=1)
     assert png.startswith(PNG_SIGNATURE)
@@ -43,7 +22,7 @@ def test_png_export_uses_the_system_chromium_offline():
 
 def test_html_export_is_standalone():
     """The HTML page embeds plotly.js inline and the figure's traces."""
-    s, schedule = plan()
+    s, schedule = case3_siding()
     html = figure_html_bytes(time_distance_figure(s, schedule)).decode("utf-8")
     assert html.lstrip().lower().startswith(("<!doctype html>", "<html"))
     assert "plotly" in html and "Mtest01" in html

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from datetime import datetime
 from itertools import combinations
-from pathlib import Path
 
-import pandas as pd
 import plotly.graph_objects as go
 
 from mineplan_core.model.generate import generate_scenario
@@ -23,35 +21,18 @@ from mineplan_core.plots.style import POSSESSION_COLOR, color_distance
 from mineplan_core.plots.timedistance import km_positions
 from mineplan_core.results.kpis import plan_kpis
 from mineplan_core.solve import plan_scenario
-
-DATA = Path(__file__).resolve().parents[2] / "data"
-COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
-COLS += ["activity"]
+from tests.helpers import CASE3_LOADED, MTEST01_LOADS, ROOT_DATA, paper_case, schedule_frame
 
 
 def case2():
     """Paper case 2: Mtest01 A->B->G on the main line, Mtest02 G->B on the siding."""
-    s = load_scenario(DATA / "paper_case2.json")
-    rows = [
-        ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
-        ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
-        ("Mtest02", 1, 1, "B-G-loop", "G", "B", 0, 10, "run"),
-    ]
-    return s, pd.DataFrame(rows, columns=COLS)
+    rows = [*MTEST01_LOADS[:2], ("Mtest02", 1, 1, "B-G-loop", "G", "B", 0, 10, "run")]
+    return paper_case(2), schedule_frame(rows)
 
 
 def case3_loaded():
     """Paper case 3: Mtest01 loads at G, Mtest02 waits 10 on the siding, Mtest03 cut off."""
-    s = load_scenario(DATA / "paper_case3.json")
-    rows = [
-        ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
-        ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
-        ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
-        ("Mtest02", 1, 1, "G", "G", "G", 0, 5, "wait"),
-        ("Mtest02", 1, 2, "B-G-loop", "G", "B", 5, 25, "run"),
-        ("Mtest03", 1, 1, "B-G-loop", "B", None, 5, 20, "run"),
-    ]
-    return s, pd.DataFrame(rows, columns=COLS)
+    return paper_case(3), schedule_frame(CASE3_LOADED)
 
 
 def with_possession(s, link="A-B", start=10, end=20):
@@ -133,7 +114,7 @@ def test_a_train_on_the_loop_is_on_the_loop_and_a_possession_only_on_its_track()
     assert fig.layout.yaxis2.title.text == "Passing loops"
     closed_loop = time_distance_figure(with_possession(s, link="B-G-loop", start=0, end=15), sch)
     assert [t.yaxis for t in traces(closed_loop, "possession")] == ["y2"]
-    assert not traces(time_distance_figure(load_scenario(DATA / "paper_case1.json"), sch[:2]),
+    assert not traces(time_distance_figure(load_scenario(ROOT_DATA / "paper_case1.json"), sch[:2]),
                       "train_loop")  # fmt: skip
 
 
@@ -327,7 +308,7 @@ def test_gantt_clock_axis():
 def test_figures_and_kpis_of_a_solved_plan():
     """A solved paper case 3 draws one main trace per scheduled train in every figure,
     and the KPIs' status counts agree with the solver's summary."""
-    s = load_scenario(DATA / "paper_case3.json")
+    s = load_scenario(ROOT_DATA / "paper_case3.json")
     result = plan_scenario(s)
     scheduled = set(result.schedule["train"])
     violations = result.validation.to_dict()["violations"]

@@ -4,21 +4,18 @@ from __future__ import annotations
 
 import json
 from datetime import datetime
-from pathlib import Path
 
 import pandas as pd
 import pytest
 
 from mineplan_core.model.scenario import parse_scenario
 from mineplan_core.results.kpis import kpi_delta, plan_kpis, run_time_min, timetable, wait_per_row
-
-DATA = Path(__file__).resolve().parents[2] / "data"
-COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
+from tests.helpers import CASE3_LOADED, ROOT_DATA, SCHEDULE_COLS, schedule_frame, trains_frame
 
 
 def scenario4():
     """Paper case 3 plus a fourth train Mtest04 A -> G (cancelled in the plan below)."""
-    data = json.loads((DATA / "paper_case3.json").read_text())
+    data = json.loads((ROOT_DATA / "paper_case3.json").read_text())
     data["trains"].append({"id": "Mtest04", "depart_node": "A", "depart_min": 0, "stops": ["G"]})
     return parse_scenario(data)
 
@@ -26,23 +23,14 @@ def scenario4():
 def plan4() -> tuple[pd.DataFrame, pd.DataFrame]:
     """Mtest01 A->G and loads; Mtest02 waits 5 at G then 10 on the siding; Mtest03 cut
     off on the siding after reaching its middle at 10 (waits 10); Mtest04 cancelled."""
-    rows = [
-        ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
-        ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
-        ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
-        ("Mtest02", 1, 1, "G", "G", "G", 0, 5, "wait"),
-        ("Mtest02", 1, 2, "B-G-loop", "G", "B", 5, 25, "run"),
-        ("Mtest03", 1, 1, "B-G-loop", "B", None, 5, 20, "run"),
-    ]
-    schedule = pd.DataFrame(rows, columns=[*COLS, "activity"])
-    trains = pd.DataFrame(
+    schedule = schedule_frame(CASE3_LOADED)
+    trains = trains_frame(
         [
             ("Mtest01", "completed", 20.0),
             ("Mtest02", "completed", 25.0),
             ("Mtest03", "en_route", None),
             ("Mtest04", "cancelled", None),
-        ],
-        columns=["train", "status", "finish_min"],
+        ]
     )
     return schedule, trains
 
@@ -84,14 +72,14 @@ def test_run_time_follows_the_step_model():
     s = scenario4()
     assert run_time_min(s, "B-G-loop", "G") == 10
     assert run_time_min(s, "B-G-loop", "B", to_middle=True) == 5
-    data = json.loads((DATA / "paper_case3.json").read_text())
+    data = json.loads((ROOT_DATA / "paper_case3.json").read_text())
     data["links"][0]["run_min"] = 7
     assert run_time_min(parse_scenario(data), "A-B", "A") == 10
 
 
 def test_empty_plan_gives_zero_kpis():
     """A plan with no rows and all trains cancelled gives zeros, no errors."""
-    schedule = pd.DataFrame(columns=[*COLS, "activity"])
+    schedule = pd.DataFrame(columns=SCHEDULE_COLS)
     trains = pd.DataFrame({"train": ["Mtest01"], "status": ["cancelled"], "finish_min": [None]})
     k = plan_kpis(scenario4(), schedule, trains)
     assert k["trains_cancelled"] == 1 and k["loads_total"] == 0 and k["total_wait_min"] == 0
@@ -127,7 +115,7 @@ def test_timetable_formats_clock_and_elapsed_times():
 def case4_held():
     """Paper case 4 with B-G closed 10-30 and a 60-min horizon: Mtest03 leaves A at 10
     (10 min late), Mtest02 leaves G at 25 (15 min late); nobody waits on the way."""
-    data = json.loads((DATA / "paper_case4.json").read_text())
+    data = json.loads((ROOT_DATA / "paper_case4.json").read_text())
     data |= {"horizon_min": 60, "possessions": [{"link": "B-G", "start_min": 10, "end_min": 30}]}
     rows = [
         ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
@@ -136,12 +124,11 @@ def case4_held():
         ("Mtest03", 1, 1, "A-B", "A", "B", 10, 15, "run"),
         ("Mtest03", 1, 2, "B-G-loop", "B", "G", 15, 25, "run"),
     ]
-    trains = pd.DataFrame(
+    trains = trains_frame(
         [("Mtest01", "completed", 15.0), ("Mtest02", "completed", 35.0),
-         ("Mtest03", "completed", 25.0)],
-        columns=["train", "status", "finish_min"],
+         ("Mtest03", "completed", 25.0)]
     )  # fmt: skip
-    return parse_scenario(data), pd.DataFrame(rows, columns=[*COLS, "activity"]), trains
+    return parse_scenario(data), schedule_frame(rows), trains
 
 
 def test_late_departures_are_counted_against_the_requested_time():

@@ -5,12 +5,10 @@ from __future__ import annotations
 import io
 import json
 from datetime import datetime
-from pathlib import Path
 
 import pandas as pd
 from openpyxl import load_workbook
 
-from mineplan_core.model.scenario import load_scenario
 from mineplan_core.results.writers import (
     json_text,
     schedule_csv_bytes,
@@ -18,32 +16,16 @@ from mineplan_core.results.writers import (
     write_csv,
     write_json,
 )
-
-DATA = Path(__file__).resolve().parents[2] / "data"
-COLS = ["train", "leg", "seq", "resource", "from_node", "to_node", "start_min", "end_min"]
-COLS += ["activity"]
+from tests.helpers import SCHEDULE_COLS, case3_siding, trains_frame
 
 
 def plan():
     """Paper case 3: Mtest01 runs and loads, Mtest02 takes the siding, Mtest03 cancelled."""
-    s = load_scenario(DATA / "paper_case3.json")
-    schedule = pd.DataFrame(
-        [
-            ("Mtest01", 1, 1, "A-B", "A", "B", 0, 5, "run"),
-            ("Mtest01", 1, 2, "B-G", "B", "G", 5, 15, "run"),
-            ("Mtest01", 2, 1, "G", "G", "G", 15, 20, "load"),
-            ("Mtest02", 1, 1, "B-G-loop", "G", "B", 10, 20, "run"),
-        ],
-        columns=COLS,
-    )
-    trains = pd.DataFrame(
-        [
-            ("Mtest01", "completed", 20.0),
-            ("Mtest02", "completed", 20.0),
-            ("Mtest03", "cancelled", None),
-        ],
-        columns=["train", "status", "finish_min"],
-    )
+    s, schedule = case3_siding()
+    trains = trains_frame(
+        [("Mtest01", "completed", 20.0), ("Mtest02", "completed", 20.0),
+         ("Mtest03", "cancelled", None)]
+    )  # fmt: skip
     return s, schedule, trains
 
 
@@ -51,7 +33,7 @@ def test_schedule_csv_round_trips():
     """The CSV has the schedule's columns and rows and reads back equal."""
     _, schedule, _ = plan()
     back = pd.read_csv(io.BytesIO(schedule_csv_bytes(schedule)))
-    assert list(back.columns) == COLS
+    assert list(back.columns) == SCHEDULE_COLS
     pd.testing.assert_frame_equal(back, schedule, check_dtype=False)
 
 
