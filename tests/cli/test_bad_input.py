@@ -99,6 +99,8 @@ def test_huge_finite_run_time_does_not_overflow():
     assert result.validation.ok and result.summary["trains_completed"] == 0
 
 
+# deliberately parallel to the replay flags' table in tests/online/test_bad_input.py:
+# each command's flags pin their own messages, case by case
 @pytest.mark.parametrize(
     ("flags", "message"),
     [

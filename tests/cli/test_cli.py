@@ -6,7 +6,7 @@ import sys
 
 import pandas as pd
 
-from tests.helpers import DATA, ROOT_DATA
+from tests.helpers import DATA, ROOT_DATA, SCHEDULE_COLS, TRAINS_COLS
 
 
 def _cli(*args, cwd=None):
@@ -27,21 +27,10 @@ def test_solve_writes_the_three_files_with_exact_columns(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     schedule = pd.read_csv(out / "schedule.csv")
-    assert list(schedule.columns) == (
-        [
-            "train",
-            "leg",
-            "seq",
-            "resource",
-            "from_node",
-            "to_node",
-            "start_min",
-            "end_min",
-            "activity",
-        ]
-    )
+    # the columns as tests/helpers.py states them, independent of mineplan_core's own list
+    assert list(schedule.columns) == SCHEDULE_COLS
     trains = pd.read_csv(out / "trains.csv")
-    assert list(trains.columns) == ["train", "status", "finish_min"]
+    assert list(trains.columns) == TRAINS_COLS
     assert set(trains["status"]) == {"completed"}
     summary = json.loads((out / "summary.json").read_text())
     for key in ("status", "objective", "bound", "gap", "build_s", "solve_s", "total_s", "n_vars",

@@ -17,13 +17,9 @@ def cluster():
     """A LocalCluster of 2 single-thread worker processes on 127.0.0.1."""
     from distributed import LocalCluster
 
-    with LocalCluster(
-        n_workers=2,
-        processes=True,
-        threads_per_worker=1,
-        dashboard_address=None,
-        host="127.0.0.1",
-    ) as c:
+    # the cluster bench/sweep.py times, written out here: a test does not import the bench
+    local = {"n_workers": 2, "processes": True, "threads_per_worker": 1}
+    with LocalCluster(**local, dashboard_address=None, host="127.0.0.1") as c:
         yield c
 
 

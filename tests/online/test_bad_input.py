@@ -136,6 +136,8 @@ def test_a_good_maintenance_file_is_read_with_its_defaults():
     assert job.latest_end_min == float("inf")
 
 
+# deliberately parallel to the solve flags' table in tests/cli/test_bad_input.py:
+# each command's flags pin their own messages, case by case
 @pytest.mark.parametrize(
     ("flags", "message"),
     [

@@ -4,9 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
-
-from mineplan_core.model.scenario import load_scenario
 from mineplan_core.online import (
     OnlineSettings,
     PinDeparture,
@@ -20,16 +17,6 @@ from mineplan_core.solve import plan_scenario
 
 DATA = Path(__file__).parents[1] / "data"
 FAST = OnlineSettings(budget_s=2, lookahead_min=60, mip_gap=0.0)
-
-
-@pytest.fixture(scope="module")
-def line():
-    return load_scenario(DATA / "online_line.json")
-
-
-@pytest.fixture(scope="module")
-def stations():
-    return load_scenario(DATA / "online_stations.json")
 
 
 def _meet_places(scenario, schedule) -> set[str]:

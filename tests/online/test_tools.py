@@ -6,10 +6,8 @@ import json
 from pathlib import Path
 
 import pandas as pd
-import pytest
 
 from mineplan_core.cli import main
-from mineplan_core.model.scenario import load_scenario
 from mineplan_core.online import MaintenanceJob, OnlineSettings, allocate_maintenance, run_replay
 from mineplan_core.online.publish.authority import AUTHORITY_COLUMNS, movement_authorities
 from mineplan_core.online.publish.explain import why_waits
@@ -22,16 +20,6 @@ from mineplan_core.solve import plan_scenario
 DATA = Path(__file__).parents[1] / "data"
 FAST = OnlineSettings(budget_s=2, lookahead_min=60, mip_gap=0.0)
 JOB_COLUMNS = ["job", "link", "start_min", "end_min"]
-
-
-@pytest.fixture(scope="module")
-def stations():
-    return load_scenario(DATA / "online_stations.json")
-
-
-@pytest.fixture(scope="module")
-def line():
-    return load_scenario(DATA / "online_line.json")
 
 
 def test_maintenance_job_is_placed_in_a_free_window(stations):

@@ -44,15 +44,22 @@ def test_heuristic_plans_validate_on_any_railway(data):
     assert result.summary["rejected_plan"] is None
 
 
-def _shift_row(schedule: pd.DataFrame, draw) -> pd.DataFrame | None:
-    """One row of a train with several rows, moved later: a gap opens before it."""
+def _rows_of_a_train(schedule: pd.DataFrame, draw, at_least: int) -> list | None:
+    """The row labels of a drawn train with at least `at_least` rows (None: no such train)."""
     counts = schedule["train"].value_counts()
-    many = counts[counts >= 2].index.tolist()
+    many = counts[counts >= at_least].index.tolist()
     if not many:
         return None
     train = draw(st.sampled_from(sorted(many)))
-    idx = schedule.index[schedule["train"] == train]
-    i = draw(st.sampled_from(list(idx[1:])))
+    return list(schedule.index[schedule["train"] == train])
+
+
+def _shift_row(schedule: pd.DataFrame, draw) -> pd.DataFrame | None:
+    """One row of a train with several rows, moved later: a gap opens before it."""
+    idx = _rows_of_a_train(schedule, draw, 2)
+    if idx is None:
+        return None
+    i = draw(st.sampled_from(idx[1:]))
     out = schedule.copy()
     out.loc[i, ["start_min", "end_min"]] += draw(st.sampled_from([1.0, 2.5, 7.0]))
     return out
@@ -60,12 +67,9 @@ def _shift_row(schedule: pd.DataFrame, draw) -> pd.DataFrame | None:
 
 def _drop_row(schedule: pd.DataFrame, draw) -> pd.DataFrame | None:
     """A middle row of a train dropped: the rows around it no longer meet."""
-    counts = schedule["train"].value_counts()
-    many = counts[counts >= 3].index.tolist()
-    if not many:
+    idx = _rows_of_a_train(schedule, draw, 3)
+    if idx is None:
         return None
-    train = draw(st.sampled_from(sorted(many)))
-    idx = list(schedule.index[schedule["train"] == train])
     return schedule.drop(index=draw(st.sampled_from(idx[1:-1])))
 
 

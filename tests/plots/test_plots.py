@@ -382,35 +382,22 @@ def test_every_figure_keeps_its_traces_in_order_with_their_names_and_panels():
         dict(found, train="Mtest01", resource="G", start_min=16, end_min=16),
     ]
     loop, main = "y2", "y"
+    trains = [("train", f"Mtest0{k}", None) for k in (1, 2, 3)]
+    # time-distance: each train's traces together, between the possession and the violations
     expected = {
         "time-distance": [
             ("possession", "Possession", loop),
-            ("train", "Mtest01", main),
-            ("load", "Mtest01 load", main),
-            ("train", "Mtest02", main),
-            ("train_loop", "Mtest02", loop),
-            ("wait", "Mtest02 wait", main),
-            ("wait", "Mtest02 wait", loop),
-            ("train", "Mtest03", main),
-            ("train_loop", "Mtest03", loop),
+            ("train", "Mtest01", main), ("load", "Mtest01 load", main),
+            ("train", "Mtest02", main), ("train_loop", "Mtest02", loop),
+            ("wait", "Mtest02 wait", main), ("wait", "Mtest02 wait", loop),
+            ("train", "Mtest03", main), ("train_loop", "Mtest03", loop),
             ("wait", "Mtest03 wait", loop),
-            ("violation", "Violation", main),
-            ("violation", "Violation", loop),
+            ("violation", "Violation", main), ("violation", "Violation", loop),
         ],
         "time-space": [
-            ("arcs", "Network arcs", None),
-            ("grid", "Places × instants", None),
-            ("train", "Mtest01", None),
-            ("train", "Mtest02", None),
-            ("train", "Mtest03", None),
+            ("arcs", "Network arcs", None), ("grid", "Places × instants", None), *trains
         ],
-        "gantt": [
-            ("possession", "Possession", None),
-            ("train", "Mtest01", None),
-            ("train", "Mtest02", None),
-            ("train", "Mtest03", None),
-            ("axis", None, None),
-        ],
+        "gantt": [("possession", "Possession", None), *trains, ("axis", None, None)],
         "map": [
             ("main", "Main line", None),
             ("closed", "Closed by possession", None),
@@ -418,7 +405,7 @@ def test_every_figure_keeps_its_traces_in_order_with_their_names_and_panels():
             ("station", "Station", None),
             ("loadout", "Load-out", None),
         ],
-    }
+    }  # fmt: skip
     figs = {
         "time-distance": time_distance_figure(s, sch, violations=v),
         "time-space": time_space_figure(s, sch),
