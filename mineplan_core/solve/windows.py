@@ -12,11 +12,15 @@ every row of the full model by construction, and the validator checks it again.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 import numpy as np
 
 from ..model.formulation import Formulation
 from .backends.highs import HighsOptions, solve_mip
+
+T = TypeVar("T")
 
 
 def window_masks(form: Formulation, start: int, width: int) -> np.ndarray:
@@ -49,6 +53,47 @@ def _sub_mip(form: Formulation, best: np.ndarray, free: np.ndarray, limit: float
     return solve_mip(form, opts, warm_start=best, fix_zero=~free, fix_values=best)
 
 
+def _improve(
+    form: Formulation,
+    x: np.ndarray,
+    deadline: float,
+    settings,
+    say,
+    stage: str,
+    pieces: Sequence[T],
+    free_of: Callable[[T], np.ndarray],
+    words: Callable[[T], str],
+    sub_limit_s: float,
+    max_passes: int,
+    should_stop: Callable[[], bool] | None = None,
+) -> tuple[np.ndarray, int]:
+    """Re-solve each piece (its variables `free_of(piece)`, the rest fixed) in turn, for
+    up to `max_passes` passes or until a pass gains nothing; (plan, pieces that improved).
+
+    An improvement is said as `words(piece)` under `stage`."""
+    best = np.asarray(x, dtype=float).copy()
+    objective = float(form.cost @ best)
+    improved = 0
+    for _ in range(max_passes):
+        gained = False
+        for piece in pieces:
+            left = deadline - time.perf_counter()
+            if left < 0.2 or (should_stop is not None and should_stop()):
+                return best, improved
+            free = free_of(piece)
+            if not free.any():
+                continue
+            sub = _sub_mip(form, best, free, min(sub_limit_s, left), settings)
+            if sub.has_solution and sub.objective < objective - 1e-9:
+                best, objective = sub.x, sub.objective
+                improved += 1
+                gained = True
+                say(stage, words(piece), objective, np.nan, np.nan)
+        if not gained:
+            break
+    return best, improved
+
+
 def improve_by_trains(
     form: Formulation,
     x: np.ndarray,
@@ -58,7 +103,7 @@ def improve_by_trains(
     group: int = 4,
     sub_limit_s: float = 5.0,
     max_passes: int = 2,
-    should_stop=None,
+    should_stop: Callable[[], bool] | None = None,
 ) -> tuple[np.ndarray, int]:
     """Re-plan `group` trains at a time (neighbours in departure order), the rest fixed.
 
@@ -69,27 +114,18 @@ def improve_by_trains(
 
     trains = train_order(form)
     say("trains", f"re-planning groups of {group} trains", float(form.cost @ x), np.nan, np.nan)
-    best = np.asarray(x, dtype=float).copy()
-    objective = float(form.cost @ best)
-    improved = 0
     stride = max(1, group // 2)
-    for _ in range(max_passes):
-        gained = False
-        for first in range(0, max(1, len(trains) - group + stride), stride):
-            left = deadline - time.perf_counter()
-            if left < 0.2 or (should_stop is not None and should_stop()):
-                return best, improved
-            legs = [leg for t in trains[first : first + group] for leg in t]
-            sub = _sub_mip(form, best, train_masks(form, legs), min(sub_limit_s, left), settings)
-            if sub.has_solution and sub.objective < objective - 1e-9:
-                best, objective = sub.x, sub.objective
-                improved += 1
-                gained = True
-                names = ", ".join(form.ts.legs[t[0]].train for t in trains[first : first + group])
-                say("trains", f"re-planning {names} improved the plan", objective, np.nan, np.nan)
-        if not gained:
-            break
-    return best, improved
+
+    def free_of(first: int) -> np.ndarray:
+        return train_masks(form, [leg for t in trains[first : first + group] for leg in t])
+
+    def words(first: int) -> str:
+        names = ", ".join(form.ts.legs[t[0]].train for t in trains[first : first + group])
+        return f"re-planning {names} improved the plan"
+
+    firsts = range(0, max(1, len(trains) - group + stride), stride)
+    return _improve(form, x, deadline, settings, say, "trains", firsts, free_of, words,
+                    sub_limit_s, max_passes, should_stop)  # fmt: skip
 
 
 def improve_by_windows(
@@ -110,30 +146,11 @@ def improve_by_windows(
     g = form.ts.scenario.time_step_min
     width = max(2, int(round(window_min / g)))
     stride = max(1, width // 2)
-    best = np.asarray(x, dtype=float).copy()
-    objective = float(form.cost @ best)
-    improved = 0
-    for _ in range(max_passes):
-        gained = False
-        for start in range(0, max(1, n - stride + 1), stride):
-            left = deadline - time.perf_counter()
-            if left < 0.2:
-                return best, improved
-            free = window_masks(form, start, width)
-            if not free.any():
-                continue
-            sub = _sub_mip(form, best, free, min(sub_limit_s, left), settings)
-            if sub.has_solution and sub.objective < objective - 1e-9:
-                best, objective = sub.x, sub.objective
-                improved += 1
-                gained = True
-                say(
-                    "windows",
-                    f"window {start * g:g}-{(start + width) * g:g} min improved the plan",
-                    objective,
-                    np.nan,
-                    np.nan,
-                )
-        if not gained:
-            break
-    return best, improved
+
+    def words(start: int) -> str:
+        return f"window {start * g:g}-{(start + width) * g:g} min improved the plan"
+
+    starts = range(0, max(1, n - stride + 1), stride)
+    return _improve(form, x, deadline, settings, say, "windows", starts,
+                    lambda start: window_masks(form, start, width), words,
+                    sub_limit_s, max_passes)  # fmt: skip
