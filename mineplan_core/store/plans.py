@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import pandas as pd
 from sqlalchemy import select
 from sqlalchemy.orm import Session
@@ -44,25 +46,14 @@ class PlanStore(StoreBase):
         with self._tx(write=True) as s:
             return self._saved_plan(s, actor, self._add_plan(s, result, version_id, name, settings))
 
-    def save_solved(
-        self,
-        result,
-        *,
-        scenario_id: int | None = None,
-        base_version: int | None = None,
-        scenario_name: str | None = None,
-        plan_name: str | None = None,
-        settings: dict | None = None,
-        user: User | None = None,
-    ) -> tuple[ScenarioRef, int]:
+    def save_solved(self, result, **options: Any) -> tuple[ScenarioRef, int]:
         """Save a plan (a `PlanResult`) together with its scenario, in one transaction.
 
-        As `save_solved_tables`, with the result's scenario, tables and summary."""
+        As `save_solved_tables` (whose keyword `options` these are), with the result's
+        scenario, tables and summary."""
         return self.save_solved_tables(
-            result.scenario, result.schedule, result.trains, result.summary,
-            scenario_id=scenario_id, base_version=base_version, scenario_name=scenario_name,
-            plan_name=plan_name, settings=settings, user=user,
-        )  # fmt: skip
+            result.scenario, result.schedule, result.trains, result.summary, **options
+        )
 
     def save_solved_tables(
         self,
@@ -168,15 +159,11 @@ class PlanStore(StoreBase):
     def load_plan(self, plan_id: int) -> SavedPlan:
         """A saved plan with the exact scenario version it was solved from."""
         with self._tx() as s:
-            p = s.get(PlanRow, plan_id)
-            if p is None:
-                raise NotFound(f"plan {plan_id} does not exist (deleted?)")
-            v = s.get(VersionRow, p.version_id)
-            sc = s.get(ScenarioRow, v.scenario_id)
+            p, v, ref = self._with_version(s, PlanRow, "plan", plan_id, "version_id")
             return SavedPlan(
                 id=p.id,
                 name=p.name,
-                ref=ScenarioRef(sc.id, sc.name, v.number, v.id),
+                ref=ref,
                 scenario=parse_scenario(v.data),
                 schedule=table_from_json(p.schedule),
                 trains=table_from_json(p.trains),
@@ -186,6 +173,19 @@ class PlanStore(StoreBase):
                 validation=p.validation,
                 created_at=p.created_at,
             )
+
+    @staticmethod
+    def _with_version(
+        s: Session, model: type, kind: str, row_id: int, version_column: str
+    ) -> tuple[Any, VersionRow, ScenarioRef]:
+        """A plan's or an experiment's row, the scenario version row its `version_column`
+        names, and that version's ref; `NotFound` if the row is gone."""
+        row = s.get(model, row_id)
+        if row is None:
+            raise NotFound(f"{kind} {row_id} does not exist (deleted?)")
+        v = s.get(VersionRow, getattr(row, version_column))
+        sc = s.get(ScenarioRow, v.scenario_id)
+        return row, v, ScenarioRef(sc.id, sc.name, v.number, v.id)
 
     def rename_plan(self, plan_id: int, name: str, *, user: User | None = None) -> None:
         self._rename(PlanRow, "plan", plan_id, name, user)

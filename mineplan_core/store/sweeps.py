@@ -98,11 +98,9 @@ class SweepStore(PlanStore):
     def load_experiment(self, experiment_id: int) -> SavedExperiment:
         """An experiment with its results table (one row per variant, with `plan_id`)."""
         with self._tx() as s:
-            e = s.get(ExperimentRow, experiment_id)
-            if e is None:
-                raise NotFound(f"experiment {experiment_id} does not exist (deleted?)")
-            v = s.get(VersionRow, e.base_version_id)
-            sc = s.get(ScenarioRow, v.scenario_id)
+            e, _, base = self._with_version(
+                s, ExperimentRow, "experiment", experiment_id, "base_version_id"
+            )
             rows = s.scalars(
                 select(VariantRow)
                 .where(VariantRow.experiment_id == experiment_id)
@@ -112,7 +110,7 @@ class SweepStore(PlanStore):
             return SavedExperiment(
                 id=e.id,
                 name=e.name,
-                base=ScenarioRef(sc.id, sc.name, v.number, v.id),
+                base=base,
                 params=e.params,
                 settings=e.settings,
                 results=table,
