@@ -8,6 +8,7 @@ same time are drawn side by side within its row. Possessions are red hatched bar
 from __future__ import annotations
 
 from datetime import datetime
+from typing import Any
 
 import pandas as pd
 import plotly.graph_objects as go
@@ -79,22 +80,24 @@ def gantt_figure(
     return fig
 
 
-def _span(start: pd.Series, end: pd.Series, shift_start: datetime | None) -> tuple[list, list]:
-    """Bar base and length in the x axis' units (ms for a date axis)."""
+def _bars(rows: pd.DataFrame, y: str, shift_start: datetime | None, **style: Any) -> go.Bar:
+    """Horizontal bars on the rows named by column `y`, each from its `start_min` to its
+    `end_min` in the x axis' units (ms for a date axis), hovering their `hovertext`."""
+    start, end = rows["start_min"], rows["end_min"]
     if shift_start is None:
-        return list(start), list(end - start)
-    return [to_x(s, shift_start) for s in start], list((end - start) * 60_000)
+        base, length = list(start), list(end - start)
+    else:
+        base, length = [to_x(s, shift_start) for s in start], list((end - start) * 60_000)
+    return go.Bar(y=rows[y], base=base, x=length, orientation="h", hoverinfo="text", **style)
 
 
 def _possession_bars(scenario: Scenario, shift_start: datetime | None) -> go.Bar:
     """A red hatched bar per possession on its link's row."""
     poss = pd.DataFrame([p.model_dump() for p in scenario.possessions])
-    base, length = _span(poss["start_min"], poss["end_min"], shift_start)
-    return go.Bar(
-        y=poss["link"],
-        base=base,
-        x=length,
-        orientation="h",
+    return _bars(
+        poss,
+        "link",
+        shift_start,
         width=0.9,
         marker=dict(
             color="rgba(178,34,34,0.12)",
@@ -109,7 +112,6 @@ def _possession_bars(scenario: Scenario, shift_start: datetime | None) -> go.Bar
             f"{fmt_time(r.end_min, shift_start)}"
             for r in poss.itertuples()
         ],
-        hoverinfo="text",
     )
 
 
@@ -123,12 +125,10 @@ def _train_bars(
 ) -> go.Bar:
     """One train's occupations: bars in its colour, patterned by activity, each in its
     lane of the resource's row (`width`, `offset`)."""
-    base, length = _span(rows["start_min"], rows["end_min"], shift_start)
-    return go.Bar(
-        y=rows["resource"],
-        base=base,
-        x=length,
-        orientation="h",
+    return _bars(
+        rows,
+        "resource",
+        shift_start,
         width=list(width),
         offset=list(offset),
         marker=dict(
@@ -154,7 +154,6 @@ def _train_bars(
             f" ({r.end_min - r.start_min:g} min)"
             for r in rows.itertuples()
         ],
-        hoverinfo="text",
     )
 
 
