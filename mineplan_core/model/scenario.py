@@ -14,7 +14,7 @@ import unicodedata
 from collections import deque
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeVar
 
 from pydantic import (
     AfterValidator,
@@ -55,6 +55,17 @@ class ScenarioError(ValueError):
     def __init__(self, problems: list[str]):
         self.problems = problems
         super().__init__("; ".join(problems))
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def end_after_start(window: M) -> M:
+    """An after-validator for a window model (a possession, a closure): `end_min` after
+    `start_min`."""
+    if window.end_min <= window.start_min:
+        raise ValueError("end_min must be after start_min")
+    return window
 
 
 class _Frozen(BaseModel):
@@ -107,11 +118,7 @@ class Possession(_Frozen):
     start_min: NonNegative
     end_min: NonNegative
 
-    @model_validator(mode="after")
-    def _ordered(self) -> Possession:
-        if self.end_min <= self.start_min:
-            raise ValueError("end_min must be after start_min")
-        return self
+    _ordered = model_validator(mode="after")(end_after_start)
 
 
 class Weights(_Frozen):

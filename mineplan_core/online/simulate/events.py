@@ -27,7 +27,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ...model.scenario import Scenario
+from ...model.scenario import Scenario, end_after_start
 from .inputs import MAX_MIN, InputFileError, parse_items, read_json_list
 
 #: minutes of a disturbance: finite, at most `MAX_MIN`
@@ -65,11 +65,7 @@ class CloseLink(_Event):
     start_min: float = Minutes
     end_min: float = Minutes
 
-    @model_validator(mode="after")
-    def _ordered(self) -> CloseLink:
-        if self.end_min <= self.start_min:
-            raise ValueError("end_min must be after start_min")
-        return self
+    _ordered = model_validator(mode="after")(end_after_start)
 
 
 class SlowRun(_Event):
