@@ -12,6 +12,7 @@ from mineplan_core.ui.editors import (
 )
 from mineplan_core.ui.tables import clock_ok, fill_shift, minutes_of, to_clock
 
+# the page header of every editing page, parallel by design: each page is its own script
 ss = shell.start()
 present = ss["presentation"]
 shift = state.shift_start(ss)

@@ -28,6 +28,7 @@ from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.settings import settings_form
 from mineplan_core.ui.solving import begin, current_job, plan_figure, scenario_of
 
+# the page header (imports, shell, shift), parallel by design to 1_Network's and 2_Trains'
 ss = shell.start()
 present = ss["presentation"]
 shift = state.shift_start(ss)

@@ -58,6 +58,7 @@ def handle(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     events = load_events(args.disturbances, scenario) if args.disturbances else []
     jobs = load_jobs(args.maintenance, scenario) if args.maintenance else []
+    # one keyword a flag, parallel to `_generate` in ../cli.py: flag names are the CLI contract
     settings = OnlineSettings(
         cycle_min=args.cycle,
         lookahead_min=args.lookahead,
@@ -68,6 +69,7 @@ def handle(args: argparse.Namespace) -> int:
         stability_shift=args.stability_shift,
         stability_route=args.stability_route,
     )
+    # one keyword an input; model_path's HighsOptions(...) shares only the shape of the call
     session = ReplaySession(
         scenario,
         settings,

@@ -209,6 +209,7 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         SolveStatus.FEASIBLE)  # fmt: skip
     if not report.ok:
         status = SolveStatus.INVALID
+    # parallel to the search path's summary above: the same record, filled from a MIP result
     summary = SolveSummary(
         scenario=scenario.name,
         status=status,

@@ -128,6 +128,7 @@ def improve_by_trains(
                     sub_limit_s, max_passes, should_stop)  # fmt: skip
 
 
+# its signature parallels improve_by_trains' by design: improve.py calls both alike
 def improve_by_windows(
     form: Formulation,
     x: np.ndarray,

@@ -115,6 +115,7 @@ class PlanRow(Base):
     created_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
 
 
+# parallel to PlanRow by design: each table spells out its own columns (the schema)
 class ExperimentRow(Base):
     """A what-if experiment: the base version, the varied parameters and run settings."""
 

@@ -97,6 +97,7 @@ class PeopleStore(StoreBase):
 
     # ---- publications ------------------------------------------------------------
 
+    # the store's half of online.publish.authority.publish_authorities, hence the like signature
     def publish_authorities(
         self,
         *,

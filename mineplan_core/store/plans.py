@@ -55,6 +55,7 @@ class PlanStore(StoreBase):
             result.scenario, result.schedule, result.trains, result.summary, **options
         )
 
+    # keyword options each None for "the default": run_sweep's share the shape, not the meaning
     def save_solved_tables(
         self,
         scenario: Scenario,

@@ -52,6 +52,7 @@ class Hold(_Event):
     minutes: float = Minutes
 
 
+# the event models are parallel by design: each spells out its fields (the file format)
 class SlowLoading(_Event):
     type: Literal["slow_loading"] = "slow_loading"
     node: str
