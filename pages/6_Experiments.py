@@ -139,11 +139,10 @@ def library() -> None:
         manage(
             ss,
             "s",
-            {s.id: s for s in scenarios},
+            scenarios,
             label="Scenario",
             describe=lambda s: f"{s.name} · v{s.version} · {s.n_plans} plans",
-            name=lambda s: s.name,
-            what=lambda s: (
+                what=lambda s: (
                 f"scenario '{s.name}' with its {plural(s.version, 'version')} and "
                 f"{plural(s.n_plans, 'plan')}"
             ),
@@ -177,10 +176,9 @@ def plans_section() -> None:
     chosen = manage(
         ss,
         "p",
-        {p.id: p for p in plans},
+        plans,
         label="Saved plan",
         describe=lambda p: f"{p.name} · {p.scenario.name} v{p.scenario.version} · {p.status}",
-        name=lambda p: p.name,
         what=lambda p: f"plan '{p.name}'",
         on_rename=store.rename_plan,
         on_delete=store.delete_plan,
@@ -195,13 +193,13 @@ def saved_experiments() -> None:
     if not exps:
         st.caption("No saved experiments yet.")
         return
+    # each call of `manage` is one kind of saved thing: its words and actions differ
     manage(
         ss,
         "e",
-        {e.id: e for e in exps},
+        exps,
         label="Experiment",
         describe=lambda e: f"{e.name} · {e.n_variants} variants · {e.created_at:%Y-%m-%d %H:%M}",
-        name=lambda e: e.name,
         what=lambda e: f"experiment '{e.name}' with the plans of its {e.n_variants} variants",
         on_rename=store.rename_experiment,
         on_delete=store.delete_experiment,

@@ -9,9 +9,9 @@ save makes that scenario's next version.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, MutableMapping
+from collections.abc import Callable, Mapping, MutableMapping, Sequence
 from dataclasses import asdict
-from typing import TypeVar
+from typing import Protocol, TypeVar
 
 import streamlit as st
 
@@ -21,7 +21,15 @@ from ..store.records import ScenarioRef
 from . import state
 from .auth import can
 
-T = TypeVar("T")
+
+class Named(Protocol):
+    """What `manage` lists: a saved scenario's, plan's or experiment's info."""
+
+    id: int
+    name: str
+
+
+T = TypeVar("T", bound=Named)
 
 
 def confirm_delete(ss: MutableMapping, key: str, what: str, action: Callable[[], object]) -> None:
@@ -61,26 +69,27 @@ def rename(key: str, current: str, action: Callable[[str], object]) -> None:
 def manage(
     ss: MutableMapping,
     kind: str,
-    items: Mapping[int, T],
+    listed: Sequence[T],
     *,
     label: str,
     describe: Callable[[T], str],
-    name: Callable[[T], str],
     what: Callable[[T], str],
     on_rename: Callable[[int, str], object],
     on_delete: Callable[[int], object],
     open_icon: str | None = None,
     on_open: Callable[[int], object] | None = None,
 ) -> int:
-    """Choose one of `items` (id -> info), optionally Open it, rename it, delete it; its id.
+    """Choose one of the `listed` infos (each with its `id` and `name`), optionally Open
+    it, rename it, delete it; its id.
 
     `kind` ("s", "p", "e") tells the widgets of one item from another's; `what` says
     what a delete removes, in the question it asks."""
+    items = {i.id: i for i in listed}
     chosen = st.selectbox(label, list(items), format_func=lambda i: describe(items[i]))
     info = items[chosen]
     if on_open is not None and st.button("Open", key=f"open_{kind}{chosen}", icon=open_icon):
         on_open(chosen)
-    rename(f"{kind}{chosen}", name(info), lambda n: on_rename(chosen, n))
+    rename(f"{kind}{chosen}", info.name, lambda n: on_rename(chosen, n))
     confirm_delete(ss, f"{kind}{chosen}", what(info), lambda: on_delete(chosen))
     return chosen
 

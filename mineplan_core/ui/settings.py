@@ -23,6 +23,17 @@ METHODS = {
     "lp_guided": "LP-guided — MIP over the LP's support",
     "heuristic": "heuristic only (fastest)",
 }
+#: the first boxes of the form: label, step, model and field, scale shown, help
+NUMBERS = (
+    ("Time step (min)", 0.5, Scenario, "time_step_min", 1.0,
+     "Plans move in whole steps: smaller is finer and slower."),
+    ("Horizon (min)", 5.0, Scenario, "horizon_min", 1.0,
+     "How far ahead to plan, from the shift start."),
+    ("Time limit (s)", 5.0, SolverSettings, "time_limit_s", 1.0,
+     "The best plan found by then is shown."),
+    ("Gap (%)", 0.5, SolverSettings, "mip_rel_gap", 100,
+     "Stop when the plan is provably within this of the best possible."),
+)  # fmt: skip
 #: each objective weight's label, in the order of the expander's columns
 WEIGHTS = {
     "gamma": "γ running/loading per min",
@@ -52,38 +63,16 @@ def settings_form(ss: MutableMapping, blocked: bool) -> bool:
     methods = choices(SolverSettings, "method")
     with st.form(f"settings_{v}", border=True, enter_to_submit=False):
         c = st.columns([1, 1, 1, 1, 1.3, 2.2])
-        step = c[0].number_input(
-            "Time step (min)",
-            step=0.5,
-            **number_field(
-                Scenario, "time_step_min", meta.get("time_step_min"),
-                help="Plans move in whole steps: smaller is finer and slower.",
-            ),
-        )  # fmt: skip
-        horizon = c[1].number_input(
-            "Horizon (min)",
-            step=5.0,
-            **number_field(
-                Scenario, "horizon_min", meta.get("horizon_min"),
-                help="How far ahead to plan, from the shift start.",
-            ),
-        )  # fmt: skip
-        limit = c[2].number_input(
-            "Time limit (s)",
-            step=5.0,
-            **number_field(
-                SolverSettings, "time_limit_s", solver["time_limit_s"],
-                help="The best plan found by then is shown.",
-            ),
-        )  # fmt: skip
-        gap = c[3].number_input(
-            "Gap (%)",
-            step=0.5,
-            **number_field(
-                SolverSettings, "mip_rel_gap", solver["mip_rel_gap"], scale=100,
-                help="Stop when the plan is provably within this of the best possible.",
-            ),
-        )  # fmt: skip
+        current = {**solver, "time_step_min": meta.get("time_step_min"),
+                   "horizon_min": meta.get("horizon_min")}  # fmt: skip
+        step, horizon, limit, gap = (
+            col.number_input(
+                label,
+                step=inc,
+                **number_field(model, key, current[key], scale=scale, help=words),
+            )
+            for col, (label, inc, model, key, scale, words) in zip(c, NUMBERS, strict=False)
+        )
         name = c[4].selectbox(
             "Solver",
             names,
