@@ -66,25 +66,35 @@ def grid(page: Page, index: int = 0) -> Locator:
     return page.locator('[data-testid="stDataFrame"]').nth(index)
 
 
-def edit_cell(page: Page, editor: Locator, row: int, col: int, text: str) -> None:
+def edit_cell(
+    page: Page, editor: Locator, row: int, col: int, text: str, was: str | None = None
+) -> None:
     """Type `text` into cell (row, col) of a data editor (0-based, no index column).
 
     The grid is a canvas: click its first cell, move with the arrow keys, type (which
-    opens the cell editor on the typed text) and press Enter to commit.
+    opens the cell editor on the typed text) and press Enter to commit. `was`: the
+    cell's value before; under load an arrow key can be lost before the grid has the
+    focus, so the cell editor's starting value is checked and the moves made again.
     """
-    editor.scroll_into_view_if_needed()
-    box = editor.bounding_box()
-    assert box is not None, "data editor not laid out"
-    header, row_h = 35, 35  # Streamlit's default header and row heights
-    marker = 34  # the row-selection column of an editor with addable rows
-    page.mouse.click(box["x"] + marker + 12, box["y"] + header + row_h / 2)
-    for _ in range(col):
-        page.keyboard.press("ArrowRight")
-    for _ in range(row):
-        page.keyboard.press("ArrowDown")
-    page.keyboard.press("Enter")  # open the cell editor
-    overlay = page.locator("[id^='gdg-overlay'] input, [id^='gdg-overlay'] textarea")
-    expect(overlay.first).to_be_visible(timeout=10_000)
+    for attempt in range(3):
+        editor.scroll_into_view_if_needed()
+        box = editor.bounding_box()
+        assert box is not None, "data editor not laid out"
+        header, row_h = 35, 35  # Streamlit's default header and row heights
+        marker = 34  # the row-selection column of an editor with addable rows
+        page.mouse.click(box["x"] + marker + 12, box["y"] + header + row_h / 2)
+        page.wait_for_timeout(200)  # the grid takes the focus
+        for _ in range(col):
+            page.keyboard.press("ArrowRight")
+        for _ in range(row):
+            page.keyboard.press("ArrowDown")
+        page.keyboard.press("Enter")  # open the cell editor
+        overlay = page.locator("[id^='gdg-overlay'] input, [id^='gdg-overlay'] textarea")
+        expect(overlay.first).to_be_visible(timeout=10_000)
+        if was is None or overlay.first.input_value() == was or attempt == 2:
+            break
+        page.keyboard.press("Escape")  # another cell: leave it as it was, move again
+        expect(overlay).to_have_count(0)
     page.keyboard.press("Control+A")
     page.keyboard.type(text, delay=30)
     expect(overlay.first).to_have_value(text)

@@ -63,10 +63,10 @@ def test_a_bad_cell_is_named_and_fixing_it_clears_the_message(page):
     """A run time of 0 in the grid: an error naming row and column, no traceback; a
     valid value makes it go away."""
     go(page, "Network")
-    edit_cell(page, grid(page, LINKS), 1, 5, "0")  # B-G, run (min)
+    edit_cell(page, grid(page, LINKS), 1, 5, "0", was="10")  # B-G, run (min)
     message = page.get_by_text("Links row 2 (B-G), run (min): Input should be greater than 0")
     expect(message).to_be_visible()
     expect(page.locator('[data-testid="stException"]')).to_have_count(0)
-    edit_cell(page, grid(page, LINKS), 1, 5, "12")
+    edit_cell(page, grid(page, LINKS), 1, 5, "12", was="0")
     expect(message).to_have_count(0)
     expect(page.get_by_text("12/10 min · ×2")).to_be_visible()  # the map: there and back

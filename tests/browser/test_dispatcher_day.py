@@ -99,7 +99,7 @@ def test_text_in_a_number_cell_is_named_and_the_old_value_kept(page):
     keeps '×2', and Plan does not solve until it is fixed (it says why)."""
     load_bundled(page, "Paper case 4")
     go(page, "Network")
-    edit_cell(page, grid(page, 1), 1, 4, "abc")  # B-G, capacity
+    edit_cell(page, grid(page, 1), 1, 4, "abc", was="2")  # B-G, capacity
     expect(page.get_by_text(re.compile(r"Links row 2 \(B-G\), capacity: .+"))).to_be_visible()
     expect(page.get_by_text("10 min · ×2")).to_be_visible()  # the map: last valid version
     assert "1 problem in your edits" in sidebar_text(page)
@@ -111,7 +111,7 @@ def test_text_in_a_number_cell_is_named_and_the_old_value_kept(page):
     expect(page.get_by_text("Not solved: the scenario has problems.")).to_be_visible()
     expect(page.get_by_text("No plan yet")).to_be_visible()
     go(page, "Network")
-    edit_cell(page, grid(page, 1), 1, 4, "3")
+    edit_cell(page, grid(page, 1), 1, 4, "3", was="abc")
     expect(page.get_by_text("10 min · ×3")).to_be_visible()
     assert "problem" not in sidebar_text(page)
 
