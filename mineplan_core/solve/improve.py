@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,6 +36,13 @@ LP_ZERO = 1e-6
 LARGE_MODEL = 60_000
 #: weights of the LP guidance tried (minutes of cost per unit of LP value)
 GUIDE_WEIGHTS = (5.0, 20.0, 100.0)
+#: shares of the time left that a stage may take before the next one starts. Measured
+#: in bench/run.py: beside the LP the train groups help only until the LP arrives
+#: (they stop then, or at this share); on large models the train groups and the time
+#: windows find what the full MIP cannot in a minute, so they get most of it
+BESIDE_LP_SHARE = 0.4
+TRAIN_GROUPS_SHARE = 0.3
+TIME_WINDOWS_SHARE = 0.6
 
 
 def _lp(form: Formulation, limit: float, threads: int) -> SolveResult:
@@ -69,78 +77,130 @@ class _Best:
         return SolveResult(status, self.x, self.objective, self.bound, gap, 0.0)
 
 
+@dataclass
+class _Run:
+    """What every stage reads and adds to: the model, the incumbent (only better plans
+    replace it), the LP once solved, the deadline and the time spent per phase."""
+
+    form: Formulation
+    best: _Best
+    settings: object  # SolveParams or SolverSettings: mip_rel_gap, parallel, threads, seed
+    say: object
+    deadline: float
+    timings: dict = field(default_factory=lambda: {"lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0})
+    lp: SolveResult | None = None
+
+    def left(self) -> float:
+        return self.deadline - time.perf_counter()
+
+    def until(self, share: float) -> float:
+        """The moment `share` of the time left from now has passed."""
+        return time.perf_counter() + share * self.left()
+
+    def open(self, margin: float = 0.05) -> bool:
+        """More than `margin` s left and the gap above its target."""
+        return self.left() > margin and self.best.gap() > self.settings.mip_rel_gap
+
+    @property
+    def reduced_costs(self) -> np.ndarray:
+        rc = None if self.lp is None else self.lp.reduced_costs
+        return rc if rc is not None else np.zeros(self.form.n_vars)
+
+    def spent(self, res: SolveResult) -> None:
+        self.timings["handoff_s"] += res.handoff_s
+        self.timings["solve_s"] += res.solve_s
+
+
 def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, full_mip=True):
-    """Improve warm start `x0` until `deadline`; returns (result, method, timings)."""
-    timings = {"lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
-    target = settings.mip_rel_gap
+    """Improve warm start `x0` until `deadline`; returns (result, method, timings).
+
+    The stages, in order; each starts from the best plan so far and only offers
+    better ones: the LP (train groups beside it), LP-guided prioritised planning,
+    on large models train groups and time windows, then the full MIP (method auto)
+    or the MIP over the LP's support (lp_guided).
+    """
     best = _Best(form, x0, say)
     best.bound = uncoupled_bound(form)
-
-    def left() -> float:
-        return deadline - time.perf_counter()
-
-    def done() -> tuple[SolveResult, str, dict]:
-        return best.result(target, timed_out=left() <= 0.05), best.method, timings
-
-    if left() <= 0.05:
-        return done()
-    say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
-    large = form.n_vars > LARGE_MODEL
-    if settings.parallel:
-        with ThreadPoolExecutor(max_workers=1) as pool:
-            job = pool.submit(_lp, form, left(), 1)
-            stop = time.perf_counter() + 0.4 * left()
-            x, k = improve_by_trains(form, best.x, stop, settings, say, should_stop=job.done)
-            best.offer(x, f"train groups ({k} improved)")
-            lp = job.result()
-    else:
-        lp = _lp(form, left(), settings.threads)
-    timings["lp_s"] = lp.solve_s
-    timings["handoff_s"] += lp.handoff_s
-    bound = max(best.bound, lp.bound if lp.status == "optimal" else -np.inf)
-    best.bound = bound
-    say("lp", "LP bound found", best.objective, bound, best.gap())
-    if lp.x is None:
-        return done()
-    for weight in GUIDE_WEIGHTS:
-        guided = lp_guided_greedy(form, lp.x, weight)
-        best.offer(guided, f"LP-guided prioritised planning (w={weight:g})")
-    if best.gap() <= target or left() <= 0.05:
-        return done()
-    rc = lp.reduced_costs if lp.reduced_costs is not None else np.zeros(form.n_vars)
-    if large and best.gap() > target and left() > 0.2:
+    run = _Run(form, best, settings, say, deadline)
+    stages = [lp_relaxation, lp_guided_orders]
+    if form.n_vars > LARGE_MODEL:
         # measured (bench/run.py): on large models the full MIP finds nothing in a
         # minute, so the neighbourhoods do the work; on smaller ones they only delay it
-        x, k = improve_by_trains(form, best.x, time.perf_counter() + 0.3 * left(), settings, say)
-        best.offer(x, f"train groups ({k} improved)")
-        stop = time.perf_counter() + 0.6 * left()
-        x, k = improve_by_windows(form, best.x, stop, settings, say)
-        best.offer(x, f"time windows ({k} improved)")
-    if not full_mip and best.gap() > target and left() > 0.2:
-        _lp_support_mip(form, best, lp.x, rc, left(), settings, say, timings)
-    if full_mip and best.gap() > target and left() > 0.5:
-        _full_mip(form, best, rc, bound, left(), settings, say, timings)
-    return done()
+        stages += [train_groups, time_windows]
+    stages.append(full_model_mip if full_mip else lp_support_mip)
+    for stage in stages:
+        if run.left() <= 0.05 or (run.lp is not None and run.lp.x is None):
+            break
+        stage(run)
+    timed_out = run.left() <= 0.05
+    return best.result(settings.mip_rel_gap, timed_out), best.method, run.timings
 
 
-def _lp_support_mip(form, best: _Best, x_lp, rc, limit, settings, say, timings) -> None:
+def lp_relaxation(run: _Run) -> None:
+    """The LP relaxation for an honest bound; with a second core, train groups are
+    re-planned beside it until it arrives (highspy releases the interpreter)."""
+    form, best, settings = run.form, run.best, run.settings
+    run.say("lp", "solving the LP relaxation for a bound", best.objective, np.nan, np.nan)
+    if settings.parallel:
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            job = pool.submit(_lp, form, run.left(), 1)
+            stop = run.until(BESIDE_LP_SHARE)
+            x, k = improve_by_trains(form, best.x, stop, settings, run.say, should_stop=job.done)
+            best.offer(x, f"train groups ({k} improved)")
+            run.lp = job.result()
+    else:
+        run.lp = _lp(form, run.left(), settings.threads)
+    run.timings["lp_s"] = run.lp.solve_s
+    run.timings["handoff_s"] += run.lp.handoff_s
+    best.bound = max(best.bound, run.lp.bound if run.lp.status == "optimal" else -np.inf)
+    run.say("lp", "LP bound found", best.objective, best.bound, best.gap())
+
+
+def lp_guided_orders(run: _Run) -> None:
+    """Prioritised planning guided by the LP's values, at a few weights."""
+    if not run.open(0.0):
+        return
+    for weight in GUIDE_WEIGHTS:
+        guided = lp_guided_greedy(run.form, run.lp.x, weight)
+        run.best.offer(guided, f"LP-guided prioritised planning (w={weight:g})")
+
+
+def train_groups(run: _Run) -> None:
+    """Small groups of trains re-planned together (`windows.improve_by_trains`)."""
+    if run.open(0.2):
+        stop = run.until(TRAIN_GROUPS_SHARE)
+        x, k = improve_by_trains(run.form, run.best.x, stop, run.settings, run.say)
+        run.best.offer(x, f"train groups ({k} improved)")
+
+
+def time_windows(run: _Run) -> None:
+    """The shift re-planned window by window (`windows.improve_by_windows`)."""
+    if run.open(0.2):
+        stop = run.until(TIME_WINDOWS_SHARE)
+        x, k = improve_by_windows(run.form, run.best.x, stop, run.settings, run.say)
+        run.best.offer(x, f"time windows ({k} improved)")
+
+
+def lp_support_mip(run: _Run) -> None:
     """LP-guided improvement: a MIP over the LP's support, the plan and the
     lowest-reduced-cost arcs; everything else fixed at 0 (never worse: the plan
     stays feasible in it)."""
-    fix_zero = _neighbourhood(form, x_lp, rc, best.x)
-    say(
+    if not run.open(0.2):
+        return
+    form, best, settings = run.form, run.best, run.settings
+    fix_zero = _neighbourhood(form, run.lp.x, run.reduced_costs, best.x)
+    run.say(
         "mip", f"LP-guided MIP on {int((~fix_zero).sum())} arcs", best.objective, best.bound, np.nan
     )
     opts = HighsOptions(
-        time_limit_s=limit,
+        time_limit_s=run.left(),
         mip_rel_gap=settings.mip_rel_gap,
         threads=settings.threads,
         seed=settings.seed,
         extra={"presolve": "off"},  # see windows.py
     )
     sub = solve_mip(form, opts, warm_start=best.x, fix_zero=fix_zero)
-    timings["handoff_s"] += sub.handoff_s
-    timings["solve_s"] += sub.solve_s
+    run.spent(sub)
     if sub.has_solution:
         best.offer(sub.x, "lp_guided (MIP over the LP's support)")
 
@@ -154,10 +214,17 @@ PORTFOLIO = (
 )
 
 
-def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> None:
-    exact = (rc > best.objective - bound + 1e-6) & (best.x < 0.5)
+def full_model_mip(run: _Run) -> None:
+    """The full MIP from the best plan with reduced-cost fixing (an arc whose reduced
+    cost exceeds incumbent - bound cannot be in a better plan); a portfolio of two
+    HiGHS settings raced on the two cores."""
+    if not run.open(0.5):
+        return
+    form, best, settings = run.form, run.best, run.settings
+    bound = best.bound
+    exact = (run.reduced_costs > best.objective - bound + 1e-6) & (best.x < 0.5)
     exact[form.n_x :] = False
-    say(
+    run.say(
         "mip",
         f"full MIP from the best plan ({int(exact.sum())} arcs fixed by reduced cost)",
         best.objective,
@@ -174,17 +241,16 @@ def _full_mip(form, best: _Best, rc, bound, limit, settings, say, timings) -> No
         for v in portfolio
     ]
     opts = HighsOptions(
-        time_limit_s=limit, mip_rel_gap=settings.mip_rel_gap, threads=settings.threads
+        time_limit_s=run.left(), mip_rel_gap=settings.mip_rel_gap, threads=settings.threads
     )
     full = race_highs(
         form,
         runs,
         opts,
         fix_zero=exact,
-        on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, max(b, bound), g),
+        on_progress=lambda p, o, b, g: run.say(p, "MIP incumbent improved", o, max(b, bound), g),
     )
-    timings["handoff_s"] += full.handoff_s
-    timings["solve_s"] += full.solve_s
+    run.spent(full)
     if full.has_solution:
         best.offer(full.x, "mip (HiGHS portfolio: from scratch and from the best plan)")
     if np.isfinite(full.bound):
