@@ -31,7 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--freeze", type=NON_NEGATIVE, default=None,
                    help="minutes committed (one cycle)")  # fmt: skip
     p.add_argument("--budget", type=SECONDS, default=None,
-                   help="seconds per solve (10%% of cycle)")  # fmt: skip
+                   help="seconds per cycle, all of it (10%% of the cycle)")  # fmt: skip
     p.add_argument("--gap", type=NON_NEGATIVE, default=0.01, help="relative MIP gap target")
     p.add_argument("--no-warm-start", action="store_true", help="plan each cycle from scratch")
     p.add_argument("--stability-shift", type=NON_NEGATIVE, default=0.25,

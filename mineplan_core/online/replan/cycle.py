@@ -46,7 +46,7 @@ class OnlineSettings:
     cycle_min: float = 5.0
     lookahead_min: float = 120.0
     freeze_min: float | None = None  # committed ahead at each cycle; None: one cycle
-    budget_s: float | None = None  # per solve; None: 10 % of the cycle
+    budget_s: float | None = None  # per cycle, all of it; None: 10 % of the cycle
     mip_gap: float = 0.01
     method: str = "auto"
     warm_start: bool = True
@@ -168,9 +168,12 @@ def plan_cycle(
     def solve(active_pins: list) -> PlanResult:
         if not model.scenario.trains:  # nothing to plan
             return _nothing_to_plan(model)
+        # the budget is the whole cycle's: what is left after building the model, less
+        # a reserve for extracting, validating and publishing the plan
+        reserve = min(1.0, 0.1 * budget)
         return plan_scenario(
             model.scenario,
-            time_limit_s=max(0.2, budget - (time.perf_counter() - t0)),
+            time_limit_s=max(0.2, budget - reserve - (time.perf_counter() - t0)),
             band_min=settings.band_min,
             adjust=cycle_adjustment(model, active_pins, refs, weights, until, notes),
             warm_start=warm,
