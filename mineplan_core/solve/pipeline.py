@@ -139,6 +139,7 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         x = None if arcs is None else np.concatenate([arcs, np.zeros(form.n_vars - form.n_x)])
     timed_out = time.perf_counter() >= deadline - 0.05 and not ctx.stop.is_set()
     status = _status(report, inc.proven(params.mip_rel_gap), timed_out)
+    unpruned = unpruned_count(exp.net, exp.legs, exp.n_steps)
     summary = SolveSummary(
         scenario=scenario.name,
         status=status,
@@ -147,12 +148,9 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         bound=float(inc.bound),
         gap=float(inc.gap),
         bound_kind=inc.bound_kind,
-        n_vars=int(form.n_vars) if form is not None else 0,
-        n_constraints=int(form.n_rows) if form is not None else 0,
-        n_nonzeros=int(form.nnz) if form is not None else 0,
-        n_vars_unpruned=unpruned_count(exp.net, exp.legs, exp.n_steps),
-        vars_removed_by_pruning=unpruned_count(exp.net, exp.legs, exp.n_steps)
-        - (int(form.n_x) if form is not None else 0),
+        **_sizes(form),
+        n_vars_unpruned=unpruned,
+        vars_removed_by_pruning=unpruned - (int(form.n_x) if form is not None else 0),
         delay_band_min=None,
         trust_region_min=params.trust_region_min,
         **_counts(plan),
@@ -218,9 +216,7 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         bound=float(result.bound),
         gap=float(relative_gap(result.objective, result.bound)),
         bound_kind=bound_kind,
-        n_vars=int(form.n_vars),
-        n_constraints=int(form.n_rows),
-        n_nonzeros=int(form.nnz),
+        **_sizes(form),
         n_vars_unpruned=int(ts.n_unpruned),
         vars_removed_by_pruning=int(ts.n_unpruned - form.n_x),
         delay_band_min=None if ts.band_steps is None else ts.band_steps * scenario.time_step_min,
@@ -251,6 +247,14 @@ def _status(report: ValidationReport, proven: bool, timed_out: bool) -> SolveSta
 def _rejected(method: str, objective: float, report: ValidationReport) -> dict:
     return {"method": method, "objective": float(objective),
             "violations": report.to_dict()["violations"]}  # fmt: skip
+
+
+def _sizes(form) -> dict:
+    """The model's size for the summary (all 0 when no model was built)."""
+    if form is None:
+        return {"n_vars": 0, "n_constraints": 0, "n_nonzeros": 0}
+    return {"n_vars": int(form.n_vars), "n_constraints": int(form.n_rows),
+            "n_nonzeros": int(form.nnz)}  # fmt: skip
 
 
 def _counts(plan: Plan) -> dict:

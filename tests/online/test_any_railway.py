@@ -58,7 +58,7 @@ def test_every_bundled_scenario_replays_clean(path, cycle, lookahead, events):
     """Each scenario in data/, undisturbed with the default cycle and with seeded random
     disturbances at short and long cycles: clean plans, clean executed shift."""
     online = OnlineSettings(cycle_min=cycle, lookahead_min=lookahead, budget_s=1)
-    replay_clean(load_scenario(path), events, 3, online)
+    assert replay_clean(load_scenario(path), events, 3, online).done  # checked to the end
 
 
 @pytest.mark.parametrize(
@@ -73,7 +73,7 @@ def test_every_bundled_scenario_replays_clean(path, cycle, lookahead, events):
 def test_generated_shifts_replay_clean(gen, cycle, freeze):
     """Generated shifts with seeded random disturbances replay clean."""
     online = OnlineSettings(cycle_min=cycle, lookahead_min=45, freeze_min=freeze, budget_s=1)
-    replay_clean(generate_scenario(**gen), RANDOM, 5, online)
+    assert replay_clean(generate_scenario(**gen), RANDOM, 5, online).done  # to the end
 
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
@@ -86,7 +86,7 @@ def test_cases_found_by_search_replay_clean(path):
     else:
         scenario = parse_scenario(case["scenario"])
     online = OnlineSettings(budget_s=1, **case["settings"])
-    replay_clean(scenario, case["events"], case["seed"], online)
+    assert replay_clean(scenario, case["events"], case["seed"], online).done  # to the end
 
 
 def test_no_case_file_is_lost():

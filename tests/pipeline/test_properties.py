@@ -201,7 +201,8 @@ def test_replay_with_random_disturbances_executes_a_clean_shift(draw):
         freeze_min=draw.draw(st.sampled_from([None, 0.0, 2 * step])),
         budget_s=0.5,
     )
-    replay_clean(parse_scenario(data), events, draw.draw(st.integers(0, 9)), online)
+    session = replay_clean(parse_scenario(data), events, draw.draw(st.integers(0, 9)), online)
+    assert session.done  # validated cycle by cycle (replay_clean) to the shift's end
 
 
 @pytest.mark.parametrize("name", ["siding_beside_main", "siding_capacity2_opposing"])
