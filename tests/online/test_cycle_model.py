@@ -6,6 +6,9 @@ tests/data/single_track_opposing.json: 5-min steps, A-B 10 min (2 steps), shift 
 
 from __future__ import annotations
 
+import pytest
+
+from mineplan_core.model.scenario import parse_scenario
 from mineplan_core.online.replan.cycle_model import build_cycle_model
 from mineplan_core.online.state import Action, Move, RailwayState, TrainState
 from tests.helpers import tiny
@@ -65,3 +68,47 @@ def test_the_cycle_clock_starts_one_step_back_and_ends_with_the_shift():
     assert [(p.link, p.start_min, p.end_min) for p in model.scenario.possessions] == [
         ("A-B", 10.0, 20.0)
     ]
+
+
+#: A -J- B, 5-min steps, both links 10 min (2 steps); T1 runs A -> B
+JUNCTION_LINE = {
+    "name": "a line through a junction",
+    "time_step_min": 5,
+    "horizon_min": 60,
+    "nodes": [
+        {"id": "A", "kind": "station", "tracks": 1, "km": 0},
+        {"id": "J", "kind": "junction", "km": 1},
+        {"id": "B", "kind": "station", "tracks": 1, "km": 2},
+    ],
+    "links": [
+        {"id": "A-J", "from": "A", "to": "J", "run_min": 10},
+        {"id": "J-B", "from": "J", "to": "B", "run_min": 10},
+    ],
+    "trains": [{"id": "T1", "depart_node": "A", "depart_min": 0, "stops": ["B"]}],
+}
+
+
+@pytest.mark.parametrize(
+    ("closures", "twin"),
+    [([], [(1, 3), (3, 5)]), ([("J-B", 15.0, 25.0)], [(3, 5), (5, 7)])],
+    ids=["open-line", "closed-ahead-of-the-real-train"],
+)
+def test_a_slowed_hop_is_forced_as_a_twin_clear_of_the_closures(closures, twin):
+    """T1's booked hop leaves A at step 1 and is slowed on A-J (steps 1..5, not 2
+    steps), then J-B 5..7. The model forces a twin at nominal times: from the hop's
+    start when the line is open; when J-B is closed 15-25 min (steps 3..5, where that
+    twin would be, but before the real train gets there) the twin leaves two steps
+    later and runs within the real hop's time, so it stays clear of the closure."""
+    shift = parse_scenario(JUNCTION_LINE)
+    hop = Action("hop", 1, "A", [Move("run", "A-J", "A", "J", 1, 5),
+                                 Move("run", "J-B", "J", "B", 5, 7)])  # fmt: skip
+    booked = TrainState("T1", "pending", "A", None, 0, 1, booked=[hop])
+    model = build_cycle_model(shift, RailwayState(1, {"T1": booked}, closures), 10)
+    e = model.entries["T1"]
+    assert model.origin == 0 and e.kind == "pending"
+    assert [(m.resource, m.start, m.end) for _, m in e.forced] == [
+        ("A-J", *twin[0]), ("J-B", *twin[1])
+    ]
+    assert e.start == twin[0][0]
+    assert e.ready == 7  # standing at B until the real train arrives
+    assert [m for a in e.reserved for m in a.moves] == hop.moves  # what it really holds

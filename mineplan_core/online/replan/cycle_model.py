@@ -146,11 +146,12 @@ def _slots(shift: Scenario, state: RailwayState) -> tuple[int, dict[str, int]]:
     return back, start_of
 
 
-def _nominal(s: Scenario, a: Action) -> list[tuple[int, Move]]:
-    """A slowed hop's twin the model can run: the same links from the same start at
-    their nominal times. It arrives early; the train is then kept standing there
-    until it really arrives (`ready`), and what the hop really holds is reserved."""
-    out, t = [], a.start
+def _nominal(s: Scenario, a: Action, start: int) -> list[tuple[int, Move]]:
+    """A slowed hop's twin the model can run: the same links, at their nominal times,
+    from `start` (not before the hop's). It arrives early; the train is then kept
+    standing there until it really arrives (`ready`), and what the hop really holds
+    is reserved."""
+    out, t = [], start
     for m in a.moves:
         if s.link(m.resource).kind == "siding":
             need = m.end - m.start  # a siding is left when planned (waiting inside)
@@ -159,6 +160,32 @@ def _nominal(s: Scenario, a: Action) -> list[tuple[int, Move]]:
         out.append((a.leg, Move(m.activity, m.resource, m.from_node, m.to_node, t, t + need)))
         t += need
     return out
+
+
+def _clear(twin: list[tuple[int, Move]], closed: list, g: float, end: int) -> bool:
+    """Does no move of the twin, as far as the plan reaches, meet a closure of its link?"""
+    return not any(
+        m.resource == link and m.start * g < b and min(m.end, end) * g > a
+        for _, m in twin
+        if m.start < end
+        for link, a, b in closed
+    )
+
+
+def _twin(s: Scenario, a: Action, closed: list, end: int) -> list[tuple[int, Move]]:
+    """The slowed hop's twin: from the hop's start if that is clear of the closures;
+    else from the first later start that is (the twin then stands at the hop's origin
+    first, as the real train is slower on the way). A twin from the hop's start runs
+    ahead of the real train, and can reach a link inside a closure the real train,
+    later, avoids; one within the hop's real time need not."""
+    g = s.time_step_min
+    twin = _nominal(s, a, a.start)
+    slack = a.end - twin[-1][1].end  # how much later the real hop arrives
+    for start in range(a.start, a.start + slack + 1):
+        candidate = _nominal(s, a, start)
+        if _clear(candidate, closed, g, end):
+            return candidate
+    return twin
 
 
 def _within(forced: list[tuple[int, Move]], end: int) -> tuple[list[tuple[int, Move]], int]:
@@ -178,9 +205,16 @@ def _within(forced: list[tuple[int, Move]], end: int) -> tuple[list[tuple[int, M
 
 
 def _entry(
-    shift: Scenario, ts: TrainState, now: int, origin: int, load_at: dict, plan_end: int
+    shift: Scenario,
+    ts: TrainState,
+    now: int,
+    origin: int,
+    load_at: dict,
+    plan_end: int,
+    closed: list[tuple[str, float, float]],
 ) -> Entry | None:
-    """How one train still running appears in the cycle ending at step `plan_end`."""
+    """How one train still running appears in the cycle ending at step `plan_end`
+    (`closed`: the links closed, (link, start, end) in shift minutes)."""
     spec = next(t for t in shift.trains if t.id == ts.train)
     g = shift.time_step_min
     booked = list(ts.booked)
@@ -221,7 +255,7 @@ def _entry(
         if mappable(shift, a):
             forced += [(a.leg, m) for m in a.moves]
         else:  # a hop booked slower than the model runs (a slow run), not yet started
-            forced += _nominal(shift, a)
+            forced += _twin(shift, a, closed, plan_end)
             slowed.append(a)
     forced, later = _within(forced, plan_end)
     # a loading longer than the model's (slow): nobody else loads in the extra time
@@ -297,11 +331,13 @@ def build_cycle_model(
     entries: dict[str, Entry] = {}
     beyond: list[Entry] = []
     trains = []
+    closed = [(p.link, p.start_min, p.end_min) for p in shift.possessions]
+    closed += list(state.closures) + list(state.extra_possessions) + list(possessions)
     for ts in state.trains.values():
         if ts.status == "done":
             e = _finished(shift, ts, origin)
         else:
-            e = _entry(shift, ts, now, origin, load_at, origin + n)
+            e = _entry(shift, ts, now, origin, load_at, origin + n, closed)
         if e is None:
             continue
         # a portal train arriving at the plan's very end still holds its track there
@@ -318,8 +354,6 @@ def build_cycle_model(
         data["links"].append(link)
         trains.append({"id": e.train, "depart_node": station["id"],
                        "depart_min": (e.arrive - 1) * g, "stops": e.stops})  # fmt: skip
-    closed = [(p.link, p.start_min, p.end_min) for p in shift.possessions]
-    closed += list(state.closures) + list(state.extra_possessions) + list(possessions)
     data["possessions"] = [
         {"link": li, "start_min": max(0.0, a - origin * g), "end_min": b - origin * g}
         for li, a, b in closed
