@@ -45,9 +45,11 @@ serve: system-deps $(EDITABLE)
 
 lint: $(EDITABLE)
 	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
 
 test: system-deps $(EDITABLE)
 	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
 	$(PY) -m pytest
 
 # Property tests with many more examples than `make test` (about ten minutes on 2 cores);

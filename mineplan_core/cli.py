@@ -24,8 +24,14 @@ from .store import cli as store_cli
 EXIT_OK, EXIT_VIOLATIONS, EXIT_BAD_INPUT, EXIT_NO_VALID_PLAN = 0, 1, 2, 3
 
 
+def _prog() -> str:
+    """The command as it was called: the `mineplan` script or `python -m mineplan_core`."""
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
+    return "mineplan" if name == "mineplan" else "python -m mineplan_core"
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = OneLineParser(prog="python -m mineplan_core", description=__doc__)
+    p = OneLineParser(prog=_prog(), description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     s = sub.add_parser("solve", help="plan a scenario and write schedule, trains and summary")
     s.add_argument("scenario")

@@ -142,7 +142,7 @@ def library() -> None:
             scenarios,
             label="Scenario",
             describe=lambda s: f"{s.name} · v{s.version} · {s.n_plans} plans",
-                what=lambda s: (
+            what=lambda s: (
                 f"scenario '{s.name}' with its {plural(s.version, 'version')} and "
                 f"{plural(s.n_plans, 'plan')}"
             ),

@@ -49,11 +49,6 @@ class Expansion:
         """(legs, places): places on some path of the leg (every place, unpruned)."""
         return self.earliest < BIG
 
-    def min_run_min(self, leg: int) -> float:
-        """The leg's shortest running time in minutes."""
-        d = self.d_to[leg, self.legs[leg].origin]
-        return float(d * self.scenario.time_step_min) if np.isfinite(d) else 0.0
-
     # ---- the cost of every kind of arc (paper Section 4.1): one place for all users --
 
     @property
@@ -90,8 +85,8 @@ class Expansion:
         inside = (n - t0) * g
         left = np.nan_to_num(self.d_to[leg, self.net.arc_from[arcs]], posinf=0.0) * g - inside
         rho = self.scenario.weights.rho
-        return self.step_cost[arcs] * (n - t0) + rho * np.maximum(left, 0) + self.unfinished_cost(
-            leg
+        return (
+            self.step_cost[arcs] * (n - t0) + rho * np.maximum(left, 0) + self.unfinished_cost(leg)
         )
 
     def skip_cost(self, leg: int) -> float:
@@ -176,7 +171,6 @@ def _closed_mask(s: Scenario, net: PlaceNetwork, n: int) -> np.ndarray:
             t1 = t0 + net.arc_steps[a]
             closed[a] |= (t0 * g < p.end_min) & (t1 * g > p.start_min)
     return closed
-
 
 
 def _node_distances(s: Scenario, net: PlaceNetwork) -> np.ndarray:

@@ -286,7 +286,12 @@ def add_track_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = No
     res = pair_res[np.repeat(first, k) + offs]
     keys = res * n1 + q2
     _capacity_rows(
-        rows, ts, "track_capacity", "4.4 arc capacity", keys, rep2,
+        rows,
+        ts,
+        "track_capacity",
+        "4.4 arc capacity",
+        keys,
+        rep2,
         lambda k: res_cap[k // n1] - (0 if taken is None else taken[k // n1, k % n1]),
     )
 

@@ -27,8 +27,11 @@ def _longest_block(section_min: np.ndarray, loop_sections) -> float:
     n_mid = len(section_min) - 1
     loops = {int(k) for k in loop_sections}  # section k joins line nodes k and k + 1
     points = sorted({0, n_mid + 1, n_mid // 2 + 1} | loops | {k + 1 for k in loops})
-    blocks = [section_min[a:b].sum() for a, b in zip(points, points[1:], strict=False)
-              if not (b == a + 1 and a in loops)]  # a looped section is no single track
+    blocks = [
+        section_min[a:b].sum()
+        for a, b in zip(points, points[1:], strict=False)
+        if not (b == a + 1 and a in loops)
+    ]  # a looped section is no single track
     return float(max(blocks, default=section_min.max()))
 
 
@@ -120,7 +123,8 @@ def generate_scenario(
     data = {
         "name": name
         or f"Generated: {trains} train{'' if trains == 1 else 's'}, {hours:g} h, "
-        f"{step_min:g}-min steps" + ("" if congestion is None else f", congestion x{congestion:g}"),
+        f"{step_min:g}-min steps"
+        + ("" if congestion is None else f", congestion x{congestion:g}"),
         "time_step_min": step_min,
         "horizon_min": horizon,
         "nodes": nodes,

@@ -418,8 +418,10 @@ def read_text_file(path: str | Path, field: str = "file") -> str:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise ScenarioError(
-            [f"{field}: {path} is not UTF-8 text (byte 0x{raw[exc.start]:02x} at position "
-             f"{exc.start}); save it as UTF-8"]
+            [
+                f"{field}: {path} is not UTF-8 text (byte 0x{raw[exc.start]:02x} at position "
+                f"{exc.start}); save it as UTF-8"
+            ]
         ) from exc
 
 

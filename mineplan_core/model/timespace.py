@@ -246,6 +246,7 @@ def _concat(parts) -> Candidates:
             cols["t0"].append(np.asarray(t0, dtype=np.int64))
             cols["t1"].append(np.asarray(t1, dtype=np.int64))
             cols["cost"].append(np.asarray(cost, dtype=np.float64))
+
     def join(key: str, blocks: list[np.ndarray]) -> np.ndarray:
         if blocks:
             return np.concatenate(blocks)

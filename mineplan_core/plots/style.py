@@ -83,7 +83,12 @@ def apply_layout(fig: go.Figure, title: str, presentation: bool = False) -> go.F
     fig.update_layout(
         template=TEMPLATE,
         title=dict(
-            text=title, x=0.01, xanchor="left", y=0.98, yanchor="top", yref="container",
+            text=title,
+            x=0.01,
+            xanchor="left",
+            y=0.98,
+            yanchor="top",
+            yref="container",
             font=dict(size=round(20 * k)),
         ),  # fmt: skip
         font=dict(family=FONT, size=round(13 * k), color=INK),

@@ -94,9 +94,7 @@ def track_lanes(scenario: Scenario) -> dict[str, int]:
     by_pair: dict[frozenset, list] = defaultdict(list)
     for i, link in enumerate(scenario.links):
         by_pair[frozenset((link.from_, link.to))].append((link.kind == "siding", i, link.id))
-    return {
-        lid: rank for group in by_pair.values() for rank, (*_, lid) in enumerate(sorted(group))
-    }
+    return {lid: rank for group in by_pair.values() for rank, (*_, lid) in enumerate(sorted(group))}
 
 
 def _run_points(scenario, row, pos, lines: dict, waits: dict, lane: int, text, label) -> None:
@@ -192,10 +190,7 @@ def _violation_place(scenario, pos, lines: dict[str, _Line], v: dict, t: float) 
     (their crossing, say), else the link's middle; else where its trains were."""
     named = [n.strip() for n in str(v.get("train") or "").split(",") if n.strip()]
     at = [
-        y
-        for n in named
-        for line in lines.get(n, {}).values()
-        if (y := _where(line, t)) is not None
+        y for n in named for line in lines.get(n, {}).values() if (y := _where(line, t)) is not None
     ]
     res = str(v.get("resource") or "")
     link_ids = {link.id for link in scenario.links}

@@ -266,5 +266,3 @@ def _blocked_candidates(ts, occ: Occupancy) -> np.ndarray:
     for i in starts:
         out[i] = occ.start_blocked(int(c.dst[i]))[int(c.t1[i])]
     return out
-
-

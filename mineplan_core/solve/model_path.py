@@ -180,5 +180,3 @@ def _or_cancel_all(form: Formulation, res: SolveResult) -> SolveResult:
     return SolveResult(
         res.status, x, obj, res.bound, relative_gap(obj, res.bound), res.solve_s, res.handoff_s
     )
-
-

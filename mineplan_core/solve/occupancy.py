@@ -85,6 +85,7 @@ class Occupancy:
     def full_prefix(self):
         """Prefix counts of full steps: P[x, k] = full steps of x among 0 .. k-1 (for
         `blocked`; compute once per train planned, the counts change only by booking)."""
+
         def prefix(full):
             return np.concatenate([np.zeros((full.shape[0], 1), dtype=np.int64),
                                    np.cumsum(full, axis=1)], axis=1)  # fmt: skip
@@ -140,14 +141,3 @@ class Occupancy:
         """(n + 1,): a first leg could not start at `place` at that step (it is full)."""
         g = self.place_group[place]
         return self.grp[g, : self.n + 1] >= self.grp_cap[g]
-
-    def overfull(self) -> list[str]:
-        """What is over its capacity (a plan booked here breaks a rule), for checks."""
-        out = []
-        for kind, counts, cap in (("resource", self.res, self.res_cap),
-                                  ("group", self.grp, self.grp_cap)):  # fmt: skip
-            over = np.argwhere(counts > cap[:, None])
-            out += [f"{kind} {i} at step {q}" for i, q in over[:5]]
-        both = np.argwhere((self.dir[:, :, 0] > 0) & (self.dir[:, :, 1] > 0))
-        out += [f"link {i} both ways at step {q}" for i, q in both[:5]]
-        return out

@@ -72,14 +72,3 @@ def at_edge(exp: Expansion, plan: Plan, windows) -> np.ndarray:
         if end >= high and high < exp.n_steps:
             edge[r.leg] = True
     return edge
-
-
-def region_size(exp: Expansion, windows) -> int:
-    """About how many move candidates a region holds (to keep it bounded)."""
-    lo, hi = windows
-    total = 0
-    for leg in exp.legs:
-        arcs = np.flatnonzero(exp.allowed[leg.index])
-        u = exp.net.arc_from[arcs]
-        total += int(np.clip(hi[leg.index, u] - lo[leg.index, u] + 1, 0, None).sum())
-    return total

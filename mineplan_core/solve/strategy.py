@@ -115,7 +115,6 @@ class _MipBeside:
             if self.model.result is not None and self.model.result.status == "optimal":
                 ctx.stop.set()
 
-
         self.thread = threading.Thread(target=work, name="mineplan-second-core", daemon=True)
         self.thread.start()
 

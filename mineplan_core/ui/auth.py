@@ -33,9 +33,7 @@ from ..store.access import can as user_can
 
 AUTH_KEYS = ("redirect_uri", "cookie_secret")
 PROVIDER_KEYS = ("client_id", "client_secret", "server_metadata_url")
-SETUP_HINT = (
-    "See `.streamlit/secrets.toml.example` and *Serving to a team* in the README."
-)
+SETUP_HINT = "See `.streamlit/secrets.toml.example` and *Serving to a team* in the README."
 
 
 def is_loopback(address: str | None) -> bool:

@@ -116,9 +116,7 @@ def test_text_in_a_number_cell_is_named_and_the_old_value_kept(page):
     assert "problem" not in sidebar_text(page)
 
 
-def test_enter_in_a_setting_does_not_solve_and_a_solve_outlives_leaving_the_page(
-    page, tmp_path
-):
+def test_enter_in_a_setting_does_not_solve_and_a_solve_outlives_leaving_the_page(page, tmp_path):
     """Enter in a Plan setting only confirms it (no solve, no plan); Solve, then leaving
     for Network mid-solve: the sidebar says it goes on, then that it is solved, and
     Plan shows the plan."""
@@ -133,7 +131,9 @@ def test_enter_in_a_setting_does_not_solve_and_a_solve_outlives_leaving_the_page
     expect(page.get_by_text("No plan yet")).to_be_visible()
     expect(page.locator('[data-testid="stExpander"]').filter(has_text="Solv")).to_have_count(0)
     page.get_by_role("button", name="Solve", exact=True).click()
-    expect(page.get_by_text(re.compile(r"Solving|Building|Heuristic|Improving")).first).to_be_visible()
+    expect(
+        page.get_by_text(re.compile(r"Solving|Building|Heuristic|Improving")).first
+    ).to_be_visible()
     page.locator('[data-testid="stSidebarNav"]').get_by_role("link", name="Network").click()
     expect(page.get_by_role("heading", name="Network", exact=True)).to_be_visible()
     expect(page.get_by_text(re.compile(r"Solving since \d\d:\d\d:\d\d"))).to_be_visible()

@@ -45,9 +45,7 @@ def team(tmp_path_factory):
     db = tmp / "mineplan.db"  # where streamlit_server points MINEPLAN_DB
     store = Store(str(db))
     before = plan_scenario(paper_case(2))
-    ref, _ = store.save_solved(
-        before, scenario_name="Line 1", plan_name="as planned", user=SEEDER
-    )
+    ref, _ = store.save_solved(before, scenario_name="Line 1", plan_name="as planned", user=SEEDER)
     wider = paper_case(2).model_dump(by_alias=True)
     wider["links"][1]["capacity"] = 3
     after = plan_scenario(parse_scenario(wider))

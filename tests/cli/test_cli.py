@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pandas as pd
 
@@ -147,3 +148,15 @@ def test_replay_logs_each_cycle_on_stderr_unless_quiet(tmp_path):
     assert loud.stdout == ""
     quiet = _cli(*args, "--out", str(tmp_path / "b"), "--quiet")
     assert quiet.returncode == 0 and "INFO" not in quiet.stderr and quiet.stdout == ""
+
+
+def test_help_names_the_command_as_it_was_called():
+    """`mineplan --help` (the installed script) and `python -m mineplan_core --help` each
+    show their own command in the usage line, so a copied example runs as shown."""
+    script = Path(sys.executable).parent / "mineplan"
+    assert script.exists(), "make test installs the project, with its `mineplan` script"
+    as_script = subprocess.run([str(script), "--help"], capture_output=True, text=True, timeout=60)
+    assert as_script.returncode == 0 and as_script.stdout.startswith("usage: mineplan ")
+    as_module = _cli("--help")
+    assert as_module.returncode == 0
+    assert as_module.stdout.startswith("usage: python -m mineplan_core ")

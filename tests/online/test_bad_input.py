@@ -197,10 +197,12 @@ def test_a_huge_sweep_is_refused_before_any_variant_is_built(monkeypatch):
 def test_bad_sweep_flags_get_one_line(tmp_path, capsys):
     """--workers 0 and --time-limit -1 are refused in one line."""
     out = str(tmp_path / "o")
-    assert run(capsys, "sweep", CASE2, "--vary", "trains.count=1,2", "--workers", "0",
-               "--out", out) == (2, "error: --workers: must be a whole number >= 1 (got 0)")
-    assert run(capsys, "sweep", CASE2, "--vary", "trains.count=1,2", "--time-limit", "-1",
-               "--out", out) == (2, "error: --time-limit: must be a number > 0 (got -1)")
+    assert run(
+        capsys, "sweep", CASE2, "--vary", "trains.count=1,2", "--workers", "0", "--out", out
+    ) == (2, "error: --workers: must be a whole number >= 1 (got 0)")
+    assert run(
+        capsys, "sweep", CASE2, "--vary", "trains.count=1,2", "--time-limit", "-1", "--out", out
+    ) == (2, "error: --time-limit: must be a number > 0 (got -1)")
     # fmt: skip
 
 
@@ -218,9 +220,7 @@ def test_a_second_replay_leaves_no_stale_cycle_folders(tmp_path):
     assert _replay(out, "--cycle", "10") == 0
     second = len(pd.read_csv(out / "cycles.csv"))
     assert second < first
-    assert sorted(p.name for p in (out / "cycles").iterdir()) == [
-        f"{k:03d}" for k in range(second)
-    ]
+    assert sorted(p.name for p in (out / "cycles").iterdir()) == [f"{k:03d}" for k in range(second)]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no temporary folder
 
 

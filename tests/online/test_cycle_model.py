@@ -107,7 +107,8 @@ def test_a_slowed_hop_is_forced_as_a_twin_clear_of_the_closures(closures, twin):
     e = model.entries["T1"]
     assert model.origin == 0 and e.kind == "pending"
     assert [(m.resource, m.start, m.end) for _, m in e.forced] == [
-        ("A-J", *twin[0]), ("J-B", *twin[1])
+        ("A-J", *twin[0]),
+        ("J-B", *twin[1]),
     ]
     assert e.start == twin[0][0]
     assert e.ready == 7  # standing at B until the real train arrives

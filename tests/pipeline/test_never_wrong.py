@@ -25,8 +25,10 @@ def _line(step: float, horizon: float, trains: list[dict], **link) -> dict:
     return {
         "time_step_min": step,
         "horizon_min": horizon,
-        "nodes": [{"id": "A", "kind": "station", "tracks": 6},
-                  {"id": "B", "kind": "station", "tracks": 6}],  # fmt: skip
+        "nodes": [
+            {"id": "A", "kind": "station", "tracks": 6},
+            {"id": "B", "kind": "station", "tracks": 6},
+        ],  # fmt: skip
         "links": [{"id": "A-B", "from": "A", "to": "B", "run_min": 10, **link}],
         "trains": trains,
     }
@@ -208,6 +210,17 @@ def test_train_stopping_short_without_being_cancelled():
     s, schedule, trains = _valid_line_plan()
     at_loadout = schedule[~((schedule["train"] == "T1") & (schedule["leg"] == 2))]
     assert "stops_short" in validate(s, at_loadout).kinds()
+
+
+def test_a_status_the_trains_table_cannot_have_is_named():
+    """A trains table with a status outside completed / en_route / cancelled (a typo, a
+    tool's own word) is a status_mismatch that lists the statuses a table may use."""
+    s, schedule, trains = _through_b()
+    trains["status"] = "arrived"
+    report = validate(s, schedule, trains)
+    assert report.kinds() == {"status_mismatch"}
+    assert "'arrived'" in report.summary()
+    assert "expected one of completed, en_route, cancelled" in report.summary()
 
 
 def test_solver_plan_statuses_agree_with_rows():

@@ -62,8 +62,11 @@ def test_the_widening_look_out_finds_the_same_route(congested, monkeypatch):
     exp = expand(congested)
     quick = plan_cost(exp, prioritised_plan(exp))
     real = prioritised._plan_within
-    monkeypatch.setattr(prioritised, "_plan_within",
-                        lambda e, legs, occ, w, c, cap: real(e, legs, occ, w, c, e.n_steps))
+    monkeypatch.setattr(
+        prioritised,
+        "_plan_within",
+        lambda e, legs, occ, w, c, cap: real(e, legs, occ, w, c, e.n_steps),
+    )
     assert plan_cost(exp, prioritised_plan(exp)) == quick
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...model.scenario import Train
+from ..columns import TRAIN_STATUSES
 from .replay import Replay
 from .report import mins
 from .rows import TOL, Row
@@ -60,6 +61,11 @@ def check_status(v: Replay, train: Train, rows: list[Row], status: Status) -> No
     given, finish = status
     actual, where = how_it_ends(v, train, rows)
     last = rows[-1]
+    if given not in TRAIN_STATUSES:
+        v.add("status_mismatch", train.id, where, last.end, last.end,
+              f"Train {train.id} has status {given!r} in the trains table; expected one of "
+              f"{', '.join(TRAIN_STATUSES)}.")  # fmt: skip
+        return
     # a train cancelled at a station at the plan's very end looks en route
     expected = {
         "completed": {"completed"},

@@ -71,15 +71,28 @@ def typed_rows(schedule: pd.DataFrame) -> tuple[list[Row], list[Violation]]:
         if not (math.isfinite(start) and math.isfinite(end)):
             bad_times.append(
                 Violation(
-                    "bad_time", r[0], r[3], start, end,
+                    "bad_time",
+                    r[0],
+                    r[3],
+                    start,
+                    end,
                     f"Train {r[0]}'s {r[8]} row on {r[3]} has a time that is not a finite "
                     f"number ({start:g}-{end:g} min).",
                 )  # fmt: skip
             )
             continue
         rows.append(
-            Row(r[0], int(r[1]), int(r[2]), r[3], r[4], r[5],
-                round(start, _DECIMALS), round(end, _DECIMALS), r[8])  # fmt: skip
+            Row(
+                r[0],
+                int(r[1]),
+                int(r[2]),
+                r[3],
+                r[4],
+                r[5],
+                round(start, _DECIMALS),
+                round(end, _DECIMALS),
+                r[8],
+            )  # fmt: skip
         )
     return rows, bad_times
 
