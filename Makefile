@@ -54,7 +54,7 @@ test: system-deps $(EDITABLE)
 
 # Property tests with many more examples than `make test` (about ten minutes on 2 cores);
 # FUZZ_EXAMPLES sets how many per property.
-FUZZ_EXAMPLES ?= 700
+FUZZ_EXAMPLES ?= 1000
 fuzz: system-deps $(EDITABLE)
 	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py
 

@@ -28,6 +28,6 @@ def _throwaway_store():
 # vary with the machine's load, and tests never fail on wall-clock time.
 settings.register_profile("default", max_examples=25, deadline=None, print_blob=True)
 settings.register_profile(
-    "fuzz", max_examples=int(os.environ.get("FUZZ_EXAMPLES", 700)), deadline=None, print_blob=True
+    "fuzz", max_examples=int(os.environ.get("FUZZ_EXAMPLES", 1000)), deadline=None, print_blob=True
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
