@@ -6,6 +6,9 @@
     python bench/replay.py --congested --no-shadow   # a congested shift (bench/run.py's
                                            # "30 trains/12 h x2": departures twice as
                                            # fast as the single track clears them)
+    python bench/replay.py --congested --no-shadow --undisturbed --budget 2 --lookahead 240
+                                           # the same without disturbances, another
+                                           # budget and lookahead
 
 Scenario: `generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2,
 seed=1)` (15 trains depot -> load-out -> depot = 30 legs). Disturbances: a script
@@ -153,6 +156,8 @@ def main() -> int:
         "--congested", action="store_true",
         help="30 trains over 12 h on 8 loops, departures twice as fast as the line clears",
     )  # fmt: skip
+    p.add_argument("--lookahead", type=float, default=120.0, help="min (default 120)")
+    p.add_argument("--undisturbed", action="store_true", help="no disturbance script")
     args = p.parse_args()
 
     if args.congested:  # bench/run.py's "30 trains/12 h x2"
@@ -161,8 +166,8 @@ def main() -> int:
         )
     else:
         scenario = generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2, seed=1)
-    events = script(scenario, args.seed)
-    settings = OnlineSettings(cycle_min=5, lookahead_min=120, budget_s=args.budget)
+    events = [] if args.undisturbed else script(scenario, args.seed)
+    settings = OnlineSettings(cycle_min=5, lookahead_min=args.lookahead, budget_s=args.budget)
     shadows = {  # the same cycle states planned other ways (not executed)
         "auto, cold": OnlineSettings(**{**settings.__dict__, "warm_start": False}),
         "plain MIP, cold": OnlineSettings(
@@ -204,11 +209,17 @@ def main() -> int:
     ex_obj, ex_open = timetable_objective(known, off_exec, off_trains)
 
     rows = [
-        ("cycles (5 min, lookahead 120 min)", f"{len(times)} ({len(busy)} with trains to plan)"),
+        (f"cycles (5 min, lookahead {args.lookahead:g} min)",
+         f"{len(times)} ({len(busy)} with trains to plan)"),
         ("budget per cycle", f"{settings.budget:g} s, gap target {100 * settings.mip_gap:g} %"),
         ("cycle time, warm start: max / median / mean", stats(times) + " s"),
         ("  cycles with trains only", stats(busy) + " s"),
-    ]
+    ]  # fmt: skip
+    # each cycle's gap to its own (uncoupled) bound: how much search fitted in the budget
+    gaps = [100 * float(r.outcome.result.summary["gap"]) for r in session.records
+            if r.outcome.model.scenario.trains]  # fmt: skip
+    if gaps:
+        rows.append(("cycle gap to its own bound: max / median / mean (%)", stats(gaps)))
     if product:
         wo = [o for _, o in product]
         rows.append(("  objective, sum over cycles (product)", f"{sum(wo):.0f}"))
