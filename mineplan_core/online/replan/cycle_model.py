@@ -173,19 +173,18 @@ def _clear(twin: list[tuple[int, Move]], closed: list, g: float, end: int) -> bo
 
 
 def _twin(s: Scenario, a: Action, closed: list, end: int) -> list[tuple[int, Move]]:
-    """The slowed hop's twin: from the hop's start if that is clear of the closures;
-    else from the first later start that is (the twin then stands at the hop's origin
-    first, as the real train is slower on the way). A twin from the hop's start runs
-    ahead of the real train, and can reach a link inside a closure the real train,
-    later, avoids; one within the hop's real time need not."""
-    g = s.time_step_min
-    twin = _nominal(s, a, a.start)
-    slack = a.end - twin[-1][1].end  # how much later the real hop arrives
+    """The slowed hop's twin: from the hop's start if that keeps it clear of the
+    closures, else from the first later start, up to the real arrival, that does (it
+    then stands at the hop's origin first; the real train is slower on the way).
+    A twin from the hop's start runs ahead of the real train, so it can reach a link
+    inside a closure that the real train gets to only after it has ended."""
+    first = _nominal(s, a, a.start)
+    slack = a.end - first[-1][1].end  # how much later the real hop arrives
     for start in range(a.start, a.start + slack + 1):
-        candidate = _nominal(s, a, start)
-        if _clear(candidate, closed, g, end):
-            return candidate
-    return twin
+        twin = first if start == a.start else _nominal(s, a, start)
+        if _clear(twin, closed, s.time_step_min, end):
+            return twin
+    return first  # nothing clear (the real hop meets a closure too): as before
 
 
 def _within(forced: list[tuple[int, Move]], end: int) -> tuple[list[tuple[int, Move]], int]:
