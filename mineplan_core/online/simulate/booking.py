@@ -4,7 +4,10 @@ it needs free; a train that cannot go safely is held where it stands.
 
 Booking a hop into a full station or load-out loop first tries to book, ahead of
 time, the departure the plan has for a train standing there (`_pull`), undoing it
-all if the hop still cannot go. Slow runs and slow loading apply when booked.
+all if the hop still cannot go; into one that fills up only after the train gets
+there, it books the train's own stay through (`_through`: the hop, the loading and
+the departure), kept only if the stay ends in time. Slow runs and slow loading apply
+when booked.
 """
 
 from __future__ import annotations
@@ -69,14 +72,71 @@ class Booking:
             return False
         booked = self._load(tr, a, s) if a.kind == "load" else self._hop(tr, a, s, t, depth)
         if booked is None:
-            return False
+            # a refused pull restores every train from a copy: this one's is current
+            return a.kind == "hop" and self._through(self.trains[tr.spec.id], a, s, t, depth)
+        self._record(tr, a, booked, t)
+        return True
+
+    def _record(self, tr: SimTrain, a: Action, booked: Action, t: int) -> None:
+        """The train's planned action `a`, booked as `booked`: off its plan, into its rows."""
+        where, free_at = position(tr)
         tr.plan.pop(0)
         if free_at is not None and booked.start > free_at:
             tr.rows.append((a.leg, Move("wait", where, where, where, free_at, booked.start)))
         tr.rows.extend((a.leg, m) for m in booked.moves)
         tr.booked.append(booked)
         progress(tr, t, self.lock)
-        return True
+
+    def _through(self, tr: SimTrain, a: Action, s: int, t: int, depth: int) -> bool:
+        """A hop refused because its destination is full at some time after the train
+        gets there (its stay is open-ended until its departure is booked, and trains
+        are booked to arrive later) may go if the stay there can be booked now to end
+        in time: the hop, then the loading and the departure the plan has next, all
+        undone if the stay still overlaps a full place. (Without this, a train meant
+        to load and leave before the next one arrives waits until that one has been.)"""
+        if depth <= 0:
+            return False
+        moves, used = self._timed(tr, a, s)
+        last = moves[-1]
+        first = tr.status == "pending" and not tr.booked
+        # checked afresh (a refused pull may have left another reason as the train's
+        # last refusal); the destination is checked last, so a "full" there means every
+        # other rule of the hop holds
+        conflict = self._hop_conflict(tr, moves, first)
+        if (
+            conflict is None
+            or conflict.kind != "full"
+            or conflict.resource != last.to_node
+            or conflict.resource not in self.holds
+            or ends_journey(tr, last.to_node)
+        ):
+            return False
+        tid = tr.spec.id
+        # it can help only if all in the way arrive after the train, and after the
+        # departure the plan has for it there (else it would fail: not even tried)
+        leave = next((b.start for b in tr.plan[1:] if b.kind == "hop"), None)
+        arrivals = [v[1] for v in self.lock.visits.get(last.to_node, [])
+                    if v[0] in conflict.others]  # fmt: skip
+        if leave is None or not arrivals or min(arrivals) <= max(last.end, leave):
+            return False
+        saved = self._snapshot()
+        self._commit_hop(tr, a, moves, first)
+        self.news.done.update(used)
+        self._record(tr, a, Action("hop", a.leg, a.node, moves), t)
+        for _ in range(2):  # the loading there (if any), then the departure
+            nxt = tr.plan[0] if tr.plan else None
+            if nxt is None or not self.book_next(tr, t, depth - 1) or nxt.kind == "hop":
+                break
+        stay = [v for v in self.lock.visits.get(last.to_node, [])
+                if v[0] == tid and v[1] == last.end]  # fmt: skip
+        leaves = stay[0][2] if stay else None
+        lock = self.lock
+        if leaves is not None and lock.visit_conflict(last.to_node, last.end, leaves, tid) is None:
+            self.held.pop(tid, None)
+            return True
+        self._restore(saved)
+        self.held[tid] = (t, conflict)
+        return False
 
     def _load(self, tr: SimTrain, a: Action, s: int) -> Action | None:
         """A loading from s (longer if a slow loading has begun), if the loader is free."""
