@@ -115,8 +115,7 @@ class Booking:
         # it can help only if all in the way arrive after the train, and after the
         # departure the plan has for it there (else it would fail: not even tried)
         leave = next((b.start for b in tr.plan[1:] if b.kind == "hop"), None)
-        arrivals = [v[1] for v in self.lock.visits.get(last.to_node, [])
-                    if v[0] in conflict.others]  # fmt: skip
+        arrivals = self.lock.arrivals(last.to_node, conflict.others)
         if leave is None or not arrivals or min(arrivals) <= max(last.end, leave):
             return False
         saved = self._snapshot()
@@ -127,10 +126,8 @@ class Booking:
             nxt = tr.plan[0] if tr.plan else None
             if nxt is None or not self.book_next(tr, t, depth - 1) or nxt.kind == "hop":
                 break
-        stay = [v for v in self.lock.visits.get(last.to_node, [])
-                if v[0] == tid and v[1] == last.end]  # fmt: skip
-        leaves = stay[0][2] if stay else None
         lock = self.lock
+        leaves = lock.visit_end(last.to_node, last.end, tid)
         if leaves is not None and lock.visit_conflict(last.to_node, last.end, leaves, tid) is None:
             self.held.pop(tid, None)
             return True
