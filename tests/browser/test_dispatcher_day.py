@@ -167,14 +167,17 @@ def test_live_page_follows_each_cycle_and_stops_on_stop(page):
     wait_idle(page)
     page.get_by_role("button", name="Run to the end").click()
     expect(page.get_by_text(re.compile(r"Re-planning cycle (8|9|10) "))).to_be_visible()
-    at_click = int(metric(page, "Cycles"))
+    before = int(metric(page, "Cycles"))
     page.get_by_test_id("stMainBlockContainer").get_by_role("button", name="Stop").click()
+    # the count shown once the click is sent: Playwright's click first waits for the
+    # button to be stable while the page redraws every cycle, and cycles go on meanwhile
+    at_click = int(metric(page, "Cycles"))
     stopped = page.get_by_text(re.compile(r"Stopped at \d\d:\d\d after \d+ cycles"))
     expect(stopped).to_be_visible(timeout=LONG_MS)
     wait_idle(page)
     cycles = int(metric(page, "Cycles"))
     assert f"after {cycles} cycles" in stopped.inner_text()
-    assert at_click <= cycles <= at_click + 1  # at most the cycle in progress
+    assert before <= at_click <= cycles <= at_click + 1  # at most the cycle in progress
     assert cycles < 36  # 3 h of 5-min cycles: stopped well before the end
     expect(page.get_by_text("Shift over:")).to_have_count(0)
     page.wait_for_timeout(3000)  # nothing runs on after the stop
