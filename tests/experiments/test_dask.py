@@ -68,11 +68,12 @@ def test_dask_variant_past_its_timeout_is_recorded_and_its_worker_restarted(clus
         parse_varies(["node:G.loading_min=5,6,7"], base),
         scheduler=cluster.scheduler_address,
         time_limit_s=5,
-        timeout_s=3,
+        timeout_s=20,
         runner=slow_second,
     )
     table = result.table()
     assert table["status"].tolist() == ["optimal", "timeout", "optimal"]
-    assert time.monotonic() - t0 < 45
+    # far below the hung variant's 600 s sleep: the sweep did not wait for it
+    assert time.monotonic() - t0 < 300
     after = pids()
     assert len(after) == 2 and len(after - before) == 1  # one worker process was replaced

@@ -155,7 +155,7 @@ def test_local_sweep_gives_the_capacity_throughput_curve():
 def slow_second(task):
     """Test runner: variant 2 hangs far past the timeout; the others solve normally."""
     if task.index == 2:
-        time.sleep(60)
+        time.sleep(600)
     return run_variant(task)
 
 
@@ -167,7 +167,10 @@ def crash_first(task):
 
 
 def test_a_hung_variant_times_out_and_the_sweep_goes_on():
-    """Variant 2 sleeps 60 s with a 3 s timeout: recorded as timeout, sweep ends early."""
+    """Variant 2 sleeps 600 s with a 20 s timeout: recorded as timeout, sweep ends early.
+
+    The timeout is generous so that a loaded machine never times out the variants that
+    solve normally; the bound on the whole sweep is far below the hung variant's sleep."""
     base = sample()
     t0 = time.monotonic()
     result = run_sweep(
@@ -175,13 +178,13 @@ def test_a_hung_variant_times_out_and_the_sweep_goes_on():
         parse_varies(["node:G.loading_min=5,6,7,8"], base),
         workers=2,
         time_limit_s=5,
-        timeout_s=3,
+        timeout_s=20,
         runner=slow_second,
     )
     table = result.table()
     assert table["status"].tolist()[0] == "optimal" and table["status"][1] == "timeout"
-    assert "3 s timeout" in table["reason"][1] and set(table["status"][2:]) == {"optimal"}
-    assert time.monotonic() - t0 < 40
+    assert "20 s timeout" in table["reason"][1] and set(table["status"][2:]) == {"optimal"}
+    assert time.monotonic() - t0 < 300
 
 
 def test_a_crashed_worker_fails_its_variant_and_the_sweep_goes_on():
