@@ -148,7 +148,8 @@ class ReplaySession:
             possessions=list(self.requested),
         )
         outcome = plan_cycle(self.scenario, settings=self.settings, **self.last_inputs)
-        sim.publish(outcome.published.actions)
+        plan = outcome.result.trains
+        sim.publish(outcome.published.actions, plan.loc[plan["status"] == "cancelled", "train"])
         self.previous = outcome.published
         self._allocate(outcome)
         executed = sim.executed()

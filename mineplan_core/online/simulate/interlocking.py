@@ -6,16 +6,26 @@ closed [arrive, depart] (open-ended while a train stands and has no authority to
 leave), loadings over [start, end), and link closures. A movement is booked only
 if it breaks none of the validator's rules against everything booked before it,
 so an executed shift is conflict-free by construction (and validated anyway).
+
+Nothing past the shift's end (`end`, the plan's last step) is a conflict: the
+validator judges the shift up to there, and a plan's runs are cut there.
+
+Bookings can be made tentatively (`begin`, then `commit` or `undo`): booking a
+movement together with the departures it relies on is all or nothing.
 """
 
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ...model.scenario import Scenario
 
 INF = 10**12
+
+#: a train's planned end of its open-ended visit (None: none planned, it stays)
+PlannedEnd = Callable[[str], int | None]
 
 
 @dataclass(frozen=True)
@@ -47,15 +57,20 @@ class Interlocking:
     def __init__(self, scenario: Scenario):
         self.links = {x.id: x for x in scenario.links}
         self.nodes = {n.id: n for n in scenario.nodes}
+        self.end = scenario.n_steps
         self.runs: dict[str, list[tuple[int, int, int, str]]] = defaultdict(list)
         self.visits: dict[str, list[list]] = defaultdict(list)  # [train, start, end|None]
         self.loads: dict[str, list[tuple[int, int, str]]] = defaultdict(list)
         self.closures: dict[str, list[tuple[int, int]]] = defaultdict(list)
+        self._undo: list[Callable[[], object]] | None = None  # None: not tentative
 
     # ---- checks ------------------------------------------------------------------
 
     def run_conflict(self, link: str, direction: int, s: int, e: int, train: str):
         """Can `train` run on `link` (+1 from->to, -1 back) during [s, e)?"""
+        if s >= self.end:
+            return None
+        e = min(e, self.end)
         for cs, ce in self.closures.get(link, []):
             if s < ce and e > cs:
                 return Conflict("closed", link, (), ce)
@@ -71,23 +86,42 @@ class Interlocking:
             return Conflict("full", link, tuple(peak), max(b for a, b, t in same if t in peak))
         return None
 
-    def visit_conflict(self, node: str, s: int, e: int | None, train: str):
-        """Can `train` be at `node` over [s, e] (e None: from s on, open-ended)?"""
+    def visit_conflict(
+        self, node: str, s: int, e: int | None, train: str, planned: PlannedEnd | None = None
+    ):
+        """Can `train` be at `node` over [s, e] (e None: from s on, open-ended)? With
+        `planned`, the others' open-ended visits end when `planned` says (a train
+        standing leaves as planned), else they never end."""
+        if s > self.end:
+            return None
         spec = self.nodes[node]
         cap = {"station": spec.tracks, "junction": 1}.get(spec.kind, spec.loop_capacity)
-        hi = INF if e is None else e
-        others = [
-            (a, INF if b is None else b, t)
-            for t, a, b in self.visits.get(node, [])
-            if t != train and a <= hi and (b is None or b >= s)
-        ]
+        hi = self.end if e is None else min(e, self.end)
+        others = []
+        for t, a, b in self.visits.get(node, []):
+            if t == train:
+                continue
+            if b is None:
+                b = planned(t) if planned is not None else None
+                b = INF if b is None else b
+            if a <= hi and b >= s:
+                others.append((a, b, t))
         peak = _peak(others, s, hi, closed=True)
         if len(peak) + 1 > cap:
             return Conflict("full", node, tuple(peak), max(b for a, b, t in others if t in peak))
         return None
 
+    def open_stays(self, node: str, s: int, e: int | None, train: str) -> list[str]:
+        """Trains other than `train` standing at `node` without authority to leave, since
+        a time up to e: those whose planned departure a visit over [s, e] may rely on."""
+        hi = self.end if e is None else min(e, self.end)
+        return [t for t, a, b in self.visits.get(node, []) if t != train and b is None and a <= hi]
+
     def load_conflict(self, node: str, s: int, e: int, train: str):
         """Is the loader of `node` free during [s, e)?"""
+        if s >= self.end:
+            return None
+        e = min(e, self.end)
         busy = [x for x in self.loads.get(node, []) if x[2] != train and s < x[1] and e > x[0]]
         if busy:
             return Conflict("loader", node, tuple(x[2] for x in busy), max(x[1] for x in busy))
@@ -98,14 +132,26 @@ class Interlocking:
 
     # ---- bookings ----------------------------------------------------------------
 
+    def _add(self, table: list, item) -> None:
+        table.append(item)
+        if self._undo is not None:
+            self._undo.append(table.pop)
+
     def book_run(self, link: str, direction: int, s: int, e: int, train: str) -> None:
-        self.runs[link].append((s, e, direction, train))
+        if s < self.end:
+            self._add(self.runs[link], (s, min(e, self.end), direction, train))
 
     def book_load(self, node: str, s: int, e: int, train: str) -> None:
-        self.loads[node].append((s, e, train))
+        if s < self.end:
+            self._add(self.loads[node], (s, min(e, self.end), train))
 
-    def open_visit(self, node: str, s: int, train: str, e: int | None = None) -> None:
-        self.visits[node].append([train, s, e])
+    def open_visit(self, node: str, s: int, train: str, e: int | None = None) -> list | None:
+        """Book a visit (None: it begins after the shift's end, nothing to book)."""
+        if s > self.end:
+            return None
+        visit = [train, s, e]
+        self._add(self.visits[node], visit)
+        return visit
 
     def arrivals(self, node: str, trains) -> list[int]:
         """When each visit of these trains to `node` begins."""
@@ -120,6 +166,8 @@ class Interlocking:
         for v in self.visits.get(node, []):
             if v[0] == train and v[2] is None:
                 v[2] = t
+                if self._undo is not None:
+                    self._undo.append(lambda v=v: v.__setitem__(2, None))
                 return
 
     def add_closure(self, link: str, start: int, end: int) -> tuple[int, int] | None:
@@ -130,3 +178,18 @@ class Interlocking:
             return None
         self.closures[link].append((start, end))
         return start, end
+
+    # ---- tentative bookings ----------------------------------------------------------
+
+    def begin(self) -> None:
+        """From now on, bookings are tentative until `commit` (kept) or `undo` (gone)."""
+        self._undo = []
+
+    def commit(self) -> None:
+        self._undo = None
+
+    def undo(self) -> None:
+        """Take back every booking since `begin`, latest first."""
+        for step in reversed(self._undo or []):
+            step()
+        self._undo = None

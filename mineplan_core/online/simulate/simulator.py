@@ -7,15 +7,18 @@ A seeded, time-stepped simulation (one tick = one time step). Each tick it
 2. completes and starts the booked movements due now (`trains.py`);
 3. books the published plan's movements that are due (`booking.py`): a hop or a
    load is booked at its planned time, or as soon after as the train is ready and
-   the interlocking (`interlocking.py`) finds everything it needs free. A train that
-   cannot go safely is held where it stands, never sent into a conflict; the next
-   cycle re-plans from where it really is.
+   the interlocking (`interlocking.py`) finds everything it needs free, with the
+   planned departures it relies on. A train that cannot go safely is held where it
+   stands, never sent into a conflict (`held_back` says why); the next cycle
+   re-plans from where it really is. Undisturbed, a valid plan is executed exactly.
 
 Every booking is recorded as executed schedule rows (`tables.py` turns them into
 the executed schedule, the trains table and the executed scenario).
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterable
 
 import pandas as pd
 
@@ -34,7 +37,7 @@ class ShiftSimulator:
 
     The interface the rest of `online/` uses: the clock (`advance`, `settle`,
     `book_ahead`), `publish`, `close_now`, the views (`state`, `executed`,
-    `trains_table`, `executed_scenario`) and `trains`, `events`, `closures`,
+    `trains_table`, `held_back`, `executed_scenario`) and `trains`, `events`, `closures`,
     `maintenance`."""
 
     def __init__(self, scenario: Scenario, events: list | None = None):
@@ -95,10 +98,13 @@ class ShiftSimulator:
         """Book (commit) the published movements due before `until` (the freeze window)."""
         self.booking.book_due(self.t, until - 1)
 
-    def publish(self, actions: dict[str, list[Action]]) -> None:
-        """Replace every train's remaining plan (its booked movements stay)."""
+    def publish(self, actions: dict[str, list[Action]], cancelled: Iterable[str] = ()) -> None:
+        """Replace every train's remaining plan (its booked movements stay); `cancelled`:
+        the trains the plan cancels (a train without actions is otherwise still to leave)."""
+        out = set(cancelled)
         for tid, tr in self.trains.items():
             tr.plan = list(actions.get(tid, []))
+            tr.cancelled = tid in out
 
     def close_now(self, link: str, start: int, end: int) -> tuple[int, int] | None:
         """A planned possession (maintenance) taking effect: the link closes from `start`."""
@@ -122,8 +128,12 @@ class ShiftSimulator:
         return tables.executed_rows(self.s, self.trains, self.t, upto)
 
     def trains_table(self) -> pd.DataFrame:
-        """train, status (completed | en_route | cancelled), finish_min."""
+        """train, status (completed | en_route | cancelled | not_departed), finish_min."""
         return tables.trains_table(self.trains, self.g)
+
+    def held_back(self) -> pd.DataFrame:
+        """Every movement that started later than the plan published for it, and why."""
+        return tables.held_back_table(self.booking.held_back, self.g)
 
     def executed_scenario(self, upto: int | None = None) -> Scenario:
         """The shift scenario with the possessions that really happened, ending at step

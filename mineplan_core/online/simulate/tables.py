@@ -6,7 +6,9 @@ from __future__ import annotations
 import pandas as pd
 
 from ...model.scenario import Possession, Scenario
+from ...results.columns import TRAINS_COLUMNS
 from ..state import RailwayState, TrainState, close_at, ending_at, rows_frame
+from .booking import HeldBack
 from .trains import SimTrain
 
 Closures = list[tuple[str, float, float]]
@@ -46,8 +48,16 @@ def executed_rows(
     return close_at(scenario, frame, upto * scenario.time_step_min)
 
 
+#: the trains table's statuses: the offline ones, and a train that was to leave but
+#: never got the authority to (held at its origin, or not due before the shift's end)
+STATUSES = ("completed", "en_route", "cancelled", "not_departed")
+HELD_BACK_COLUMNS = ["train", "node", "activity", "planned_min", "started_min", "held_min", "cause"]
+
+
 def trains_table(trains: dict[str, SimTrain], g: float) -> pd.DataFrame:
-    """train, status (completed | en_route | cancelled), finish_min."""
+    """train, status (`STATUSES`), finish_min. A train that never departed is
+    cancelled if the last plan published cancels it (the dispatcher's decision),
+    not_departed if it was still to leave (never given the authority to)."""
     out = []
     for tid, tr in trains.items():
         if tr.status == "done":
@@ -55,8 +65,18 @@ def trains_table(trains: dict[str, SimTrain], g: float) -> pd.DataFrame:
         elif tr.rows:
             out.append((tid, "en_route", None))
         else:
-            out.append((tid, "cancelled", None))
-    return pd.DataFrame(out, columns=["train", "status", "finish_min"])
+            out.append((tid, "cancelled" if tr.cancelled else "not_departed", None))
+    return pd.DataFrame(out, columns=TRAINS_COLUMNS)
+
+
+def held_back_table(held: list[HeldBack], g: float) -> pd.DataFrame:
+    """One row per movement started later than planned (minutes), and why."""
+    rows = [
+        (h.train, h.node, h.activity, h.planned * g, h.started * g, (h.started - h.planned) * g,
+         h.cause)
+        for h in held
+    ]  # fmt: skip
+    return pd.DataFrame(rows, columns=HELD_BACK_COLUMNS)
 
 
 def executed_scenario(scenario: Scenario, closed: Closures, upto: int | None) -> Scenario:

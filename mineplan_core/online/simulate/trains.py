@@ -28,6 +28,7 @@ class SimTrain:
     load: tuple[int, int] | None = None
     finish: int | None = None
     rows: list[tuple[int, Move]] = field(default_factory=list)
+    cancelled: bool = False  # the last plan published cancels it
 
 
 def progress(tr: SimTrain, t: int, lock: Interlocking) -> None:
