@@ -201,7 +201,14 @@ class Booking:
         where, free_at = position(tr)
         if booked.start > a.start:
             tentative.held_back.append(
-                HeldBack(tr.spec.id, a.node, a.kind, a.start, booked.start, self._why(tr, a))
+                HeldBack(
+                    tr.spec.id,
+                    a.node,
+                    a.kind,
+                    a.start,
+                    booked.start,
+                    self._why(tr, a, booked.start),
+                )
             )
         tr.plan.pop(0)
         if free_at is not None and booked.start > free_at:
@@ -220,23 +227,25 @@ class Booking:
                       self.s.n_steps + 1)  # fmt: skip
         return Action(a.kind, a.leg, a.node, [*a.moves[:-1], longer], a.complete)
 
-    def _why(self, tr: SimTrain, a: Action) -> str:
-        """Why the action starts later than planned: the train was not ready, or the last
-        refusal of a booking (what was in the way)."""
+    def _why(self, tr: SimTrain, a: Action, started: int) -> str:
+        """Why the action starts later than planned: the train was not ready (late
+        departure, a hold, its movement before ended late), and what was in the way
+        after that (the last refusal of a booking)."""
         g = self.g
         _, free_at = position(tr)
+        ready, why = a.start, []
         if free_at is not None and free_at > a.start:
-            return f"its movement before ended late (at {free_at * g:g} min)"
-        if tr.hold_until > a.start:
-            return f"held until {tr.hold_until * g:g} min"
-        ready = to_steps(tr.spec.depart_min, g) + tr.late
-        if free_at is None and ready > a.start:
-            return f"late departure (ready at {ready * g:g} min)"
-        if tr.spec.id in self.held:
-            _, c = self.held[tr.spec.id]
-            who = f" ({', '.join(c.others)})" if c.others else ""
-            return f"{c.kind} {c.resource}{who}"
-        return "booked after its planned time"
+            ready, why = free_at, [f"its movement before ended late (at {free_at * g:g} min)"]
+        if tr.hold_until > ready:
+            ready, why = tr.hold_until, [f"held until {tr.hold_until * g:g} min"]
+        late = to_steps(tr.spec.depart_min, g) + tr.late
+        if free_at is None and late > ready:
+            ready, why = late, [f"late departure (ready at {late * g:g} min)"]
+        if started > ready:
+            c = self.held[tr.spec.id][1] if tr.spec.id in self.held else None
+            who = f" ({', '.join(c.others)})" if c is not None and c.others else ""
+            why.append("booked after its time" if c is None else f"{c.kind} {c.resource}{who}")
+        return "; then ".join(why)
 
     def _load(self, a: Action, s: int, tid: str) -> tuple[Action | None, Conflict | None]:
         """A loading from s (longer if a slow loading has begun), if the loader is free."""
