@@ -56,7 +56,8 @@ test: system-deps $(EDITABLE)
 # FUZZ_EXAMPLES sets how many per property.
 FUZZ_EXAMPLES ?= 1000
 fuzz: system-deps $(EDITABLE)
-	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py
+	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py \
+		tests/online/test_exact_execution.py
 
 bench: $(EDITABLE)
 	$(PY) bench/run.py
