@@ -130,10 +130,10 @@ class Booking:
             self.log.append(f"{t}: {tr.spec.id} plan starts at {a.node}, train at {where}")
             tr.plan = []
             return False
-        if self._start(tr, a, t) is None:
+        if (s := self._start(tr, a, t)) is None:
             return False
         tentative = _Tentative(self)
-        conflict = self._book(tr, a, t, tentative)
+        conflict = self._book(tr, a, s, t, tentative)
         while conflict is None and tentative.queue:
             other, node = tentative.queue.popleft()
             conflict = self._leave(self.trains[other], node, t, tentative)
@@ -168,10 +168,10 @@ class Booking:
             s = max(s, to_steps(tr.spec.depart_min, self.g) + tr.late)
         return s if s < self.s.n_steps else None  # nothing starts once the shift is over
 
-    def _book(self, tr: SimTrain, a: Action, t: int, tentative: _Tentative) -> Conflict | None:
-        """Book the action (`_start` said it can start), tentatively; the conflict if not."""
-        s = self._start(tr, a, t)
-        assert s is not None
+    def _book(
+        self, tr: SimTrain, a: Action, s: int, t: int, tentative: _Tentative
+    ) -> Conflict | None:
+        """Book the action from s (its `_start`), tentatively; the conflict if it cannot."""
         if a.kind == "load":
             booked, conflict = self._load(a, s, tr.spec.id)
         else:
@@ -185,9 +185,9 @@ class Booking:
         """Book the train's planned actions at `node` up to its departure from there."""
         while tr.plan and position(tr)[0] == node:
             a = tr.plan[0]
-            if a.node != node or self._start(tr, a, t) is None:
+            if a.node != node or (s := self._start(tr, a, t)) is None:
                 return None  # it stays: the verification names it in the way
-            if (conflict := self._book(tr, a, t, tentative)) is not None:
+            if (conflict := self._book(tr, a, s, t, tentative)) is not None:
                 return conflict
             if a.kind == "hop":
                 break
