@@ -218,14 +218,18 @@ class Booking:
         progress(tr, t, self.lock)
 
     def _on_its_way(self, a: Action) -> Action:
-        """A hop the shift's end cuts off at a junction (its rows end there) is booked
-        as arriving after the shift's end: the train is on its way then, nowhere to stand."""
+        """A hop the shift's end cuts off at a junction (its rows end there, at the end)
+        is booked with a step onwards past the shift's end, on another link there: the
+        train is on its way then (nowhere to stand), and holds the junction at the end."""
         if a.kind != "hop" or a.dest in self.holds or a.end > self.s.n_steps:
             return a
         last = a.moves[-1]
-        longer = Move(last.activity, last.resource, last.from_node, last.to_node, last.start,
-                      self.s.n_steps + 1)  # fmt: skip
-        return Action(a.kind, a.leg, a.node, [*a.moves[:-1], longer], a.complete)
+        ways = [x.id for x in self.s.links if last.to_node in (x.from_, x.to)]
+        on = min([x for x in ways if x != last.resource] or [last.resource])
+        link = self.s.link(on)
+        to = link.to if link.from_ == last.to_node else link.from_
+        onwards = Move("run", on, last.to_node, to, last.end, self.s.n_steps + 1)
+        return Action(a.kind, a.leg, a.node, [*a.moves, onwards], a.complete)
 
     def _why(self, tr: SimTrain, a: Action, started: int) -> str:
         """Why the action starts later than planned: the train was not ready (late
