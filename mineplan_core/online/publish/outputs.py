@@ -9,6 +9,7 @@ DIR/cycles/NNN/summary.json      the cycle's solve, changes and validation
 DIR/cycles.csv                   cycle, now_min, solve_s, gap, trains_changed, loads_done
 DIR/executed.csv                 what actually happened (schedule.csv columns)
 DIR/trains.csv                   train, status, finish_min
+DIR/held_back.csv                the movements started later than planned, and why
 DIR/summary.json                 KPIs and the validation of the executed shift
 """
 
@@ -67,5 +68,6 @@ def write_replay(session: ReplaySession, out_dir: str | Path) -> Path:
     write_csv(session.cycles_table(), out / "cycles.csv")
     write_csv(session.sim.executed(), out / "executed.csv", SCHEDULE_COLUMNS)
     write_csv(session.sim.trains_table(), out / "trains.csv", TRAINS_COLUMNS)
+    write_csv(session.sim.held_back(), out / "held_back.csv")
     write_json(session.summary(), out / "summary.json")
     return out
