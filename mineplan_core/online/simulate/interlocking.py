@@ -153,14 +153,6 @@ class Interlocking:
         self._add(self.visits[node], visit)
         return visit
 
-    def arrivals(self, node: str, trains) -> list[int]:
-        """When each visit of these trains to `node` begins."""
-        return [a for t, a, _ in self.visits.get(node, []) if t in trains]
-
-    def visit_end(self, node: str, s: int, train: str) -> int | None:
-        """When `train`'s visit to `node` from s ends (None: open-ended, or no such visit)."""
-        return next((b for t, a, b in self.visits.get(node, []) if t == train and a == s), None)
-
     def close_visit(self, node: str, t: int, train: str) -> None:
         """End `train`'s open-ended visit to `node` at t."""
         for v in self.visits.get(node, []):
