@@ -43,9 +43,11 @@ def test_issue_case_replays_and_its_files_validate(tmp_path):
     executed = pd.read_csv(out / "executed.csv")
     assert executed["end_min"].max() == scenario.plan_end_min  # nothing past the shift
     mine = executed[executed["train"] == "Mtest01"]
-    assert mine["end_min"].max() == 20.0  # late and still out there at the end
+    assert mine["end_min"].max() == 20.0  # late, it gets home at the shift's very end
+    # (the cycles plan whole hops: it leaves A at 5 and runs through, where it used to be
+    # given a hop it could not finish and waited at B)
     trains = pd.read_csv(out / "trains.csv").set_index("train")["status"]
-    assert trains["Mtest01"] == "en_route"
+    assert trains["Mtest01"] == "completed"
 
 
 @pytest.mark.parametrize("path", sorted(ROOT_DATA.glob("*.json")), ids=lambda p: p.stem)

@@ -24,6 +24,7 @@ from ...model.timespace import (
     CANCEL,
     COMPLETE,
     CUT,
+    HORIZON,
     MOVE,
     MOVING,
     SKIP,
@@ -138,6 +139,31 @@ def _never_vanish(ts: TimeSpace, ix: CandidateIndex, model: CycleModel, forbid, 
             extra[(c.kind == SKIP) & (c.leg == ix.by_train[e.train][0])] += vanish
 
 
+#: places a train may stand at when the plan ends: a hop's end (not a junction, not inside
+#: a passing siding, which are on the way)
+HOLD_PLACES = ("station", "loadout_in", "loadout_out")
+
+
+def _whole_hops(ts: TimeSpace, ix: CandidateIndex, model: CycleModel, committed) -> np.ndarray:
+    """The candidates that end the plan part-way through a hop, except committed ones.
+
+    The simulator authorises whole hops only: a hop the plan's end cuts off is never
+    started. Offered to the cycle, such a hop would be a departure that never
+    happens, and it hides what lies beyond the plan's end (two opposing trains cut
+    off on their way towards each other cost no more than two trains standing). So
+    a cycle plans whole hops: a train's own movements end at a hold point, where
+    it is charged rho for the rest of its journey (`expansion.horizon_cost`). A train
+    committed up to the plan's end is left as its commitments leave it.
+    """
+    c, net = ts.cand, ts.net
+    hold = np.array([p.kind in HOLD_PLACES for p in net.places] + [True])
+    partial = (c.kind == CUT) | ((c.kind == HORIZON) & ~hold[c.src])
+    busy = [e.train for e in model.entries.values() if e.free_at >= ts.n_steps]
+    partial &= ~np.isin(c.leg, [k for t in busy for k in ix.by_train.get(t, [])])
+    partial[np.asarray(committed, dtype=np.int64)] = False
+    return partial
+
+
 def cycle_adjustment(
     model: CycleModel,
     pins: list,
@@ -163,6 +189,7 @@ def cycle_adjustment(
         # aside), but committed movements were booked by the interlocking against
         # the reserved ones exactly: they stay (else their train would be skipped)
         kept[committed] = False
+        forbid |= _whole_hops(ts, ix, model, committed)
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
         _never_vanish(ts, ix, model, forbid, extra)

@@ -35,6 +35,7 @@ from ..state import (
 )
 from .adjust import AdjustNotes, cycle_adjustment
 from .cycle_model import CycleModel, build_cycle_model
+from .lookahead import Lookahead, cycle_lookahead
 from .pins import pin_trains
 from .warm import repaired_warm_start
 
@@ -62,6 +63,10 @@ class OnlineSettings:
     @property
     def budget(self) -> float:
         return 0.1 * self.cycle_min * 60 if self.budget_s is None else self.budget_s
+
+    def lookahead(self, shift) -> Lookahead:
+        """The lookahead the cycles of `shift` use: at least a train's next hop (`lookahead.py`)."""
+        return cycle_lookahead(shift, self.lookahead_min, self.cycle_min, self.freeze)
 
 
 @dataclass
@@ -146,8 +151,9 @@ def plan_cycle(
     g = shift.time_step_min
     budget = settings.budget
     solver = {"time_limit_s": budget, "mip_rel_gap": settings.mip_gap, "method": settings.method}
+    lookahead = settings.lookahead(shift)
     model = build_cycle_model(
-        shift, state, to_steps(settings.lookahead_min, g), possessions=possessions, solver=solver
+        shift, state, to_steps(lookahead.used_min, g), possessions=possessions, solver=solver
     )
     old = previous.actions if previous is not None else {}
     refs = {t: reference(a) for t, a in old.items() if a}
@@ -201,7 +207,8 @@ def plan_cycle(
     solve_s = time.perf_counter() - t0
     lo, hi = state.now * g, until * g
     changes = plan_changes(shift, previous.schedule if previous else None, schedule, lo, hi)
-    info = {"back": model.back, "n_trains": len(model.entries)}
+    info = {"back": model.back, "n_trains": len(model.entries),
+            "lookahead_min": lookahead.used_min}  # fmt: skip
     return CycleOutcome(
         published, result, model, solve_s, changes, report, notes, seen.get("objective"), info
     )
