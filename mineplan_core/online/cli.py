@@ -20,18 +20,26 @@ def register(subparsers) -> None:
         "lookahead, warm-started from the last plan, and published; a simulator executes it "
         "with the disturbances. Writes DIR/cycles/NNN/, cycles.csv, executed.csv, trains.csv "
         "and summary.json; progress is logged on stderr (--quiet: warnings only, -v: every "
-        "plan change). Exit 1 if the executed shift has conflicts.",
+        "plan change). Exit 1 if the executed shift has conflicts. Time: each cycle may use "
+        "its whole --budget (default 10 % of the cycle: 30 s at 5-min cycles, 60 s at 10-min "
+        "cycles), so a whole shift takes up to budget x shift / cycle (an 8-h shift at the "
+        "defaults: 96 cycles, up to 48 min; a cycle proven within --gap ends sooner); "
+        "--budget 2 replays it in a few minutes.",
     )
     p.add_argument("scenario")
     p.add_argument("--cycle", type=MINUTES, default=5.0, help="minutes between cycles")
-    p.add_argument("--lookahead", type=MINUTES, default=120.0, help="minutes planned ahead")
+    p.add_argument("--lookahead", type=MINUTES, default=120.0,
+                   help="minutes planned ahead; longer when a train's next hop would not fit "
+                   "(at least freeze + cycle + 2 x the longest hop + the longest loading; "
+                   "said on stderr and in summary.json)")  # fmt: skip
     p.add_argument("--disturbances", default=None, help="JSON list of events")
     p.add_argument("--seed", type=WHOLE, default=0, help="seed of random disturbances")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--freeze", type=NON_NEGATIVE, default=None,
                    help="minutes committed (one cycle)")  # fmt: skip
     p.add_argument("--budget", type=SECONDS, default=None,
-                   help="seconds per cycle, all of it (10%% of the cycle)")  # fmt: skip
+                   help="seconds per cycle, all of it (default 10%% of the cycle: 30 s at "
+                   "5-min cycles; a shift takes up to budget x its cycles)")  # fmt: skip
     p.add_argument("--gap", type=NON_NEGATIVE, default=0.01, help="relative MIP gap target")
     p.add_argument("--no-warm-start", action="store_true", help="plan each cycle from scratch")
     p.add_argument("--stability-shift", type=NON_NEGATIVE, default=0.25,
@@ -90,9 +98,9 @@ def handle(args: argparse.Namespace) -> int:
     summary = session.summary()
     ok = summary["executed_validation"]["ok"]
     (log.info if ok else log.warning)(
-        "%d cycles, %d loads, trains %s, solve max %.2f s / median %.2f s; executed shift "
-        "%s; wrote %s", summary["cycles"], summary["loads_done"], summary["trains"],
-        summary["solve_s"]["max"], summary["solve_s"]["median"], "valid" if ok else "INVALID",
-        out,
+        "%d cycles, %d loads, trains %s, %d never departed, solve max %.2f s / median %.2f s; "
+        "executed shift %s; wrote %s", summary["cycles"], summary["loads_done"],
+        summary["trains"], summary["never_departed"], summary["solve_s"]["max"],
+        summary["solve_s"]["median"], "valid" if ok else "INVALID", out,
     )  # fmt: skip
     return 0 if ok else 1

@@ -72,6 +72,10 @@ class ReplaySession:
         self.events = ev.expand_random(self.scenario, list(self.events), self.seed)
         self.sim = ShiftSimulator(self.scenario, self.events)
         self.g = self.scenario.time_step_min
+        #: how far the cycles plan: the lookahead asked for, or longer to hold a next hop
+        self.lookahead = self.settings.lookahead(self.scenario)
+        if self.lookahead.extended:
+            log.warning("%s", self.lookahead.sentence())
         self.cycle_steps = max(1, to_steps(self.settings.cycle_min, self.g))
         self.now = 0
         self.previous: Published | None = None
@@ -221,6 +225,7 @@ class ReplaySession:
         trains = self.sim.trains_table()
         report = validate(self.sim.executed_scenario(upto), executed, trains)
         times = [r.solve_s for r in self.records] or [0.0]
+        never = never_departed(executed, trains)
         return {
             "scenario": self.scenario.name,
             "cycles": len(self.records),
@@ -232,6 +237,14 @@ class ReplaySession:
             },
             "loads_done": int((executed["activity"] == "load").sum()),
             "trains": trains["status"].value_counts().to_dict(),
+            # no executed departure, whatever the status says (cancelled, not_departed)
+            "never_departed": len(never),
+            "trains_never_departed": never,
+            "lookahead": {
+                "asked_min": self.lookahead.asked_min,
+                "used_min": self.lookahead.used_min,
+                "longest_hop_min": self.lookahead.longest_hop_min,
+            },
             "executed_validation": report.to_dict(),
             "possessions_happened": [
                 {"link": li, "start_min": a, "end_min": b}
@@ -242,6 +255,12 @@ class ReplaySession:
             "events": [e.model_dump() for e in self.events],
             "settings": self.settings.__dict__,
         }
+
+
+def never_departed(executed: pd.DataFrame, trains: pd.DataFrame) -> list[str]:
+    """The trains with no executed run: they never left their origin."""
+    ran = set(executed.loc[executed["activity"] == "run", "train"])
+    return [str(t) for t in trains["train"] if t not in ran]
 
 
 def run_replay(scenario: Scenario, settings: OnlineSettings | None = None, **kw) -> ReplaySession:
