@@ -1,15 +1,28 @@
-"""Benchmark of online re-planning: the 30-leg, 12-hour, 1-minute shift at 5-minute cycles.
+"""Benchmark of online re-planning: shifts of several shapes, planned offline and online.
 
-    python bench/replay.py                 # about 7 minutes on 2 cores
-    python bench/replay.py --budget 30     # the product's default budget (10 % of a cycle)
-    python bench/replay.py --no-shadow     # the product only (about 2 minutes)
-    python bench/replay.py --congested --no-shadow   # a congested shift (bench/run.py's
+    python bench/replay.py --budget 2             # the rows (bench/replay_rows.py), a few
+                                                  # minutes per row on 2 cores
+    python bench/replay.py --budget 2 --quick     # three small rows
+    python bench/replay.py --offline-limit 60     # the offline plans at the issue's 60 s
+    python bench/replay.py --shift                # one shift in detail (below)
+    python bench/replay.py --shift --budget 30    # the product's default budget (10 % of a cycle)
+    python bench/replay.py --shift --no-shadow    # the product only (about 2 minutes)
+    python bench/replay.py --shift --congested --no-shadow   # a congested shift (bench/run.py's
                                            # "30 trains/12 h x2": departures twice as
                                            # fast as the single track clears them)
-    python bench/replay.py --congested --no-shadow --undisturbed --budget 2 --lookahead 240
-                                           # the same without disturbances, another
+    python bench/replay.py --shift --congested --no-shadow --undisturbed --budget 2 \
+        --lookahead 240                    # the same without disturbances, another
                                            # budget and lookahead
 
+The rows (default): see `replay_rows.py` for the shapes and what is measured: per
+row the offline plan, that plan executed undisturbed (and how many of its rows the
+execution changed), the online loop undisturbed and with the disturbance script,
+the perfect-knowledge offline plan, all scored by one timetable objective, with
+trains dispatched / completed / never departed and the cycle times; then the
+targets met on each row. The offline plans get `--offline-limit` seconds (default
+10, so that the rows finish in minutes; the issue's figure is 60).
+
+`--shift`, one shift in detail:
 Scenario: `generate_scenario(trains=15, hours=12, step_min=1, loops=3, loadouts=2,
 seed=1)` (15 trains depot -> load-out -> depot = 30 legs). Disturbances: a script
 drawn with `--seed` over the busy first five hours (late departures, slow runs,
@@ -114,23 +127,15 @@ def execute_offline(scenario, events, plan_schedule):
 
 
 def timetable_objective(scenario, schedule, trains) -> tuple[float, int]:
-    """The paper's weights on a timetable: gamma per minute running or loading, alpha per
-    minute waiting (`wait_per_row`), beta per minute of late departure, M per cancelled
-    train. An executed shift and a plan are scored alike this way (the model's own
-    objective also charges rho for what is left at the horizon, which an executed shift
-    does not have); returns the score and the trains not home by the shift's end."""
-    from mineplan_core.results.kpis import departure_delays, wait_per_row
+    """`replay_rows.timetable_objective` (one score for every way of running a shift), and
+    the trains not home by the shift's end (neither completed nor never departed)."""
+    from replay_rows import never_departed
+    from replay_rows import timetable_objective as score
 
-    w = scenario.weights
-    wait = wait_per_row(scenario, schedule)
-    busy = schedule["activity"].isin(["run", "load"])
-    minutes = (schedule["end_min"] - schedule["start_min"]).astype(float)
-    moving = float((minutes[busy] - wait[busy]).sum())
-    late = departure_delays(scenario, schedule, trains)["delay_min"].fillna(0.0).sum()
-    cancelled = int((trains["status"] == "cancelled").sum())
-    not_home = int((trains["status"] != "completed").sum()) - cancelled
-    score = w.gamma * moving + w.alpha * float(wait.sum()) + w.beta * float(late)
-    return score + w.cancel * cancelled, not_home
+    never = never_departed(schedule, trains)
+    done = set(trains.loc[trains["status"] == "completed", "train"])
+    open_ = sum(1 for t in trains["train"] if t not in done and t not in never)
+    return score(scenario, schedule, trains), open_
 
 
 def finish_stats(trains) -> tuple[float, float]:
@@ -142,16 +147,38 @@ def stats(xs: list[float]) -> str:
     return f"{max(xs):.2f} / {statistics.median(xs):.2f} / {statistics.fmean(xs):.2f}"
 
 
+def rows_main(args) -> int:
+    """The rows: every shape, or the quick ones."""
+    import replay_rows
+
+    shapes = replay_rows.QUICK if args.quick else replay_rows.SHAPES
+    rows = []
+    for shape in shapes:
+        row = replay_rows.measure(shape, args.budget, args.offline_limit, args.seed)
+        rows.append(row)
+        print(f"{shape.name}: {row.wall_s:.0f} s", file=sys.stderr, flush=True)
+    print(f"budget {args.budget:g} s per cycle, offline plans {args.offline_limit:g} s, "
+          f"disturbance seed {args.seed}")  # fmt: skip
+    print("\n".join(replay_rows.table(rows, args.budget)))
+    print("(objectives: timetable objective; counts: trains dispatched/completed/never "
+          "departed; cycle times over both online runs)")  # fmt: skip
+    return 0
+
+
 def main() -> int:
     from mineplan_core.model.generate import generate_scenario
     from mineplan_core.online import OnlineSettings, ReplaySession
     from mineplan_core.online.replan.cycle import plan_cycle
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--budget", type=float, default=8.0, help="s per cycle (default 8)")
+    p.add_argument("--budget", type=float, default=None,
+                   help="s per cycle (default: 2 for the rows, 8 for --shift)")  # fmt: skip
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--shift", action="store_true", help="one shift in detail, not the rows")
+    p.add_argument("--quick", action="store_true", help="rows: three small shapes only")
     p.add_argument("--no-shadow", action="store_true", help="skip the paired cold solves")
-    p.add_argument("--offline-limit", type=float, default=60.0)
+    p.add_argument("--offline-limit", type=float, default=None,
+                   help="s per offline plan (10 for the rows, 60 for --shift)")  # fmt: skip
     p.add_argument(
         "--congested", action="store_true",
         help="30 trains over 12 h on 8 loops, departures twice as fast as the line clears",
@@ -159,6 +186,12 @@ def main() -> int:
     p.add_argument("--lookahead", type=float, default=120.0, help="min (default 120)")
     p.add_argument("--undisturbed", action="store_true", help="no disturbance script")
     args = p.parse_args()
+    if not args.shift:
+        args.budget = 2.0 if args.budget is None else args.budget
+        args.offline_limit = 10.0 if args.offline_limit is None else args.offline_limit
+        return rows_main(args)
+    args.budget = 8.0 if args.budget is None else args.budget
+    args.offline_limit = 60.0 if args.offline_limit is None else args.offline_limit
 
     if args.congested:  # bench/run.py's "30 trains/12 h x2"
         scenario = generate_scenario(
