@@ -152,6 +152,8 @@ def rows_main(args) -> int:
     import replay_rows
 
     shapes = replay_rows.QUICK if args.quick else replay_rows.SHAPES
+    if args.only:
+        shapes = [replay_rows.SHAPES[int(k)] for k in args.only.split(",")]
     rows = []
     for shape in shapes:
         row = replay_rows.measure(shape, args.budget, args.offline_limit, args.seed)
@@ -176,6 +178,7 @@ def main() -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--shift", action="store_true", help="one shift in detail, not the rows")
     p.add_argument("--quick", action="store_true", help="rows: three small shapes only")
+    p.add_argument("--only", default=None, help="rows: these rows only (0-based, e.g. 0,3)")
     p.add_argument("--no-shadow", action="store_true", help="skip the paired cold solves")
     p.add_argument("--offline-limit", type=float, default=None,
                    help="s per offline plan (10 for the rows, 60 for --shift)")  # fmt: skip
