@@ -175,8 +175,10 @@ def plan_cycle(
         if not model.scenario.trains:  # nothing to plan
             return _nothing_to_plan(model)
         # the budget is the whole cycle's: what is left after building the model, less
-        # a reserve for extracting, validating and publishing the plan
-        reserve = min(1.0, 0.1 * budget)
+        # a reserve for extracting, validating and publishing the plan, and for the solve
+        # running past its own deadline (its plan is extracted and validated after it:
+        # measured 0.3-0.8 s at a 2-s budget on a loaded 2-core machine)
+        reserve = min(1.0, 0.25 * budget)
         return plan_scenario(
             model.scenario,
             time_limit_s=max(0.2, budget - reserve - (time.perf_counter() - t0)),
