@@ -225,7 +225,9 @@ class ReplaySession:
         trains = self.sim.trains_table()
         report = validate(self.sim.executed_scenario(upto), executed, trains)
         times = [r.solve_s for r in self.records] or [0.0]
-        never = never_departed(executed, trains)
+        # mid-shift: only the trains already due (the others have not had their chance)
+        due = {t.id for t in self.scenario.trains if t.depart_min < upto * self.g}
+        never = [t for t in never_departed(executed, trains) if self.done or t in due]
         return {
             "scenario": self.scenario.name,
             "cycles": len(self.records),
@@ -237,7 +239,8 @@ class ReplaySession:
             },
             "loads_done": int((executed["activity"] == "load").sum()),
             "trains": trains["status"].value_counts().to_dict(),
-            # no executed departure, whatever the status says (cancelled, not_departed)
+            # no executed departure (once due), whatever the status says (cancelled,
+            # not_departed)
             "never_departed": len(never),
             "trains_never_departed": never,
             "lookahead": {

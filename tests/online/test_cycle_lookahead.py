@@ -100,3 +100,16 @@ def test_cycles_publish_whole_hops_only():
     assert set(trains["status"]) == {"completed"}
     assert session.summary()["never_departed"] == 0
     assert validate(session.sim.executed_scenario(), session.sim.executed()).ok
+
+
+def test_summary_counts_only_trains_already_due_mid_shift():
+    """Mid-shift, a train whose departure time has not come is not 'never departed'
+    (after the shift, every train with no executed run is: the tests above)."""
+    from mineplan_core.online import ReplaySession
+
+    scenario = tiny("short_lookahead")
+    session = ReplaySession(scenario, OnlineSettings(cycle_min=5, lookahead_min=10, budget_s=1))
+    session.step()  # now 5 min: T1 left at 0, T3 and T4 are due at 15 and 30
+    ran = set(session.sim.executed().query("activity == 'run'")["train"])
+    assert {"T3", "T4"}.isdisjoint(ran)
+    assert session.summary()["never_departed"] == 0
