@@ -72,3 +72,37 @@ def test_where_the_old_plan_no_longer_fits_the_train_is_replanned(closed):
     leaving now, and the vector is still a valid plan."""
     model, form, x = _warm([("A-B-loop", *closed)])
     assert _check(model, form, x) == [["A-B", 1.0, 11.0], ["B-C", 11.0, 21.0]]
+
+
+def test_trains_waiting_at_a_load_out_are_laid_before_the_loop_fills_up():
+    """A dense shift (36 trains, x2), one train in three waiting at its load-out to run home
+    loaded, planned at the shift's start: such a train needs a free loop track at the
+    step it leaves. Laid after the depot trains, it found the loops taken by their
+    loadings at every step and was skipped (once cycles plan whole hops only: no hop cut
+    off at the plan's end to leave by); laid first, no train is skipped."""
+    from mineplan_core.model.generate import generate_scenario
+    from mineplan_core.online.replan.adjust import AdjustNotes, cycle_adjustment
+
+    shift = generate_scenario(trains=36, hours=8, step_min=2, loops=8, loadouts=2, seed=1,
+                              congestion=2.0)  # fmt: skip
+    trains = [
+        t.model_copy(update={"depart_node": t.stops[0], "stops": [t.stops[-1]]})
+        if k % 3 == 2
+        else t
+        for k, t in enumerate(shift.trains)
+    ]
+    shift = shift.model_copy(update={"trains": trains})
+    state = RailwayState(
+        0,
+        {t.id: TrainState(t.id, "pending", t.depart_node, None, 0, round(t.depart_min / 2))
+         for t in trains},
+        [],
+    )  # fmt: skip
+    model = build_cycle_model(shift, state, 66)
+    ts = build_timespace(model.scenario)
+    adjust = cycle_adjustment(model, [], {}, (0.25, 3.0), 0, AdjustNotes())
+    form = build_formulation(adjust(ts).apply(ts))
+    x = repaired_warm_start(form, model, {})
+    plan = extract_plan(form.ts, x)
+    assert "cancelled" not in set(plan.trains["status"])
+    assert validate(model.scenario, plan.schedule, plan.trains).ok

@@ -3,7 +3,8 @@
 Each train's committed movements and then its last published plan (already in
 absolute time, so "shifting" is only re-reading it on the new cycle's clock) are
 looked up arc by arc in the new model (`pathmap.py`) as far as they still fit.
-Trains are laid down committed-furthest-ahead first, then those whose old plan
+Trains are laid down committed-furthest-ahead first, then those waiting to leave a
+load-out (each needs a free loop track at the step it leaves), then those whose old plan
 survives, each completed by prioritised planning (`solve.greedy.plan_train`) around the
 others, its old prefix kept: the repair re-routes only where reality diverged.
 A train left with no way but cancelling is moved to the front and the pass
@@ -68,10 +69,16 @@ def repaired_warm_start(
         prefixes[train] = map_rows(ix, train, start, rows)
 
     # trains committed furthest ahead first: nobody planned before them can then take
-    # what their committed movements hold (those of others end before they are free)
+    # what their committed movements hold (those of others end before they are free);
+    # then the trains waiting to leave a load-out: such a train needs a free loop track
+    # at the step it starts, and laid after the others it found the loop taken by their
+    # loadings at every step of a busy cycle, leaving it nothing but being skipped
+    loadouts = {n.id for n in model.scenario.nodes if n.kind == "loadout"}
+
     def key(t: str) -> tuple:
         e = model.entries[t]
-        return (-e.free_at if e.forced else 0, not prefixes[t].ok, e.arrive, t)
+        at_loadout = e.kind == "pending" and e.node in loadouts
+        return (-e.free_at if e.forced else 0, not at_loadout, not prefixes[t].ok, e.arrive, t)
 
     order = sorted(prefixes, key=key)
     order += [t for t in ix.by_train if t not in prefixes]
