@@ -3,8 +3,11 @@ solvers through Pyomo, and callers that adjust the candidates (online re-plannin
 
 The model is built with the scenario's delay band (widened while prioritised
 planning has to cancel a train inside it), the caller's adjustment applied,
-and solved from a first plan (prioritised planning on the model's own rows, or
-the caller's warm start when it is feasible and better).
+and solved from a first plan: the best feasible one of the route-based
+prioritised planning in departure order (the first plan method auto starts from
+too), prioritised planning on the model's own rows, and the caller's warm start.
+Every method, `mip` and Pyomo's solvers included, returns that first plan when it
+finds nothing better by the deadline: no method is ever worse than it.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import time
 import numpy as np
 
 from ..model.formulation import Formulation, build_formulation
+from ..model.routes import CandidateLookup
 from ..model.scenario import Scenario
 from ..model.timespace import CANCEL, SKIP, TimeSpace, build_timespace
 from ..results.plan import Plan, extract_plan
@@ -22,7 +26,8 @@ from .backends import SolveResult, relative_gap
 from .greedy import greedy_plan
 from .improve import improve
 from .params import Method, SolveParams
-from .warmstart import map_solution
+from .prioritised import prioritised_plan
+from .warmstart import directions_from_arcs, map_solution
 
 
 def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, warm_start,
@@ -57,10 +62,18 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
 
 
 def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
-    """Run the chosen method; returns (best SolveResult, method name, timings)."""
+    """Run the chosen method from the first plan; returns (best SolveResult, method
+    name, timings). The result is never worse than the first plan."""
     timings = {"heuristic_s": 0.0, "lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
     gap_target = params.mip_rel_gap
     method = params.method.value
+    t0 = time.perf_counter()
+    say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
+    x0 = first_plan_vector(form, warm)
+    timings["heuristic_s"] = time.perf_counter() - t0
+    obj0 = float(form.cost @ x0)
+    base = SolveResult("feasible", x0, obj0, -np.inf, np.inf, timings["heuristic_s"], 0.0, "greedy")
+    say("heuristic", "first plan found", obj0, np.nan, np.nan)
     if params.solver != "highs":
         from .backends.pyomo import solve_pyomo
 
@@ -70,10 +83,10 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
             solver=params.solver,
             time_limit_s=max(deadline - time.perf_counter(), 0.1),
             mip_rel_gap=gap_target,
-            warm_start=warm,
+            warm_start=x0,
         )
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
-        return _or_cancel_all(form, res), f"mip ({params.solver})", timings
+        return (*_not_worse(form, res, base, f"mip ({params.solver})"), timings)
     if method == "mip":
         from .backends.highs import HighsOptions, solve_mip
 
@@ -87,26 +100,50 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
         res = solve_mip(
             form,
             opts,
-            warm_start=warm,
+            warm_start=x0,
             on_progress=lambda p, o, b, g: say(p, "MIP incumbent improved", o, b, g),
         )
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
-        return _or_cancel_all(form, res), "mip", timings
-    t0 = time.perf_counter()
-    say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
-    x0 = greedy_plan(form)
-    if warm is not None and _feasible(form, warm) and form.cost @ warm < form.cost @ x0:
-        x0 = warm
-    timings["heuristic_s"] = time.perf_counter() - t0
-    obj0 = float(form.cost @ x0)
-    base = SolveResult("feasible", x0, obj0, -np.inf, np.inf, timings["heuristic_s"], 0.0, "greedy")
-    say("heuristic", "first plan found", obj0, np.nan, np.nan)
+        return (*_not_worse(form, res, base, "mip"), timings)
     if params.method == Method.HEURISTIC:
         return base, "heuristic (prioritised planning)", timings
     res, used, t_more = improve(form, x0, deadline, params, say, full_mip=(method == "auto"))
     for key, value in t_more.items():
         timings[key] += value
     return res, used, timings
+
+
+def first_plan_vector(form: Formulation, warm: np.ndarray | None = None) -> np.ndarray:
+    """The cheapest feasible first plan of `form`: prioritised planning in departure
+    order on the routes (what method auto starts from), the same on the model's own
+    rows, and the caller's warm start."""
+    options = [greedy_plan(form)]
+    routes = prioritised_plan(form.ts.expansion)
+    arcs = CandidateLookup(form.ts).vector(routes)
+    if arcs is not None:
+        full = np.zeros(form.n_vars)
+        full[: form.n_x] = arcs
+        full[form.n_x :] = directions_from_arcs(form, full)
+        options.append(full)
+    if warm is not None:
+        options.append(np.asarray(warm, dtype=float))
+    feasible = [x for x in options if _feasible(form, x)]
+    return min(feasible, key=lambda x: float(form.cost @ x))
+
+
+def _not_worse(
+    form: Formulation, res: SolveResult, base: SolveResult, name: str
+) -> tuple[SolveResult, str]:
+    """(result, method) of the solver's plan if it found one at least as good as the
+    first plan, else of the first plan with the solver's bound (a solver stopped early
+    by its time limit may have found nothing, or something worse)."""
+    if res.has_solution and float(form.cost @ res.x) <= base.objective + 1e-9:
+        return res, name
+    bound = min(res.bound, base.objective)
+    status = "time_limit" if res.status == "time_limit" else "feasible"
+    gap = relative_gap(base.objective, bound)
+    first = SolveResult(status, base.x, base.objective, bound, gap, res.solve_s, res.handoff_s)
+    return first, f"heuristic (prioritised planning; {name} found nothing better)"
 
 
 def valid_fallback(form: Formulation, failed: SolveResult):
@@ -169,14 +206,3 @@ def _feasible(form: Formulation, x: np.ndarray, tol: float = 1e-6) -> bool:
         return False
     ax = form.matrix @ x
     return bool(np.all(ax <= form.row_hi + tol) and np.all(ax >= form.row_lo - tol))
-
-
-def _or_cancel_all(form: Formulation, res: SolveResult) -> SolveResult:
-    """A solver that found nothing still yields a plan: everyone cancelled (skip arcs)."""
-    if res.has_solution:
-        return res
-    x = _cancel_all(form)
-    obj = float(form.cost @ x)
-    return SolveResult(
-        res.status, x, obj, res.bound, relative_gap(obj, res.bound), res.solve_s, res.handoff_s
-    )

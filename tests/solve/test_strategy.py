@@ -145,3 +145,22 @@ def test_params_keep_the_scenario_settings_and_the_callers_overrides(congested):
     s = congested.model_copy(
         update={"solver": congested.solver.model_copy(update={"name": "heuristic"})})  # fmt: skip
     assert SolveParams.from_scenario(s).method.value == "heuristic"
+
+
+@pytest.mark.parametrize(
+    ("method", "solver"),
+    [("mip", "highs"), ("lp_guided", "highs"), ("auto", "highs"), ("heuristic", "highs"),
+     ("mip", "pyomo-highs")],
+)  # fmt: skip
+def test_every_method_starts_from_the_first_plan(method, solver):
+    """Issue 17 item 3: with almost no time, every method (the model path's mip,
+    lp_guided and Pyomo too) returns a plan no worse than the first plan of
+    prioritised planning; before, mip at 0.01 s cancelled all 10 trains."""
+    s = generate_scenario(trains=10, hours=4, seed=1)
+    exp = expand(s)
+    first = plan_cost(exp, prioritised_plan(exp))
+    params = SolveParams.from_scenario(s, time_limit_s=0.01, method=method).replace(solver=solver)
+    res = plan_scenario(s, params=params)
+    assert res.validation.ok, res.validation.summary()
+    assert res.summary["objective"] <= first + 1e-6
+    assert res.summary["trains_cancelled"] == 0
