@@ -21,7 +21,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .legs import Leg, build_legs
-from .network import WAIT, PlaceNetwork, build_place_network, steps
+from .network import LOAD, WAIT, PlaceNetwork, build_place_network, steps
 from .scenario import Scenario
 
 BIG = 10**9  # "never": the earliest step at a place a leg cannot reach
@@ -117,6 +117,8 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
             allowed = corridors[key].copy()
         else:
             allowed = np.ones(net.n_arcs, dtype=bool)
+        # only a stop is a load: a leg loads only at the entry it starts from
+        allowed &= (net.arc_kind != LOAD) | (net.arc_from == leg.origin)
         # waiting at a first leg's origin duplicates a later start; at the
         # destination it duplicates a later completion
         if leg.is_first:
@@ -226,6 +228,8 @@ def _corridor(net: PlaceNetwork, dist: np.ndarray, origin: int, dest: int) -> np
     place_ok = np.array([_place_ok(net, p, ok) for p in net.places])
     standing = ~run  # loading and waiting: inside one place or node
     allowed[standing] = place_ok[net.arc_from[standing]] & place_ok[net.arc_to[standing]]
+    # only a stop is a load (a load-out passed on the way is run through, see network.py)
+    allowed &= (net.arc_kind != LOAD) | (net.arc_from == origin)
     moving = allowed & (net.arc_kind != WAIT)
     fwd = _reach(net, moving, origin, reverse=False)
     back = _reach(net, moving, dest, reverse=True)

@@ -1,8 +1,8 @@
 """Physical network -> the expanded place network the time-space network is built on.
 
-Paper Section 3.3, the space half: load-outs split into entry and exit, links of
-capacity d > 1 split by dummy nodes, sidings given a siding node where trains may
-wait. Every movement between places is a *space arc* with a duration in whole
+Paper Section 3.3, the space half: load-outs split into entry and exit (with a
+way through for a train that only passes), links of capacity d > 1 split by dummy
+nodes, sidings given a siding node where trains may wait. Every movement between places is a *space arc* with a duration in whole
 time steps; the time-space network (`timespace.py`) copies each one per time.
 Nothing here knows about trains or time instants.
 """
@@ -184,6 +184,7 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
             link_idx = [link.id for link in s.links].index(p.link) if p.link else -1
             # waiting in a siding holds it in the direction the train faces
             b.arc(i, i, 1, WAIT, link=link_idx, direction=p.direction, res=res)
+    _add_passes(b)
     cols = list(zip(*b.arcs, strict=True)) if b.arcs else [()] * 7
     node_ids = [n.id for n in s.nodes]
     node_index = {nid: i for i, nid in enumerate(node_ids)}
@@ -270,3 +271,20 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     b.arc(ahead, z_in, f2, RUN, li, +1, (r,))
     b.arc(z_out, back_, b2, RUN, li, -1, (r,))
     b.arc(back_, a_in, b1, RUN, li, -1, (r,))
+
+
+def _add_passes(b: _Builder) -> None:
+    """A train may pass a load-out that is not its stop without loading.
+
+    Every run into a load-out's entry gets a twin that ends at its exit instead:
+    the train runs through the loop (it stands in it at that instant, so the
+    loop's capacity counts it) without the loader, and leaves from the exit. Only
+    a leg that starts at the entry (it stopped there) loads; `expansion.py` keeps
+    the loading arc for that leg alone.
+    """
+    exits = {
+        i: b.index[f"{p.node}:out"] for i, p in enumerate(b.places) if p.kind == "loadout_in"
+    }
+    for u, v, n_steps, kind, link, direction, res in list(b.arcs):
+        if kind == RUN and v in exits:
+            b.arc(u, exits[v], n_steps, RUN, link, direction, res)

@@ -25,7 +25,10 @@ def test_capacity_two_link_gets_one_dummy_node_and_two_segments():
         for a in range(net.n_arcs)
         if net.arc_kind[a] == RUN and net.link_ids[net.arc_link[a]] == "B-G"
     ]
-    assert sorted(int(net.arc_steps[a]) for a in runs) == [1, 1, 1, 1]
+    # one more: the run into G's exit, for a train passing G without loading
+    passing = [a for a in runs if net.arc_to[a] == net.place_index["G:out"]]
+    assert len(passing) == 1
+    assert sorted(int(net.arc_steps[a]) for a in runs if a not in passing) == [1, 1, 1, 1]
 
 
 def test_short_capacity_two_link_keeps_one_segment_of_capacity_two():
@@ -51,7 +54,8 @@ def test_siding_has_waiting_node_and_one_shared_resource():
         for a in range(net.n_arcs)
         if net.arc_link[a] >= 0 and net.link_ids[net.arc_link[a]] == "B-G-loop"
     ]
-    assert len(siding_arcs) == 6  # two halves each way + a wait each way
+    # two halves each way + a wait each way + the half into G's exit (passing G)
+    assert len(siding_arcs) == 7
     assert len({net.arc_resources[a] for a in siding_arcs}) == 1
 
 
@@ -61,3 +65,28 @@ def test_station_waits_and_junctions_do_not():
     a = net.place_index["A"]
     assert any(net.arc_kind[i] == WAIT and net.arc_from[i] == a for i in range(net.n_arcs))
     assert net.groups[net.places[a].group].capacity == 2
+
+
+def test_a_load_out_passed_on_the_way_is_run_through_not_loaded_at():
+    """Issue 17 item 4: line A - G1 - G2 (10-min runs, 10-min loading), a train with
+    stops [G2, A]. Only its stop G2 is a load; G1 is run through both ways, so the
+    optimum is 10 + 10 + 10 (loading at G2) + 10 + 10 = 50 min, every minute gamma = 1.
+    Before, every way past G1 went through its loader: 70 min, reported optimal."""
+    from mineplan_core.results.validate import validate
+    from mineplan_core.solve import plan_scenario
+    from mineplan_core.solve.prioritised import prioritised_plan
+    from mineplan_core.model.expansion import expand
+    from mineplan_core.model.routes import plan_cost
+
+    s = tiny("pass_loadout")
+    exp = expand(s)
+    assert plan_cost(exp, prioritised_plan(exp)) == 50.0
+    for method in ("auto", "mip"):
+        res = plan_scenario(s, time_limit_s=10, method=method)
+        assert res.validation.ok, res.validation.summary()
+        assert validate(s, res.schedule, res.trains).ok
+        assert res.summary["status"] == "optimal"
+        assert res.summary["objective"] == 50.0
+        loads = res.schedule[res.schedule["activity"] == "load"]
+        assert loads["resource"].tolist() == ["G2"]
+        assert res.trains.set_index("train").loc["T", "finish_min"] == 50.0

@@ -425,3 +425,21 @@ def test_run_ending_nowhere_before_the_horizon_is_flagged():
     """An empty to_node before the plan's end is a run cut short (only the end may cut one)."""
     report = validate(case2(), rows("Mtest02,1,1,B-G,G,,0,10,run"))
     assert "run_cut_short" in kinds(report)
+
+
+def test_only_a_stop_is_a_load():
+    """Issue 17 item 4: on A - G1 - G2 a train with stops [G2, A] runs through G1; the
+    50-min plan without loads at G1 is valid, loading at G1 (a load-out passed on the
+    way) is load_not_at_stop, in either direction."""
+    s = load_scenario(DATA / "pass_loadout.json")
+    through = rows("T,1,1,A-G1,A,G1,0,10,run", "T,1,2,G1-G2,G1,G2,10,20,run",
+                   "T,2,1,G2,G2,G2,20,30,load", "T,2,2,G1-G2,G2,G1,30,40,run",
+                   "T,2,3,A-G1,G1,A,40,50,run")  # fmt: skip
+    assert validate(s, through).ok, validate(s, through).summary()
+    loaded = rows("T,1,1,A-G1,A,G1,0,10,run", "T,1,2,G1,G1,G1,10,20,load",
+                  "T,1,3,G1-G2,G1,G2,20,30,run", "T,2,1,G2,G2,G2,30,40,load",
+                  "T,2,2,G1-G2,G2,G1,40,50,run", "T,2,3,G1,G1,G1,50,60,load",
+                  "T,2,4,A-G1,G1,A,60,70,run")  # fmt: skip
+    report = validate(s, loaded)
+    assert report.kinds() == {"load_not_at_stop"}
+    assert [(v.resource, v.start_min) for v in report.violations] == [("G1", 10.0), ("G1", 50.0)]

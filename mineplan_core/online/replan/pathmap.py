@@ -62,12 +62,15 @@ def _run_path(ix: CandidateIndex, leg: int, place: int, t: int, m: Move) -> list
     """Candidates of one run row: moves on its link from (place, t) to its end."""
     net = ix.ts.net
     link = net.link_ids.index(m.resource)
-    target = None if m.to_node is None else ix.place(m.to_node, leaving=False)
+    # a run ends at its node's arrival place, or, passing a load-out it does not stop
+    # at, at its exit (the corridor of the leg keeps only the one that fits it)
+    targets = None if m.to_node is None else {ix.place(m.to_node, leaving=False),
+                                              ix.place(m.to_node, leaving=True)}  # fmt: skip
     failed: set[tuple[int, int]] = set()
 
     def search(p: int, k: int) -> list[int] | None:
         if k == m.end:
-            return [] if target is None or p == target else None
+            return [] if targets is None or p in targets else None
         if k > m.end or (p, k) in failed:
             return None
         for i in ix.moves.get((leg, p, k), []):

@@ -77,10 +77,20 @@ def check_start(v: Replay, train: Train, rows: list[Row]) -> None:
 
 def check_loading(v: Replay, train: Train, rows: list[Row]) -> None:
     """Every leg after the first that starts at a load-out loads there before it runs
-    away. Reports missing_load."""
+    away, and loads nowhere else: a load-out passed on the way is run through.
+    (A first leg may load at its departure node: the planner starts such a train
+    at the exit, loaded, but another tool may load it first.) Reports missing_load
+    and load_not_at_stop."""
     for k, leg_rows in by_leg(rows).items():
         if k >= 2:
             _check_loading(v, train.id, k, leg_rows)
+        start = train.depart_node if k == 1 else train.stops[k - 2]
+        for r in leg_rows:
+            if r.activity == "load" and r.resource != start:
+                v.add("load_not_at_stop", train.id, r.resource, r.start, r.end,
+                      f"Train {train.id} loads at {r.resource} at {r.when} in leg {k}, which "
+                      f"starts at {start}; only a stop is a load (a load-out passed on the "
+                      "way is run through).")  # fmt: skip
 
 
 def _check_leg_boundary(v: Replay, train: Train, k: int, last: Row, nxt: Row) -> None:
