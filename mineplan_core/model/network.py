@@ -2,8 +2,8 @@
 
 Paper Section 3.3, the space half: load-outs split into entry and exit (with a
 way through for a train that only passes), links of capacity d > 1 split by dummy
-nodes, sidings given a siding node where trains may wait. Every movement between places is a *space arc* with a duration in whole
-time steps; the time-space network (`timespace.py`) copies each one per time.
+nodes, sidings given a siding node where trains may wait. Every movement between
+places is a *space arc* with a duration in whole time steps; the time-space network (`timespace.py`) copies each one per time.
 Nothing here knows about trains or time instants.
 """
 

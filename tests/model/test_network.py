@@ -72,11 +72,11 @@ def test_a_load_out_passed_on_the_way_is_run_through_not_loaded_at():
     stops [G2, A]. Only its stop G2 is a load; G1 is run through both ways, so the
     optimum is 10 + 10 + 10 (loading at G2) + 10 + 10 = 50 min, every minute gamma = 1.
     Before, every way past G1 went through its loader: 70 min, reported optimal."""
+    from mineplan_core.model.expansion import expand
+    from mineplan_core.model.routes import plan_cost
     from mineplan_core.results.validate import validate
     from mineplan_core.solve import plan_scenario
     from mineplan_core.solve.prioritised import prioritised_plan
-    from mineplan_core.model.expansion import expand
-    from mineplan_core.model.routes import plan_cost
 
     s = tiny("pass_loadout")
     exp = expand(s)
