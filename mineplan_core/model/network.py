@@ -3,8 +3,8 @@
 Paper Section 3.3, the space half: load-outs split into entry and exit (with a
 way through for a train that only passes), links of capacity d > 1 split by dummy
 nodes, sidings given a siding node where trains may wait. Every movement between
-places is a *space arc* with a duration in whole time steps; the time-space network (`timespace.py`) copies each one per time.
-Nothing here knows about trains or time instants.
+places is a *space arc* with a duration in whole time steps; the time-space
+network (`timespace.py`) copies each one per time. Nothing here knows about trains or time instants.
 """
 
 from __future__ import annotations
@@ -282,9 +282,7 @@ def _add_passes(b: _Builder) -> None:
     a leg that starts at the entry (it stopped there) loads; `expansion.py` keeps
     the loading arc for that leg alone.
     """
-    exits = {
-        i: b.index[f"{p.node}:out"] for i, p in enumerate(b.places) if p.kind == "loadout_in"
-    }
+    exits = {i: b.index[f"{p.node}:out"] for i, p in enumerate(b.places) if p.kind == "loadout_in"}
     for u, v, n_steps, kind, link, direction, res in list(b.arcs):
         if kind == RUN and v in exits:
             b.arc(u, exits[v], n_steps, RUN, link, direction, res)
