@@ -90,8 +90,16 @@ class Expansion:
         )
 
     def skip_cost(self, leg: int) -> float:
-        """A leg not run: the cancellation penalty on a train's first leg, 0 after it."""
-        return self.scenario.weights.cancel if self.legs[leg].is_first else 0.0
+        """A leg not run: the cancellation penalty on a train's first leg, 0 after it,
+        and 0 for a train departing after the plan's end (the plan cannot reach it:
+        `not_departed`, not cancelled)."""
+        if not self.legs[leg].is_first or self.unreachable(leg):
+            return 0.0
+        return self.scenario.weights.cancel
+
+    def unreachable(self, leg: int) -> bool:
+        """Does the leg's train depart after the plan's last step?"""
+        return bool(self.e_start[leg] > self.n_steps)
 
 
 def expand(s: Scenario, prune: bool = True) -> Expansion:

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csc_matrix, csr_matrix
 
 from .network import LOAD
-from .timespace import COMPLETE, MOVE, MOVING, SINK, SKIP, SOURCE, START, TimeSpace
+from .timespace import CANCEL, COMPLETE, MOVE, MOVING, SINK, SKIP, SOURCE, START, TimeSpace
 
 
 @dataclass
@@ -219,8 +219,10 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = Non
     node's `tracks` or `loop_capacity`. Inbound arcs are arrivals and waits into
     the step; a load-out also counts the trains mid-loading (t0 < q < t1), so the
     row is the number of trains standing there at q (a loading the plan's end cuts
-    off, up to and including the end). Start arcs of later legs are the same train
-    continuing, so only first legs' starts count.
+    off, up to and including the end), and a station counts a train cancelled there
+    at every step after, to the plan's end (it is taken out of the plan, not off
+    the railway: it stands on its track). Start arcs of later legs are the same
+    train continuing, so only first legs' starts count.
     """
     c, net = ts.cand, ts.net
     n1 = ts.n_steps + 1
@@ -237,6 +239,14 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = Non
     if inner.sum() > 0:
         rep = np.repeat(load, inner)
         off = np.arange(inner.sum()) - np.repeat(np.cumsum(inner) - inner, inner) + 1
+        keys.append(group_of[c.src[rep]] * n1 + c.t0[rep] + off)
+        cols.append(rep)
+    # a train cancelled at a station stands there, on its track, to the plan's end
+    cancel = np.flatnonzero(c.kind == CANCEL)
+    after = ts.n_steps - c.t0[cancel]
+    if after.sum() > 0:
+        rep = np.repeat(cancel, after)
+        off = np.arange(after.sum()) - np.repeat(np.cumsum(after) - after, after) + 1
         keys.append(group_of[c.src[rep]] * n1 + c.t0[rep] + off)
         cols.append(rep)
     _capacity_rows(

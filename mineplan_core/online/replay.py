@@ -219,7 +219,8 @@ class ReplaySession:
         upto = self.horizon if self.done else self.now
         executed = self.sim.executed(upto)
         trains = self.sim.trains_table()
-        report = validate(self.sim.executed_scenario(upto), executed, trains)
+        report = validate(self.sim.executed_scenario(upto), executed, trains,
+                          runs_may_be_slow=True)  # fmt: skip
         times = [r.solve_s for r in self.records] or [0.0]
         return {
             "scenario": self.scenario.name,

@@ -24,6 +24,9 @@ SCHEDULE_COLUMNS = [
 ACTIVITIES = ("run", "wait", "load")
 #: one row per train: how it ended and when it finished (completed trains only)
 TRAINS_COLUMNS = ["train", "status", "finish_min"]
-#: completed: reached its last stop; en_route: still going at the plan's end;
-#: cancelled: taken out of the plan (no rows, or its rows end at a station)
-TRAIN_STATUSES = ("completed", "en_route", "cancelled")
+#: completed: reached its last stop; en_route: on its way at the plan's end (it has
+#: rows); cancelled: taken out of the plan (no rows: never departed, or its rows end
+#: at a station, where it stands to the plan's end); not_departed (an extension of
+#: the contract): no rows, it has not left its departure node by the plan's end
+#: (held there, or departing after the plan's end, which the plan cannot reach)
+TRAIN_STATUSES = ("completed", "en_route", "cancelled", "not_departed")

@@ -80,7 +80,8 @@ def departure_delays(
     at its depot with a `wait` row counts that as waiting, not again as a delay. A
     train the plan has not moved by the horizon's end (not cancelled) is late by at
     least the time from its requested departure to the horizon's end (`departs_min`
-    None); a cancelled one has no delay (None): cancelling is counted on its own.
+    None); a cancelled one has no delay (None): cancelling is counted on its own, and
+    neither has one departing after the plan's end (the plan cannot reach it).
     """
     first = schedule.groupby("train")["start_min"].min() if len(schedule) else pd.Series()
     status = {} if trains is None else dict(zip(trains["train"], trains["status"], strict=True))
@@ -89,7 +90,8 @@ def departure_delays(
         departs = first.get(t.id)
         if departs is not None:
             late = max(0.0, float(departs) - t.depart_min)
-        elif status.get(t.id, "cancelled") != "cancelled" and t.depart_min < scenario.horizon_min:
+        elif (status.get(t.id, "cancelled") != "cancelled"
+              and t.depart_min < scenario.plan_end_min):  # fmt: skip
             late = float(scenario.horizon_min - t.depart_min)
         else:
             late = None
@@ -136,6 +138,7 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
         "trains_completed": int(status.get("completed", 0)),
         "trains_cancelled": int(status.get("cancelled", 0)),
         "trains_en_route": int(status.get("en_route", 0)),
+        "trains_not_departed": int(status.get("not_departed", 0)),
         "loads_by_loadout": loads_by,
         "loads_total": int(sum(loads_by.values())),
         "loads_delivered": delivered,

@@ -65,7 +65,8 @@ def plan_tables(exp: Expansion, routes: list[Route]) -> Plan:
     schedule["start_min"] = schedule["start_min"] * g
     schedule["end_min"] = schedule["end_min"] * g
     legs = pd.DataFrame(leg_rows, columns=["train", "leg", "status", "start_min", "end_min"])
-    return Plan(schedule=schedule, legs=legs, trains=_train_status(exp, legs))
+    moved = set(schedule["train"])
+    return Plan(schedule=schedule, legs=legs, trains=_train_status(exp, legs, moved))
 
 
 def _blocks(net: PlaceNetwork, moves: list[tuple[int, int, int, bool]]):
@@ -103,14 +104,21 @@ def _continues(current: list, block: list, kind: int) -> bool:
     return kind in (WAIT, RUN)
 
 
-def _train_status(exp: Expansion, legs: pd.DataFrame) -> pd.DataFrame:
+def _train_status(exp: Expansion, legs: pd.DataFrame, moved: set[str]) -> pd.DataFrame:
+    """Each train's status; `moved`: the trains with schedule rows."""
     out = []
+    first_leg = {leg.train: leg.index for leg in reversed(exp.legs)}
     for train in exp.scenario.trains:
         mine = legs[legs["train"] == train.id]
         statuses = set(mine["status"])
         first = mine.iloc[0]["status"] if len(mine) else "not_run"
-        if "cancelled" in statuses or first == "not_run":
+        unreachable = train.id in first_leg and exp.unreachable(first_leg[train.id])
+        if first == "not_run" and unreachable:  # departs after the plan's end
+            status, finish = "not_departed", None
+        elif "cancelled" in statuses or first == "not_run":
             status, finish = "cancelled", None
+        elif "en_route" in statuses and train.id not in moved:  # held at its origin
+            status, finish = "not_departed", None
         elif "en_route" in statuses:
             status, finish = "en_route", None
         else:

@@ -8,7 +8,8 @@ its movements:
 
 * node capacity: a move into a place counts in its group at the step it arrives
   (waits included), a first leg's start counts at its origin, a loading holds its
-  load-out's loop over (t0, t1] (to the plan's end when cut off);
+  load-out's loop over (t0, t1] (to the plan's end when cut off), a train
+  cancelled at a station holds its track from then to the plan's end;
 * track capacity: a move holds each resource of its arc over (t0, t1];
 * direction: on a link of capacity > 1, opposing moves (siding waits included)
   never share a step.
@@ -21,7 +22,7 @@ import numpy as np
 from ..model.expansion import Expansion
 from ..model.network import LOAD
 from ..model.routes import Route
-from ..model.timespace import CUT
+from ..model.timespace import CANCEL, CUT
 
 
 class Occupancy:
@@ -61,6 +62,8 @@ class Occupancy:
             self._hold(a, t0, t0 + int(exp.net.arc_steps[a]), sign, arrives=True)
         if r.end == CUT:
             self._hold(r.end_arc, r.end_step, self.n, sign, arrives=False)
+        elif r.end == CANCEL:  # it stands at its station, on its track, to the end
+            self.grp[self.place_group[r.end_place], r.end_step + 1 : self.n + 1] += sign
 
     def book_plan(self, plan, sign: int = 1) -> None:
         for r in plan:
@@ -136,6 +139,14 @@ class Occupancy:
             hit = np.take_along_axis(rows, hi, 1) - np.take_along_axis(rows, lo, 1) > 0
             out |= hit & directed[:, None]
         return out
+
+    def stay_blocked(self, place: int) -> np.ndarray:
+        """(n + 1,): a train standing at `place` from that step could not stay there
+        to the plan's end (its group is full at some later step): no cancelling there."""
+        g = self.place_group[place]
+        full = self.grp[g, : self.n + 1] >= self.grp_cap[g]
+        later = np.cumsum(full[::-1])[::-1]  # full steps from k on
+        return np.concatenate([later[1:], [0]]) > 0
 
     def start_blocked(self, place: int) -> np.ndarray:
         """(n + 1,): a first leg could not start at `place` at that step (it is full)."""

@@ -149,6 +149,8 @@ class SolveSummary:
     trains_cancelled: int
     trains_en_route: int
     validation: dict
+    #: trains that have not left their departure node by the plan's end
+    trains_not_departed: int = 0
     build_s: float = 0.0
     heuristic_s: float = 0.0
     lp_s: float = 0.0

@@ -263,6 +263,7 @@ def _counts(plan: Plan) -> dict:
         "trains_completed": int(counts.get("completed", 0)),
         "trains_cancelled": int(counts.get("cancelled", 0)),
         "trains_en_route": int(counts.get("en_route", 0)),
+        "trains_not_departed": int(counts.get("not_departed", 0)),
     }
 
 

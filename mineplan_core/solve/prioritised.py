@@ -161,6 +161,7 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int) -> tuple[Plan, fl
         stations = [p for p in np.flatnonzero(exp.reach[li]) if net.places[p].kind == "station"]
         for p in stations:
             ks = np.arange(max(lo[p], 0), hi[p] + 1)
+            ks = ks[~occ.stay_blocked(p)[ks]]  # it stands there to the plan's end
             e.add(node(k, p, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, p)
         # arriving: the next leg starts where and when this one completes
         ks = np.arange(max(lo[leg.dest], 0), hi[leg.dest] + 1)

@@ -373,7 +373,8 @@ def plan_metrics(kpis: dict, summary: dict) -> tuple[list, list]:
 
 #: train status words for people (`trains.csv` keeps its own)
 STATUS_TEXT = MappingProxyType(
-    {"completed": "completed", "cancelled": "cancelled", "en_route": "still running"}
+    {"completed": "completed", "cancelled": "cancelled", "en_route": "still running",
+     "not_departed": "not departed by the plan's end"}
 )
 
 
@@ -447,7 +448,8 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
     loads = kpis.get("loads_by_loadout") or {}
     if loads:
         out.append("Loads: " + ", ".join(f"{lo} **{k}**" for lo, k in loads.items()) + ".")
-    for status, words in (("cancelled", "Cancelled"), ("en_route", "Still running at the end")):
+    for status, words in (("cancelled", "Cancelled"), ("en_route", "Still running at the end"),
+                          ("not_departed", "Not departed by the plan's end")):  # fmt: skip
         ids = trains.loc[trains["status"] == status, "train"].tolist()
         if ids:
             out.append(f"{words}: **{', '.join(map(str, ids))}**.")

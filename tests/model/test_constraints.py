@@ -129,3 +129,56 @@ def test_direction_rows_keep_opposing_trains_off_a_capacity_two_link():
     assert report.ok, report.summary()
     _, _, broken = _solve(s, drop="direction")
     assert "opposing_trains" in {v.kind for v in broken.violations}
+
+
+def _cancelled_at_b_and_y_through():
+    """one_track_station: X runs A -> B and is cancelled at B at 10 min; Y (alone on the
+    railway) runs A -> B -> C, passing B at 20 min. As routes, and the expansion."""
+    from mineplan_core.model.expansion import expand
+    from mineplan_core.model.routes import Route
+    from mineplan_core.model.timespace import CANCEL
+    from mineplan_core.solve.occupancy import Occupancy
+    from mineplan_core.solve.prioritised import plan_train, trains_of
+
+    exp = expand(tiny("one_track_station"))
+    x_legs, y_legs = trains_of(exp)
+    (x_alone,) = plan_train(exp, x_legs, Occupancy(exp))
+    b = exp.net.place_index["B"]
+    first = int(np.flatnonzero(exp.net.arc_to[x_alone.arcs] == b)[0])
+    arcs, t0 = x_alone.arcs[: first + 1], x_alone.t0[: first + 1]
+    at_b = int(t0[-1] + exp.net.arc_steps[arcs[-1]])
+    x = Route(x_alone.leg, x_alone.start, arcs, t0, CANCEL, b, at_b)
+    return exp, x, y_legs
+
+
+def test_a_cancelled_train_holds_its_station_track_to_the_end():
+    """Issue 17 item 5, the model's side: X cancelled at one-track station B holds its
+    track to the plan's end, so the formulation's node-capacity rows refuse Y passing
+    B afterwards, prioritised planning does not route Y through B, and the validator
+    agrees. Before, the cancel arc counted at B for its one step only."""
+    from mineplan_core.model.routes import CandidateLookup
+    from mineplan_core.results.plan import plan_tables
+    from mineplan_core.solve.occupancy import Occupancy
+    from mineplan_core.solve.prioritised import plan_train
+    from mineplan_core.solve.warmstart import directions_from_arcs
+
+    exp, x, y_legs = _cancelled_at_b_and_y_through()
+    (y,) = plan_train(exp, y_legs, Occupancy(exp))  # Y alone: through B at 20 min
+    ts = build_timespace(exp.scenario, expansion=exp)
+    form = build_formulation(ts)
+    vec = CandidateLookup(ts).vector([x, y])
+    assert vec is not None
+    full = np.zeros(form.n_vars)
+    full[: form.n_x] = vec
+    full[form.n_x :] = directions_from_arcs(form, full)
+    rows = form.family("node_capacity").rows
+    assert np.any((form.matrix @ full)[rows] > form.row_hi[rows] + 1e-9)
+    plan = plan_tables(exp, [x, y])
+    assert validate(exp.scenario, plan.schedule, plan.trains).kinds() == {"station_capacity"}
+    occ = Occupancy(exp)
+    occ.book(x)
+    (y2,) = plan_train(exp, y_legs, occ)
+    b = exp.net.place_index["B"]
+    assert b not in exp.net.arc_to[y2.arcs]  # B is taken to the end: Y cannot pass it
+    plan = plan_tables(exp, [x, y2])
+    assert validate(exp.scenario, plan.schedule, plan.trains).ok

@@ -111,11 +111,19 @@ def test_validate_file_names_missing_columns(tmp_path):
         validate_file(case2(), bad)
 
 
+def statuses(*pairs: str) -> pd.DataFrame:
+    """A trains table from 'train:status' strings (no finish times)."""
+    recs = [(p.split(":")[0], p.split(":")[1], None) for p in pairs]
+    return pd.DataFrame(recs, columns=["train", "status", "finish_min"])
+
+
 def test_empty_schedule_and_partial_plans_are_valid():
-    """Cancelled trains (no rows) and a train stopped en route at the horizon are fine."""
-    assert validate(case2(), pd.DataFrame(columns=SCHEDULE_COLUMNS)).ok
+    """Cancelled trains (no rows, the trains table says so) and a train stopped en route
+    at the horizon are fine."""
+    empty = pd.DataFrame(columns=SCHEDULE_COLUMNS)
+    assert validate(case2(), empty, statuses("Mtest01:cancelled", "Mtest02:cancelled")).ok
     partial = rows("Mtest01,1,1,A-B,A,B,0,5,run", "Mtest01,1,2,B,B,B,5,20,wait")
-    assert validate(case2(), partial).ok
+    assert validate(case2(), partial, statuses("Mtest01:en_route", "Mtest02:cancelled")).ok
     # T1 finishes leg 1 at G and is still queueing for the loader at the horizon
     queueing = sched("line_valid")
     queueing = queueing[(queueing.train != "T1") | (queueing.leg == 1)]
@@ -178,9 +186,9 @@ def test_run_too_short_uses_the_back_direction_time():
     data["links"][1]["run_min_back"] = 12
     scenario = Scenario.model_validate(data)
     df = rows("Mtest02,1,1,B-G,G,B,0,10,run")
-    (v,) = only(validate(scenario, df), "run_too_short")
+    (v,) = only(fragment(validate(scenario, df)), "run_too_short")
     assert v.resource == "B-G"
-    assert validate(scenario, rows("Mtest02,1,1,B-G,G,B,0,12,run")).ok
+    assert fragment(validate(scenario, rows("Mtest02,1,1,B-G,G,B,0,12,run"))).ok
 
 
 def test_departure_before_depart_min():
@@ -218,7 +226,7 @@ def test_negative_duration():
         "Mtest01,1,2,B,B,B,5,3,wait",
         "Mtest01,1,3,B-G,B,G,3,13,run",
     )
-    (v,) = only(validate(case2(), df), "negative_duration")
+    (v,) = only(fragment(validate(case2(), df)), "negative_duration")
     assert v.train == "Mtest01" and v.resource == "B"
 
 
@@ -273,7 +281,7 @@ def test_junction_over_capacity():
 def test_wait_at_junction_is_bad_activity():
     """Trains cannot stand at a junction: a wait row there is a bad activity."""
     df = rows("T3,1,1,A-J,A,J,5,10,run", "T3,1,2,J,J,J,10,12,wait", "T3,1,3,J-H,J,H,12,17,run")
-    (v,) = only(validate(line(), df), "bad_activity")
+    (v,) = only(fragment(validate(line(), df)), "bad_activity")
     assert v.resource == "J"
 
 
@@ -443,3 +451,64 @@ def test_only_a_stop_is_a_load():
     report = validate(s, loaded)
     assert report.kinds() == {"load_not_at_stop"}
     assert [(v.resource, v.start_min) for v in report.violations] == [("G1", 10.0), ("G1", 50.0)]
+
+
+def test_a_train_standing_on_a_main_line_is_run_too_long():
+    """Issue 17 item 5: B-G's 10-min run taken in 15 means standing on the main line
+    (run_too_long); the run time rounded up to whole steps is fine, a siding may be
+    waited on."""
+    df = rows("Mtest01,1,1,A-B,A,B,0,5,run", "Mtest01,1,2,B-G,B,G,5,20,run")
+    (v,) = only(fragment(validate(case2(), df)), "run_too_long")
+    assert (v.train, v.resource) == ("Mtest01", "B-G")
+    on_time = rows("Mtest01,1,1,A-B,A,B,0,5,run", "Mtest01,1,2,B-G,B,G,5,15,run")
+    assert fragment(validate(case2(), on_time)).ok
+    seven = variant(case2(), time_step_min=7.0, horizon_min=28.0)  # 10 min runs in 14
+    assert fragment(validate(seven, rows("Mtest02,1,1,B-G,G,B,0,14,run"))).ok
+    assert only(fragment(validate(seven, rows("Mtest02,1,1,B-G,G,B,0,15,run"))), "run_too_long")
+    loop = rows("Mtest02,1,1,B-G-loop,G,B,0,20,run")  # a 10-min siding run with a wait
+    assert fragment(validate(case2(), loop)).ok
+
+
+def test_every_train_needs_a_status_or_rows():
+    """Issue 17 item 5: a trains table that omits a train is missing_status; without a
+    trains table, a train with no rows that could have departed is stops_short."""
+    partial = rows("Mtest01,1,1,A-B,A,B,0,5,run", "Mtest01,1,2,B,B,B,5,20,wait")
+    (v,) = only(validate(case2(), partial, statuses("Mtest01:en_route")), "missing_status")
+    assert v.train == "Mtest02"
+    (v,) = only(validate(case2(), partial), "stops_short")
+    assert v.train == "Mtest02"
+    # a train departing after the plan's end (14: 7-min steps, horizon 20) has no rows
+    # and needs no status to say so
+    late = json.loads(case2().to_json())
+    late.update(time_step_min=7.0, horizon_min=20.0)
+    late["trains"][1]["depart_min"] = 17.0
+    short = rows("Mtest01,1,1,A-B,A,B,0,7,run", "Mtest01,1,2,B,B,B,7,14,wait")
+    assert validate(Scenario.model_validate(late), short).ok
+
+
+def test_a_cancelled_train_stands_at_its_station_to_the_end():
+    """Issue 17 item 5: X is cancelled at one-track station B at 10 min; it stands there,
+    so Y passing B at 20 min is two trains at B (station_capacity). Before, X was
+    counted at B for that instant only and the plan validated clean."""
+    s = load_scenario(DATA / "one_track_station.json")
+    df = rows("X,1,1,A-B,A,B,0,10,run",
+              "Y,1,1,A-B,A,B,10,20,run", "Y,1,2,B-C,B,C,20,30,run")  # fmt: skip
+    report = validate(s, df, statuses("X:cancelled", "Y:completed"))
+    (v,) = only(report, "station_capacity")
+    assert (v.resource, v.start_min, v.end_min) == ("B", 20.0, 20.0)
+    # X standing at B to the end is fine when nobody else needs B afterwards
+    assert validate(s, df[df.train == "X"], statuses("X:cancelled", "Y:cancelled")).ok
+
+
+def test_not_departed_is_a_status_for_a_train_without_rows():
+    """Issue 17 item 6: a train with no rows is cancelled or not_departed; en_route means
+    it has rows (it is on its way), so en_route without rows is a status_mismatch, and
+    not_departed with rows too."""
+    partial = rows("Mtest01,1,1,A-B,A,B,0,5,run", "Mtest01,1,2,B,B,B,5,20,wait")
+    assert validate(case2(), partial, statuses("Mtest01:en_route", "Mtest02:not_departed")).ok
+    (v,) = only(validate(case2(), partial, statuses("Mtest01:en_route", "Mtest02:en_route")),
+                "status_mismatch")  # fmt: skip
+    assert v.train == "Mtest02"
+    (v,) = only(validate(case2(), partial, statuses("Mtest01:not_departed",
+                                                    "Mtest02:cancelled")), "status_mismatch")  # fmt: skip
+    assert v.train == "Mtest01"

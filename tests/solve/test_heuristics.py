@@ -184,3 +184,35 @@ def test_single_core_setting_still_solves_to_optimality(shift):
     assert result.summary["objective"] == pytest.approx(
         solve_mip(form, HighsOptions(time_limit_s=300)).objective
     )
+
+
+def test_trains_the_plan_cannot_reach_or_does_not_move_are_not_departed():
+    """Issue 17 item 6: 7-min steps, horizon 20, so the plan ends at 14. X departs at
+    17, after the plan's end: not_departed, and it costs nothing (before: cancelled,
+    10,000). W departs at 13, i.e. at the plan's last step (14): it cannot leave before
+    the end, not_departed with no rows (before: en_route with no rows). Every method;
+    the plan validates with its statuses; the KPIs count them."""
+    import json
+
+    from mineplan_core.model.scenario import Scenario
+    from mineplan_core.results.kpis import plan_kpis
+    from mineplan_core.results.validate import validate
+    from mineplan_core.solve import plan_scenario
+
+    data = json.loads(tiny("one_track_station").to_json())
+    data.update(time_step_min=7.0, horizon_min=20.0)
+    data["trains"] = [{"id": "X", "depart_node": "A", "depart_min": 17, "stops": ["C"]},
+                      {"id": "W", "depart_node": "A", "depart_min": 13, "stops": ["C"]}]  # fmt: skip
+    s = Scenario.model_validate(data)
+    for method in ("heuristic", "auto", "mip"):
+        res = plan_scenario(s, time_limit_s=5, method=method)
+        assert res.validation.ok, res.validation.summary()
+        assert validate(s, res.schedule, res.trains).ok
+        status = dict(zip(res.trains["train"], res.trains["status"], strict=True))
+        assert status == {"X": "not_departed", "W": "not_departed"}
+        assert len(res.schedule) == 0
+        assert res.summary["trains_not_departed"] == 2
+        assert res.summary["trains_cancelled"] == 0
+        # W: 1 min late (beta) + 14 + 14 min still to run (rho); X: nothing
+        assert res.summary["objective"] == 29.0
+        assert plan_kpis(s, res.schedule, res.trains)["trains_not_departed"] == 2

@@ -227,6 +227,7 @@ def _judge(shift, happened, state, result, executed, published: Published) -> Va
     # committed past the plan's end: en route at it, whatever the model made of it
     beyond = {t for t, ts in state.trains.items() if ts.booked and ts.booked[-1].end > end}
     rows = close_at(shift, rows, end_min)
+    moved = set(rows["train"])
     status = []  # a train this cycle does not plan (committed past its end) has none
     for t in shift.trains:
         if state.trains[t.id].status == "done":
@@ -235,5 +236,8 @@ def _judge(shift, happened, state, result, executed, published: Published) -> Va
             status.append((t.id, "en_route", None))
         elif t.id in planned:
             status.append((t.id, planned[t.id], None))
+        elif t.id not in moved:  # neither planned nor booked: it has not left
+            status.append((t.id, "not_departed", None))
     trains = pd.DataFrame(status, columns=TRAINS_COLUMNS)
-    return validate(ending_at(happened or shift, end), rows, trains)
+    # executed rows are facts: a disturbed train really ran slower than its run time
+    return validate(ending_at(happened or shift, end), rows, trains, runs_may_be_slow=True)

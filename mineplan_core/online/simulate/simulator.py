@@ -122,7 +122,7 @@ class ShiftSimulator:
         return tables.executed_rows(self.s, self.trains, self.t, upto)
 
     def trains_table(self) -> pd.DataFrame:
-        """train, status (completed | en_route | cancelled), finish_min."""
+        """train, status (completed | en_route | cancelled | not_departed), finish_min."""
         return tables.trains_table(self.trains, self.g)
 
     def executed_scenario(self, upto: int | None = None) -> Scenario:

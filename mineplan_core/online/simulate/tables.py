@@ -47,13 +47,15 @@ def executed_rows(
 
 
 def trains_table(trains: dict[str, SimTrain], g: float) -> pd.DataFrame:
-    """train, status (completed | en_route | cancelled), finish_min."""
+    """train, status (completed | en_route | cancelled | not_departed), finish_min."""
     out = []
     for tid, tr in trains.items():
         if tr.status == "done":
             out.append((tid, "completed", tr.finish * g))
         elif tr.rows:
             out.append((tid, "en_route", None))
+        elif tr.status == "pending":  # still waiting to depart
+            out.append((tid, "not_departed", None))
         else:
             out.append((tid, "cancelled", None))
     return pd.DataFrame(out, columns=["train", "status", "finish_min"])

@@ -52,15 +52,22 @@ __all__ = [
 
 
 def validate(
-    scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame | None = None
+    scenario: Scenario,
+    schedule: pd.DataFrame,
+    trains: pd.DataFrame | None = None,
+    *,
+    runs_may_be_slow: bool = False,
 ) -> ValidationReport:
     """Replay `schedule` (and the statuses in `trains`, if given) against `scenario`.
 
     Without `trains`, a train whose rows stop short of its last stop before the
-    plan's end is reported (`stops_short`): only a trains table can say it was
-    cancelled there.
+    plan's end is reported (`stops_short`), and so is one with no rows that could
+    have departed: only a trains table can say it was cancelled (or not departed).
+    With `trains`, every train of the scenario must have a status there
+    (`missing_status`). `runs_may_be_slow`: an executed shift, whose disturbed runs
+    really took longer than their run times.
     """
-    v = Replay(scenario)
+    v = Replay(scenario, runs_may_be_slow=runs_may_be_slow)
     rows, bad_times = typed_rows(schedule)
     v.out.extend(bad_times)
     by_train: dict[str, list[Row]] = defaultdict(list)
@@ -70,9 +77,13 @@ def validate(
     for train_id, mine in by_train.items():
         mine.sort(key=lambda r: (r.leg, r.seq))
         _check_train(v, train_id, mine, None if status is None else status.get(train_id))
-    for train_id, st in (status or {}).items():
-        if train_id not in by_train and train_id in v.trains:
-            ending.check_ending(v, v.trains[train_id], [], st)
+    for train in scenario.trains:
+        if train.id not in by_train and (status is None or train.id in status):
+            st = None if status is None else status[train.id]
+            ending.check_ending(v, train, [], st)
+            ending.check_status(v, train, [], st)
+    if status is not None:
+        ending.check_listed(v, status)
     for check in RESOURCE_CHECKS:
         check(v)
     v.out.sort(key=lambda x: (x.start_min, x.end_min, x.kind, x.train, x.resource))
@@ -108,7 +119,10 @@ def _check_train(v: Replay, train_id: str, rows: list[Row], status) -> None:
             journeys.check_path(v, train, rows)
             ending.check_ending(v, train, rows, status)
             ending.check_status(v, train, rows, status)
-    gather_visits(v, train_id, rows)
+    # a train cancelled at a station is taken out of the plan, not off the railway:
+    # it stands on its track there to the plan's end
+    stays = train is not None and status is not None and status[0] == "cancelled"
+    gather_visits(v, train_id, rows, stays=stays)
 
 
 def validate_file(

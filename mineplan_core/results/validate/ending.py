@@ -34,6 +34,11 @@ def check_ending(v: Replay, train: Train, rows: list[Row], status: Status) -> No
         if given == "completed":
             v.add("stops_short", train.id, train.depart_node, 0.0, 0.0,
                   f"Train {train.id} is marked completed but has no rows.")  # fmt: skip
+        elif status is None and not v.cannot_depart(train):
+            v.add("stops_short", train.id, train.depart_node, train.depart_min, train.depart_min,
+                  f"Train {train.id} has no rows, though it could depart at "
+                  f"{mins(train.depart_min)} min; without a trains table nothing says it was "
+                  "cancelled or not departed.")  # fmt: skip
         return
     actual, where = how_it_ends(v, train, rows)
     if actual != "stopped":
@@ -56,9 +61,12 @@ def check_status(v: Replay, train: Train, rows: list[Row], status: Status) -> No
     """The status given in the trains table agrees with the rows: completed trains
     reached their last stop (at the finish given), en-route ones run to the plan's
     end. Reports status_mismatch."""
-    if status is None or not rows:
+    if status is None:
         return
     given, finish = status
+    if not rows:
+        _check_no_rows(v, train, given)
+        return
     actual, where = how_it_ends(v, train, rows)
     last = rows[-1]
     if given not in TRAIN_STATUSES:
@@ -81,3 +89,22 @@ def check_status(v: Replay, train: Train, rows: list[Row], status: Status) -> No
         v.add("status_mismatch", train.id, where, last.end, finish,
               f"Train {train.id} is marked completed at {mins(finish)} min, but its last row ends "
               f"at {mins(last.end)} min.")  # fmt: skip
+
+
+def _check_no_rows(v: Replay, train: Train, given: str) -> None:
+    """A train with no rows is cancelled or not departed (completed: `stops_short`).
+    Reports status_mismatch."""
+    if given in ("cancelled", "not_departed", "completed"):
+        return
+    v.add("status_mismatch", train.id, train.depart_node, train.depart_min, train.depart_min,
+          f"Train {train.id} is marked {given!r} but has no rows; a train that has not left "
+          f"{train.depart_node} is cancelled or not_departed.")  # fmt: skip
+
+
+def check_listed(v: Replay, status: dict) -> None:
+    """Every train of the scenario has a status in the trains table. Reports
+    missing_status."""
+    for train in v.s.trains:
+        if train.id not in status:
+            v.add("missing_status", train.id, train.depart_node, 0.0, 0.0,
+                  f"Train {train.id} is in the scenario but not in the trains table.")  # fmt: skip

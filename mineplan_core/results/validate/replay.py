@@ -3,6 +3,7 @@ the occupations gathered from the rows (judged together in `resources.py`)."""
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -16,6 +17,8 @@ class Replay:
     """The scenario's lookups, the violations found and the occupations gathered."""
 
     s: Scenario
+    #: an executed shift: a disturbed train really ran slower than its run time
+    runs_may_be_slow: bool = False
     out: list[Violation] = field(default_factory=list)
     # link -> (start, end, direction, train): +1 from->to, -1 back, 0 unknown
     runs: dict[str, list[tuple[float, float, int, str]]] = field(
@@ -42,6 +45,17 @@ class Replay:
         """Is `minute` the plan's end (where unfinished journeys are cut off)?"""
         return abs(minute - self.end) <= TOL
 
+    def in_steps(self, minutes: float) -> float:
+        """`minutes` rounded up to whole time steps, as the planner runs them (at least
+        one step: no move takes no time)."""
+        g = self.s.time_step_min
+        return max(1, math.ceil(minutes / g - 1e-9)) * g
+
+    def cannot_depart(self, train: Train) -> bool:
+        """Does `train` depart after the plan's last step (the plan cannot reach it)?"""
+        g = self.s.time_step_min
+        return math.ceil(train.depart_min / g - 1e-9) * g > self.end + TOL
+
 
 def by_leg(rows: list[Row]) -> dict[int, list[Row]]:
     """A train's rows by leg number, in order."""
@@ -51,8 +65,9 @@ def by_leg(rows: list[Row]) -> dict[int, list[Row]]:
     return legs
 
 
-def gather_visits(v: Replay, train_id: str, rows: list[Row]) -> None:
-    """Turn a train's rows into closed node visits [arrive, depart]."""
+def gather_visits(v: Replay, train_id: str, rows: list[Row], stays: bool = False) -> None:
+    """Turn a train's rows into closed node visits [arrive, depart]; with `stays` (a
+    train cancelled at a station) its last visit lasts to the plan's end."""
     visits: list[list] = []  # [node, arrive, depart]
 
     def at(node: str, arrive: float, depart: float, stay: bool) -> None:
@@ -69,5 +84,7 @@ def gather_visits(v: Replay, train_id: str, rows: list[Row]) -> None:
             at(r.from_node, r.start, r.start, stay=i > 0)
             if r.to_node:  # empty: still on the link at the plan's end
                 at(r.to_node, r.end, r.end, stay=False)
+    if stays and visits:
+        visits[-1][2] = max(visits[-1][2], v.end)
     for node, arrive, depart in visits:
         v.visits[node].append((arrive, depart, train_id))

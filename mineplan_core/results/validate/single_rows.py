@@ -64,6 +64,7 @@ def check_run(v: Replay, r: Row) -> None:
     if not r.to_node and r.from_node in ends:
         direction = 1 if r.from_node == link.from_ else -1
         v.runs[link.id].append((r.start, r.end, direction, r.train))
+        _check_not_standing(v, r, link, link.run_min if direction > 0 else link.back_min)
         if not v.at_end(r.end):
             v.add("run_cut_short", r.train, r.resource, r.start, r.end,
                   f"Train {r.train}'s run on link {link.id} from {r.from_node} ends at "
@@ -91,7 +92,23 @@ def check_run(v: Replay, r: Row) -> None:
               f"Train {r.train} runs {r.from_node} to {r.to_node} on link {link.id} in "
               f"{mins(r.end - r.start)} min ({r.when}); it takes at least "
               f"{mins(need)} min.")  # fmt: skip
+    _check_not_standing(v, r, link, need)
     v.runs[link.id].append((r.start, r.end, direction, r.train))
+
+
+def _check_not_standing(v: Replay, r: Row, link, need: float) -> None:
+    """No train stands on a main line or crossover: a run there takes its run time,
+    rounded up to whole steps as the planner runs it, and no more (only a siding is
+    a place to wait; an executed shift's disturbed runs may be slower). Reports
+    run_too_long."""
+    if link.kind == "siding" or v.runs_may_be_slow:
+        return
+    most = v.in_steps(need)
+    if r.end - r.start > most + TOL:
+        v.add("run_too_long", r.train, r.resource, r.start, r.end,
+              f"Train {r.train} takes {mins(r.end - r.start)} min on {link.kind} {link.id} "
+              f"from {r.from_node} ({r.when}); it runs in {mins(most)} min, and no train "
+              "stands on a line (only a siding is a place to wait).")  # fmt: skip
 
 
 def check_stand(v: Replay, r: Row) -> Node | None:
