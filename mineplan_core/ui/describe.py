@@ -373,8 +373,12 @@ def plan_metrics(kpis: dict, summary: dict) -> tuple[list, list]:
 
 #: train status words for people (`trains.csv` keeps its own)
 STATUS_TEXT = MappingProxyType(
-    {"completed": "completed", "cancelled": "cancelled", "en_route": "still running",
-     "not_departed": "not departed by the plan's end"}
+    {
+        "completed": "completed",
+        "cancelled": "cancelled",
+        "en_route": "still running",
+        "not_departed": "not departed by the plan's end",
+    }
 )
 
 

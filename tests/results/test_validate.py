@@ -509,6 +509,6 @@ def test_not_departed_is_a_status_for_a_train_without_rows():
     (v,) = only(validate(case2(), partial, statuses("Mtest01:en_route", "Mtest02:en_route")),
                 "status_mismatch")  # fmt: skip
     assert v.train == "Mtest02"
-    (v,) = only(validate(case2(), partial, statuses("Mtest01:not_departed",
-                                                    "Mtest02:cancelled")), "status_mismatch")  # fmt: skip
+    report = validate(case2(), partial, statuses("Mtest01:not_departed", "Mtest02:cancelled"))
+    (v,) = only(report, "status_mismatch")
     assert v.train == "Mtest01"

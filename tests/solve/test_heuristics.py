@@ -201,8 +201,10 @@ def test_trains_the_plan_cannot_reach_or_does_not_move_are_not_departed():
 
     data = json.loads(tiny("one_track_station").to_json())
     data.update(time_step_min=7.0, horizon_min=20.0)
-    data["trains"] = [{"id": "X", "depart_node": "A", "depart_min": 17, "stops": ["C"]},
-                      {"id": "W", "depart_node": "A", "depart_min": 13, "stops": ["C"]}]  # fmt: skip
+    data["trains"] = [
+        {"id": "X", "depart_node": "A", "depart_min": 17, "stops": ["C"]},
+        {"id": "W", "depart_node": "A", "depart_min": 13, "stops": ["C"]},
+    ]
     s = Scenario.model_validate(data)
     for method in ("heuristic", "auto", "mip"):
         res = plan_scenario(s, time_limit_s=5, method=method)
