@@ -48,6 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument(
         "--trains", default=None, help="trains.csv with the statuses (default: beside schedule)"
     )
+    _add_score(sub)
     g = sub.add_parser("generate", help="print a generated scenario as JSON")
     g.add_argument("--trains", type=COUNT, default=5)
     g.add_argument("--hours", type=MINUTES, default=4)
@@ -66,6 +67,24 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--seed", type=WHOLE, default=0)
     _register_optional(sub)
     return p
+
+
+def _add_score(sub) -> None:
+    """`score SCENARIO SCHEDULE [--trains]`: validate a schedule, map it onto the model
+    and print its objective by parts (`results/score.py`)."""
+    c = sub.add_parser("score", help="price a schedule by the model's objective, by its parts")
+    c.add_argument("scenario")
+    c.add_argument("schedule")
+    c.add_argument(
+        "--trains", default=None, help="trains.csv with the statuses (default: beside schedule)"
+    )
+    c.set_defaults(func=_score)
+
+
+def _score(args) -> int:
+    from .results.score import score_command
+
+    return score_command(args.scenario, args.schedule, args.trains)
 
 
 def _register_optional(sub) -> None:

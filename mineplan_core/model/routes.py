@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .expansion import Expansion
+from .network import WAIT
 from .timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START, TimeSpace
 
 #: how a route ends, as the candidate kinds of the model
@@ -46,19 +47,68 @@ class Route:
 Plan = list[Route]  # one route per leg, indexed by leg
 
 
+@dataclass(frozen=True)
+class ObjectiveParts:
+    """The objective by its terms (paper Section 4.1): gamma x minutes running and
+    loading, alpha x minutes waiting, beta x minutes of late departure, rho x minutes
+    still to run at the plan's end, and M per cancelled train."""
+
+    running: float = 0.0
+    waiting: float = 0.0
+    late_departure: float = 0.0
+    still_to_run: float = 0.0
+    cancellations: float = 0.0
+
+    @property
+    def total(self) -> float:
+        return (self.running + self.waiting + self.late_departure + self.still_to_run
+                + self.cancellations)  # fmt: skip
+
+    def __add__(self, other: ObjectiveParts) -> ObjectiveParts:
+        return ObjectiveParts(*(a + b for a, b in zip(self.as_tuple(), other.as_tuple(),
+                                                      strict=True)))  # fmt: skip
+
+    def as_tuple(self) -> tuple[float, float, float, float, float]:
+        return (self.running, self.waiting, self.late_departure, self.still_to_run,
+                self.cancellations)  # fmt: skip
+
+    def to_dict(self) -> dict[str, float]:
+        """summary.json's `objective_parts`: the five terms and their total."""
+        names = ("running", "waiting", "late_departure", "still_to_run", "cancellations")
+        return {**dict(zip(names, self.as_tuple(), strict=True)), "total": self.total}
+
+
+def route_parts(exp: Expansion, r: Route) -> ObjectiveParts:
+    """The objective's cost of one route by its terms (the same numbers as its model
+    candidates)."""
+    if r.start is None:
+        return ObjectiveParts(cancellations=exp.skip_cost(r.leg))
+    late = float(exp.start_cost(r.leg, np.array([r.start]))[0])
+    waits = exp.net.arc_kind[r.arcs] == WAIT
+    cost = exp.move_cost(r.arcs)
+    running, waiting = float(cost[~waits].sum()), float(cost[waits].sum())
+    still, cancel = 0.0, 0.0
+    if r.end == CUT:
+        inside = float(exp.step_cost[r.end_arc]) * (exp.n_steps - r.end_step)
+        total = float(exp.cut_cost(r.leg, np.array([r.end_arc]), np.array([r.end_step]))[0])
+        running, still = running + inside, total - inside
+    elif r.end == HORIZON:
+        still = float(exp.horizon_cost(r.leg, np.array([r.end_place]))[0])
+    elif r.end == CANCEL:
+        cancel = exp.scenario.weights.cancel
+    return ObjectiveParts(running, waiting, late, still, cancel)
+
+
 def route_cost(exp: Expansion, r: Route) -> float:
     """The objective's cost of one route (the same numbers as its model candidates)."""
-    if r.start is None:
-        return exp.skip_cost(r.leg)
-    cost = float(exp.start_cost(r.leg, np.array([r.start]))[0])
-    cost += float(exp.move_cost(r.arcs).sum())
-    if r.end == CUT:
-        cost += float(exp.cut_cost(r.leg, np.array([r.end_arc]), np.array([r.end_step]))[0])
-    elif r.end == HORIZON:
-        cost += float(exp.horizon_cost(r.leg, np.array([r.end_place]))[0])
-    elif r.end == CANCEL:
-        cost += exp.scenario.weights.cancel
-    return cost
+    return route_parts(exp, r).total
+
+
+def plan_parts(exp: Expansion, plan: Plan) -> ObjectiveParts:
+    total = ObjectiveParts()
+    for r in plan:
+        total = total + route_parts(exp, r)
+    return total
 
 
 def plan_cost(exp: Expansion, plan: Plan) -> float:

@@ -151,6 +151,9 @@ class SolveSummary:
     validation: dict
     #: trains that have not left their departure node by the plan's end
     trains_not_departed: int = 0
+    #: the plan's objective by its terms (`model.routes.ObjectiveParts.to_dict`): what
+    #: `mineplan score` prints for the same schedule
+    objective_parts: dict | None = None
     build_s: float = 0.0
     heuristic_s: float = 0.0
     lp_s: float = 0.0

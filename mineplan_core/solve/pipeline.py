@@ -19,7 +19,7 @@ import numpy as np
 
 from ..model.expansion import expand
 from ..model.formulation import Formulation
-from ..model.routes import CandidateLookup, Route, plan_cost
+from ..model.routes import CandidateLookup, Route, plan_cost, plan_parts, routes_from_vector
 from ..model.scenario import Scenario
 from ..model.timespace import Adjustment, TimeSpace, check_size, unpruned_count
 from ..results.plan import Plan, extract_plan, plan_tables
@@ -162,6 +162,7 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         plan_end_min=scenario.plan_end_min,
         region_bound=inc.region_bound if np.isfinite(inc.region_bound) else None,
         rejected_plan=rejected,
+        objective_parts=plan_parts(exp, routes).to_dict(),
         stages=ctx.records,
         improvements=inc.improvements,
         **ctx.timings,
@@ -228,6 +229,8 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         validate_s=validate_s,
         plan_end_min=scenario.plan_end_min,
         rejected_plan=rejected,
+        # the scenario's terms (an online caller's stability costs are not among them)
+        objective_parts=plan_parts(ts.expansion, routes_from_vector(ts, result.x)).to_dict(),
         **timings,
     )
     summary.first_plan_s = timings.get("heuristic_s", 0.0)

@@ -86,12 +86,18 @@ def test_horizon_not_a_multiple_of_the_step():
     validator accepts the planner's own plan, a train cut off there included."""
     trains = [{"id": "T1", "depart_node": "A", "depart_min": 0, "stops": ["B"]},
               {"id": "T2", "depart_node": "A", "depart_min": 7, "stops": ["B"]}]  # fmt: skip
-    s = parse_scenario(_line(7, 20, trains))
+    s = parse_scenario(_line(7, 20, trains, capacity=2))
     assert s.plan_end_min == 14
     result = plan_scenario(s)
     assert result.validation.ok, result.validation.summary()
     assert result.schedule["end_min"].max() == 14
     assert set(result.trains["status"]) == {"completed", "en_route"}
+    # on one track T2 cannot leave before T1 is through (14): it has not departed (issue
+    # 17 item 6: it was reported en_route with no rows)
+    result = plan_scenario(parse_scenario(_line(7, 20, trains)))
+    assert result.validation.ok, result.validation.summary()
+    status = dict(zip(result.trains["train"], result.trains["status"], strict=True))
+    assert status == {"T1": "completed", "T2": "not_departed"}
 
 
 def test_zero_trains_is_an_empty_plan():
