@@ -154,6 +154,9 @@ class SolveSummary:
     #: the plan's objective by its terms (`model.routes.ObjectiveParts.to_dict`): what
     #: `mineplan score` prints for the same schedule
     objective_parts: dict | None = None
+    #: methods mip and lp_guided: the bound of the delay-band model, which holds inside
+    #: the band only (`bound` is then the problem's: every train alone)
+    band_bound: float | None = None
     build_s: float = 0.0
     heuristic_s: float = 0.0
     lp_s: float = 0.0

@@ -28,7 +28,7 @@ from .backends import SolveResult, relative_gap
 from .incumbent import Incumbent, Progress
 from .model_path import solve_on_model, valid_fallback
 from .params import KEEP, BoundKind, Method, SolveParams, SolveStatus, SolveSummary
-from .prioritised import prioritised_plan
+from .prioritised import prioritised_plan, uncoupled_bound
 from .stages import Context, RegionModel
 from .strategy import run_stages
 
@@ -206,6 +206,17 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
     bound_kind = BoundKind.MIP if np.isfinite(result.bound) else BoundKind.NONE
     status = SolveStatus(result.status) if result.status in SolveStatus._value2member_map_ else (
         SolveStatus.FEASIBLE)  # fmt: skip
+    bound, band_bound = float(result.bound), None
+    if _band_restricts(ts):
+        # the model's bound holds inside its delay band only: a plan that delays a train
+        # more may be cheaper (issue 17). The problem's bound is every train alone.
+        band_bound = bound if np.isfinite(bound) else None
+        bound = min(uncoupled_bound(ts.expansion), float(result.objective))
+        bound_kind = BoundKind.UNCOUPLED
+        if status == SolveStatus.OPTIMAL and (
+            relative_gap(result.objective, bound) > params.mip_rel_gap + 1e-9
+        ):
+            status = SolveStatus.FEASIBLE
     if not report.ok:
         status = SolveStatus.INVALID
     # parallel to the search path's summary above: the same record, filled from a MIP result
@@ -214,8 +225,8 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         status=status,
         method=used,
         objective=float(result.objective),
-        bound=float(result.bound),
-        gap=float(relative_gap(result.objective, result.bound)),
+        bound=bound,
+        gap=float(relative_gap(result.objective, bound)),
         bound_kind=bound_kind,
         **_sizes(form),
         n_vars_unpruned=int(ts.n_unpruned),
@@ -229,14 +240,23 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         validate_s=validate_s,
         plan_end_min=scenario.plan_end_min,
         rejected_plan=rejected,
+        band_bound=band_bound,
         # the scenario's terms (an online caller's stability costs are not among them)
         objective_parts=plan_parts(ts.expansion, routes_from_vector(ts, result.x)).to_dict(),
         **timings,
     )
     summary.first_plan_s = timings.get("heuristic_s", 0.0)
     summary.total_s = time.perf_counter() - t_start
-    say("done", status.value, result.objective, result.bound, result.gap)
+    say("done", status.value, result.objective, bound, summary.gap)
     return PlanResult(scenario, plan, report, summary.to_dict(), result.x, ts)
+
+
+def _band_restricts(ts: TimeSpace) -> bool:
+    """Does the model's delay band cut some leg off before the plan's end somewhere it
+    could be (so that the model is a restriction of the problem)?"""
+    if ts.band_steps is None:
+        return False
+    return bool(np.any((ts.latest >= 0) & (ts.latest < ts.n_steps)))
 
 
 def _status(report: ValidationReport, proven: bool, timed_out: bool) -> SolveStatus:
