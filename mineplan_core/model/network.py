@@ -256,8 +256,11 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     loop still faces the way it came in, so opposing trains are kept apart on a
     siding of capacity > 1 by the direction rows while they wait, as while they
     run. The whole siding (both halves and the waiting) is one resource of the
-    link's capacity (paper: Iden(i, i') = Iden(i', j) = their union). It takes at
-    least two steps, one per half.
+    link's capacity (paper: Iden(i, i') = Iden(i', j) = their union). Waiting in it
+    takes at least two steps, one per half; a siding run in one step also has a
+    direct arc from end to end (through it without stopping), or the model would
+    run it slower than the file says (found by `mineplan score`: a valid 5-min
+    siding run at 5-min steps had no model move).
     """
     a_out, a_in, z_out, z_in = ends
     g = b.group(f"{link.id}~", link.capacity)
@@ -271,6 +274,10 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     b.arc(ahead, z_in, f2, RUN, li, +1, (r,))
     b.arc(z_out, back_, b2, RUN, li, -1, (r,))
     b.arc(back_, a_in, b1, RUN, li, -1, (r,))
+    if fwd < 2:
+        b.arc(a_out, z_in, fwd, RUN, li, +1, (r,))
+    if back < 2:
+        b.arc(z_out, a_in, back, RUN, li, -1, (r,))
 
 
 def _add_passes(b: _Builder) -> None:

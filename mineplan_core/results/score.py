@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..model.network import WAIT
 from ..model.routes import ObjectiveParts, Plan, plan_parts, routes_from_vector
 from ..model.scenario import Scenario
 from ..model.timespace import CANCEL, SKIP, TimeSpace, build_timespace
@@ -133,11 +134,44 @@ def _map_train(ts: TimeSpace, ix: CandidateIndex, train: str, depart: str, rows:
     for r, m in moves:
         out = map_rows(ix, train, out, [m])
         if not out.ok:
-            return Gap(train, r.leg, r.seq, f"the model has no {r.activity} on {r.resource} "
-                       f"from {r.from_node} to {r.to_node or '(cut off)'} {r.when} for leg "
-                       f"{r.leg} from where the rows before leave it (a move its corridor, "
-                       "windows or capacities leave out)")  # fmt: skip
+            return Gap(train, r.leg, r.seq, _why(ts, r))
     return _close(ts, ix, train, out, rows[-1], status, skips)
+
+
+def _why(ts: TimeSpace, r: Row) -> str:
+    """Why the model has no candidates for row `r`: a run faster than the model runs
+    that link, else a move the leg's corridor (no reversal) or windows leave out."""
+    what = (f"the model has no {r.activity} on {r.resource} from {r.from_node} to "
+            f"{r.to_node or '(cut off)'} {r.when}")  # fmt: skip
+    took = r.end - r.start
+    if r.activity == "run" and r.to_node:
+        fastest = _model_run_min(ts, r.resource, r.from_node, r.to_node)
+        if fastest is not None and took < fastest - TOL:
+            return (f"{what}: the model runs it in {fastest:g} min at the fastest (whole "
+                    f"steps, a siding at least two), the row takes {took:g}")  # fmt: skip
+    return (f"{what} for leg {r.leg} from where the rows before leave it (a move its "
+            "corridor leaves out: no reversal within a leg)")  # fmt: skip
+
+
+def _model_run_min(ts: TimeSpace, link: str, a: str, z: str) -> float | None:
+    """The model's shortest run over `link` from node a to node z, in minutes."""
+    net = ts.net
+    if link not in net.link_ids:
+        return None
+    li = net.link_ids.index(link)
+    targets = {net.arrival_place(z), net.departure_place(z)}
+    best: dict[int, int] = {net.departure_place(a): 0}
+    frontier = [net.departure_place(a)]
+    while frontier:  # a link's pieces form a short chain: no priority queue needed
+        p = frontier.pop()
+        for arc in np.flatnonzero((net.arc_from == p) & (net.arc_link == li)
+                                  & (net.arc_kind != WAIT)):  # fmt: skip
+            q, d = int(net.arc_to[arc]), best[p] + int(net.arc_steps[arc])
+            if d < best.get(q, 1 << 60):
+                best[q] = d
+                frontier.append(q)
+    found = [best[t] for t in targets if t in best]
+    return min(found) * ts.scenario.time_step_min if found else None
 
 
 def _close(ts: TimeSpace, ix: CandidateIndex, train: str, out: Mapped, last: Row, status,

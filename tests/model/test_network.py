@@ -90,3 +90,25 @@ def test_a_load_out_passed_on_the_way_is_run_through_not_loaded_at():
         loads = res.schedule[res.schedule["activity"] == "load"]
         assert loads["resource"].tolist() == ["G2"]
         assert res.trains.set_index("train").loc["T", "finish_min"] == 50.0
+
+
+def test_a_siding_run_in_one_step_has_a_one_step_move():
+    """A 5-min siding at 5-min steps: the model ran it in two steps (one per half), so the
+    optimum was 25 "proven" while the validator accepts a 20-min plan through the siding
+    in 5 min (found by `mineplan score`, a model gap). Now the siding has a direct
+    one-step arc each way, and the optimum is 20 = 5 + 5 (Mtest01 A-B, siding) + 10
+    (Mtest02 G-B main)."""
+    from mineplan_core.solve import plan_scenario
+
+    s = tiny("one_step_siding")
+    net = build_place_network(s)
+    li = net.link_ids.index("B-G-loop")
+    direct = [a for a in range(net.n_arcs)
+              if net.arc_link[a] == li and net.arc_kind[a] == RUN and net.arc_steps[a] == 1
+              and net.places[net.arc_from[a]].kind != "siding"
+              and net.places[net.arc_to[a]].kind != "siding"]  # fmt: skip
+    assert len(direct) >= 2  # one each way (and the pass-through twin into G's exit)
+    res = plan_scenario(s, time_limit_s=10)
+    assert res.validation.ok, res.validation.summary()
+    assert res.summary["objective"] == 20.0
+    assert res.summary["status"] == "optimal"
