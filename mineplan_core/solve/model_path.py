@@ -36,7 +36,15 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
     band = params.band_min
     say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
     ts, form = _build(scenario, band, adjust)
-    while band is not None and band < scenario.horizon_min and _greedy_cancels(form):
+    # the first plan every method starts from must be a plan of the model (issue 17)
+    first = prioritised_plan(ts.expansion) if adjust is None else None
+
+    def too_tight() -> bool:
+        if _greedy_cancels(form):
+            return True
+        return first is not None and CandidateLookup(ts).vector(first) is None
+
+    while band is not None and band < scenario.horizon_min and too_tight():
         # the band is too tight for this shift: a train cannot be planned inside it
         band *= 2
         say("build", f"a train does not fit its delay band: widening it to {band:g} min",
@@ -44,7 +52,10 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
         ts, form = _build(scenario, band, adjust)
     if callable(warm_start):
         warm_start = warm_start(form)
-    result, used, timings = _run(form, params, deadline, warm_start, say)
+    # a caller's adjusted model (online: pins, stability costs) has its own warm start;
+    # the routes of the unadjusted railway would rarely fit it
+    routes_first = adjust is None
+    result, used, timings = _run(form, params, deadline, warm_start, say, routes_first)
     wider = band is not None and band < scenario.horizon_min
     if wider and time.perf_counter() < deadline - 1:
         plan = extract_plan(ts, result.x)
@@ -54,14 +65,16 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
             say("build", f"widening the delay band to {2 * band:g} min", result.objective,
                 np.nan, np.nan)  # fmt: skip
             ts2, form2 = _build(scenario, 2 * band, adjust)
-            res2, used2, _ = _run(form2, params, deadline, map_solution(ts, result.x, form2), say)
+            res2, used2, _ = _run(form2, params, deadline, map_solution(ts, result.x, form2), say,
+                                  routes_first)  # fmt: skip
             if res2.objective < result.objective - 1e-9:
                 ts, form, result = ts2, form2, res2
                 used = f"{used2}, band widened to {2 * band:g} min"
     return ts, form, result, used, timings
 
 
-def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
+def _run(form: Formulation, params: SolveParams, deadline: float, warm, say,
+         routes_first: bool = True):  # fmt: skip
     """Run the chosen method from the first plan; returns (best SolveResult, method
     name, timings). The result is never worse than the first plan."""
     timings = {"heuristic_s": 0.0, "lp_s": 0.0, "handoff_s": 0.0, "solve_s": 0.0}
@@ -69,7 +82,7 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
     method = params.method.value
     t0 = time.perf_counter()
     say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
-    x0 = first_plan_vector(form, warm)
+    x0 = first_plan_vector(form, warm, routes_first)
     timings["heuristic_s"] = time.perf_counter() - t0
     obj0 = float(form.cost @ x0)
     base = SolveResult("feasible", x0, obj0, -np.inf, np.inf, timings["heuristic_s"], 0.0, "greedy")
@@ -113,13 +126,15 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
     return res, used, timings
 
 
-def first_plan_vector(form: Formulation, warm: np.ndarray | None = None) -> np.ndarray:
+def first_plan_vector(
+    form: Formulation, warm: np.ndarray | None = None, routes_first: bool = True
+) -> np.ndarray:
     """The cheapest feasible first plan of `form`: prioritised planning in departure
-    order on the routes (what method auto starts from), the same on the model's own
-    rows, and the caller's warm start."""
+    order on the routes (what method auto starts from; `routes_first`), the same on the
+    model's own rows, and the caller's warm start."""
     options = [greedy_plan(form)]
-    routes = prioritised_plan(form.ts.expansion)
-    arcs = CandidateLookup(form.ts).vector(routes)
+    routes = prioritised_plan(form.ts.expansion) if routes_first else None
+    arcs = None if routes is None else CandidateLookup(form.ts).vector(routes)
     if arcs is not None:
         full = np.zeros(form.n_vars)
         full[: form.n_x] = arcs
