@@ -132,10 +132,48 @@ def _map_train(ts: TimeSpace, ix: CandidateIndex, train: str, depart: str, rows:
                    f"{r.start:g} min")  # fmt: skip
     out = Mapped([i], 0, ix.place(depart, leaving=True), start)
     for r, m in moves:
+        if m.activity == "run" and m.to_node is None and m.end == ts.n_steps:
+            cut = _cheapest_to_the_end(ts, ix, legs[out.leg_pos], out, m)
+            if cut is None:
+                return Gap(train, r.leg, r.seq, _why(ts, r))
+            return out.chosen + cut + [skips[leg] for leg in legs[out.leg_pos + 1 :]]
         out = map_rows(ix, train, out, [m])
         if not out.ok:
             return Gap(train, r.leg, r.seq, _why(ts, r))
     return _close(ts, ix, train, out, rows[-1], status, skips)
+
+
+def _cheapest_to_the_end(
+    ts: TimeSpace, ix: CandidateIndex, leg: int, out: Mapped, m: Move
+) -> list[int] | None:
+    """A run the plan's end cuts off, as the cheapest candidates that reproduce it: on a
+    siding the row does not say whether the train stood in the loop at the end or was
+    running its second half (a horizon arc there, or a cut move), and the two cost
+    differently; the model would take the cheaper, and so does the score."""
+    c, net, n = ts.cand, ts.net, ts.n_steps
+    li = net.link_ids.index(m.resource) if m.resource in net.link_ids else -1
+    best: dict[tuple[int, int], tuple[float, list[int]]] = {(out.place, m.start): (0.0, [])}
+    done: list[tuple[float, list[int]]] = []
+    for k in range(m.start, n + 1):  # every move takes >= 1 step: a DP over time
+        for (p, t), (cost, path) in sorted(best.items()):
+            if t != k or p < 0:
+                continue
+            if k == n:
+                end = ix.horizon.get((leg, p, n))
+                if end is not None and path:  # it moved onto the link before the end
+                    done.append((cost + float(c.cost[end]), [*path, end]))
+                continue
+            for i in ix.moves.get((leg, p, k), []):
+                if net.arc_link[c.arc[i]] != li:
+                    continue
+                total, way = cost + float(c.cost[i]), [*path, i]
+                if int(c.dst[i]) < 0:  # a cut move: ends the leg at the plan's end
+                    done.append((total, way))
+                    continue
+                key = (int(c.dst[i]), int(c.t1[i]))
+                if key not in best or total < best[key][0]:
+                    best[key] = (total, way)
+    return min(done, key=lambda d: d[0])[1] if done else None
 
 
 def _why(ts: TimeSpace, r: Row) -> str:
