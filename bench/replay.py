@@ -110,7 +110,10 @@ def execute_offline(scenario, events, plan_schedule):
     sim.publish(actions)
     sim.advance(scenario.n_steps + 1)
     executed = sim.executed()
-    return executed, sim.trains_table(), validate(sim.executed_scenario(), executed)
+    trains = sim.trains_table()
+    # what happened: a disturbed run really took longer than its run time
+    report = validate(sim.executed_scenario(), executed, trains, runs_may_be_slow=True)
+    return executed, trains, report
 
 
 def timetable_objective(scenario, schedule, trains) -> tuple[float, int]:

@@ -85,6 +85,8 @@ def replay_clean(scenario: Scenario, events: list, seed: int, settings):
         movement_authorities(scenario, published, rec.now_min)
     executed = session.sim.executed()
     assert (executed["end_min"] <= scenario.plan_end_min + 1e-9).all()  # nothing past the end
-    report = validate(session.sim.executed_scenario(), executed, session.sim.trains_table())
+    # the executed shift is what happened: a disturbed run really took longer
+    report = validate(session.sim.executed_scenario(), executed, session.sim.trains_table(),
+                      runs_may_be_slow=True)  # fmt: skip
     assert report.ok, report.summary()
     return session
