@@ -47,7 +47,9 @@ class Incumbent:
         if not validate(self.exp.scenario, tables.schedule, tables.trains).ok:
             self.rejected += 1
             return False
-        self.plan, self.objective, self.method = plan, cost, method
+        # a copy: the search goes on changing its own plan in place (record-to-record
+        # travel keeps slightly worse moves), which must not change the incumbent
+        self.plan, self.objective, self.method = list(plan), cost, method
         now = time.perf_counter() - self.t_start
         self.improvements.append((round(now, 3), cost))
         if self.first_plan_s is None:

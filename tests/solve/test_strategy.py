@@ -164,3 +164,21 @@ def test_every_method_starts_from_the_first_plan(method, solver):
     assert res.validation.ok, res.validation.summary()
     assert res.summary["objective"] <= first + 1e-6
     assert res.summary["trains_cancelled"] == 0
+
+
+def test_the_incumbent_keeps_its_own_copy_of_the_plan():
+    """The search offers its plan and then goes on changing that list in place (record-
+    to-record travel keeps slightly worse moves); the incumbent's plan must not change
+    with it. Before, it did: a written plan cost more than the objective reported for it
+    (found by `mineplan score`: 1,524 against a reported 1,515 on a congested shift)."""
+    from mineplan_core.model.routes import Route
+    from mineplan_core.solve.incumbent import Incumbent
+
+    s = tiny("one_track_station")
+    exp = expand(s)
+    inc = Incumbent(exp, lambda *a: None, 0.0)
+    plan = prioritised_plan(exp)
+    assert inc.offer(plan, "first plan")
+    cost = inc.objective
+    plan[1] = Route.skipped(1)  # the search changes its own list afterwards
+    assert plan_cost(exp, inc.plan) == cost
