@@ -1,10 +1,10 @@
 """Physical network -> the expanded place network the time-space network is built on.
 
-Paper Section 3.3, the space half: load-outs split into entry and exit, links of
-capacity d > 1 split by dummy nodes, sidings given a siding node where trains may
-wait. Every movement between places is a *space arc* with a duration in whole
-time steps; the time-space network (`timespace.py`) copies each one per time.
-Nothing here knows about trains or time instants.
+Paper Section 3.3, the space half: load-outs split into entry and exit (with a
+way through for a train that only passes), links of capacity d > 1 split by dummy
+nodes, sidings given a siding node where trains may wait. Every movement between
+places is a *space arc* with a duration in whole time steps; the time-space
+network (`timespace.py`) copies each one per time. Nothing here knows about trains or time instants.
 """
 
 from __future__ import annotations
@@ -184,6 +184,7 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
             link_idx = [link.id for link in s.links].index(p.link) if p.link else -1
             # waiting in a siding holds it in the direction the train faces
             b.arc(i, i, 1, WAIT, link=link_idx, direction=p.direction, res=res)
+    _add_passes(b)
     cols = list(zip(*b.arcs, strict=True)) if b.arcs else [()] * 7
     node_ids = [n.id for n in s.nodes]
     node_index = {nid: i for i, nid in enumerate(node_ids)}
@@ -255,8 +256,11 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     loop still faces the way it came in, so opposing trains are kept apart on a
     siding of capacity > 1 by the direction rows while they wait, as while they
     run. The whole siding (both halves and the waiting) is one resource of the
-    link's capacity (paper: Iden(i, i') = Iden(i', j) = their union). It takes at
-    least two steps, one per half.
+    link's capacity (paper: Iden(i, i') = Iden(i', j) = their union). Waiting in it
+    takes at least two steps, one per half; a siding run in one step also has a
+    direct arc from end to end (through it without stopping), or the model would
+    run it slower than the file says (found by `mineplan score`: a valid 5-min
+    siding run at 5-min steps had no model move).
     """
     a_out, a_in, z_out, z_in = ends
     g = b.group(f"{link.id}~", link.capacity)
@@ -270,3 +274,22 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     b.arc(ahead, z_in, f2, RUN, li, +1, (r,))
     b.arc(z_out, back_, b2, RUN, li, -1, (r,))
     b.arc(back_, a_in, b1, RUN, li, -1, (r,))
+    if fwd < 2:
+        b.arc(a_out, z_in, fwd, RUN, li, +1, (r,))
+    if back < 2:
+        b.arc(z_out, a_in, back, RUN, li, -1, (r,))
+
+
+def _add_passes(b: _Builder) -> None:
+    """A train may pass a load-out that is not its stop without loading.
+
+    Every run into a load-out's entry gets a twin that ends at its exit instead:
+    the train runs through the loop (it stands in it at that instant, so the
+    loop's capacity counts it) without the loader, and leaves from the exit. Only
+    a leg that starts at the entry (it stopped there) loads; `expansion.py` keeps
+    the loading arc for that leg alone.
+    """
+    exits = {i: b.index[f"{p.node}:out"] for i, p in enumerate(b.places) if p.kind == "loadout_in"}
+    for u, v, n_steps, kind, link, direction, res in list(b.arcs):
+        if kind == RUN and v in exits:
+            b.arc(u, exits[v], n_steps, RUN, link, direction, res)

@@ -224,7 +224,8 @@ class ReplaySession:
         upto = self.horizon if self.done else self.now
         executed = self.sim.executed(upto)
         trains = self.sim.trains_table()
-        report = validate(self.sim.executed_scenario(upto), executed, trains)
+        report = validate(self.sim.executed_scenario(upto), executed, trains,
+                          runs_may_be_slow=True)  # fmt: skip
         times = [r.solve_s for r in self.records] or [0.0]
         # mid-shift: only the trains already due (the others have not had their chance)
         due = {t.id for t in self.scenario.trains if t.depart_min < upto * self.g}
