@@ -97,20 +97,26 @@ class Occupancy:
         return res, grp_full, grp, prefix(opposing[:, :, 0]), prefix(opposing[:, :, 1])
 
     def blocked(
-        self, arcs: np.ndarray, cut: bool = False, prefix=None, upto: int | None = None
+        self,
+        arcs: np.ndarray,
+        cut: bool = False,
+        prefix=None,
+        upto: int | None = None,
+        since: int = 0,
     ) -> np.ndarray:
-        """(len(arcs), upto + 1): the move on arc a started at step t0 would not fit
-        (cut=True: the move the plan's end cuts off, held up to step n); start steps
-        0 .. upto (default: the plan's end)."""
+        """(len(arcs), upto + 1 - since): the move on arc a started at step t0 would not
+        fit (cut=True: the move the plan's end cuts off, held up to step n); start steps
+        since .. upto (default: the whole plan). A train asks only from its own earliest
+        start: the work is its journey's, not the day's up to it."""
         exp, n = self.exp, self.n
         net = exp.net
         res_p, grp_full, grp_p, fwd_p, back_p = prefix or self.full_prefix()
         upto = n if upto is None else upto
-        t0 = np.arange(upto + 1)[None, :]
+        t0 = np.arange(since, upto + 1)[None, :]
         d = net.arc_steps[arcs][:, None]
         t1 = np.minimum(t0 + d, n) if cut else np.minimum(t0 + d, n + 1)
         lo, hi = t0 + 1, t1 + 1  # steps (t0, t1] as prefix indices [t0 + 1, t1 + 1)
-        out = exp.closed[arcs, : upto + 1].copy()
+        out = exp.closed[arcs, since : upto + 1].copy()
         for k in range(self.arc_res.shape[1]):
             res = self.arc_res[arcs, k]
             has = res >= 0

@@ -103,27 +103,33 @@ def plan_train(
     c_min = min(float(costs.min(initial=np.inf)), w.beta * exp.scenario.time_step_min)
     run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
     span = int(3 * run + 30)
+    full = occ.full_prefix()  # the counts do not change while one train is planned
     while True:
         cap = min(n, first + span)
-        routes, cost = _plan_within(exp, legs, occ, windows, costs, cap)
+        routes, cost = _plan_within(exp, legs, occ, windows, costs, cap, full)
         if cap >= n or (c_min > 0 and cost <= c_min * (cap - first)):
             return routes
         span *= 2
 
 
-def _plan_within(exp, legs, occ, windows, base_cost, cap: int) -> tuple[Plan, float]:
-    """The cheapest routes that stay within steps 0 .. cap (and their search cost)."""
+def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Plan, float]:
+    """The cheapest routes that stay within steps base .. cap (and their search cost).
+
+    Nothing of the train happens before its earliest start (`base`): the graph spans
+    only its own look-out, so a train late in the day costs what an early one does
+    (from step 0 it grew with the departure time, and the whole pass with its square).
+    """
     net, n = exp.net, exp.n_steps
-    n1 = cap + 1
+    base = int(exp.e_start[legs[0]])
+    n1 = cap - base + 1
     P = net.n_places
     per_leg = P * n1
     source, sink = len(legs) * per_leg, len(legs) * per_leg + 1
     e = _Edges([], [], [], [], [], [], [], [])
-    full = occ.full_prefix()
     at_end = cap >= n  # the plan's end lies inside the look-out
 
     def node(k: int, place, t):
-        return k * per_leg + np.asarray(place) * n1 + np.asarray(t)
+        return k * per_leg + np.asarray(place) * n1 + (np.asarray(t) - base)
 
     for k, li in enumerate(legs):
         leg = exp.legs[li]
@@ -134,21 +140,23 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int) -> tuple[Plan, fl
             continue
         d = net.arc_steps[arcs]
         u, v = net.arc_from[arcs], net.arc_to[arcs]
-        t = np.arange(n1)[None, :]
+        t = np.arange(base, cap + 1)[None, :]
         cost = base_cost[arcs] * d
         on_siding = np.array([p.kind == "siding" for p in net.places])[np.r_[u, v]].reshape(2, -1)
         tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
         # moves inside the plan
         inside = (t >= lo[u][:, None]) & (t <= hi[u][:, None])
-        ok = ~occ.blocked(arcs, prefix=full, upto=cap) & inside
+        ok = ~occ.blocked(arcs, prefix=full, upto=cap, since=base) & inside
         ok &= t + d[:, None] <= hi[v][:, None]
         ai, ti = np.nonzero(ok)
+        ti += base
         e.add(node(k, u[ai], ti), node(k, v[ai], ti + d[ai]), cost[ai] + tie[ai] * d[ai], MOVE,
               li, arcs[ai], ti, u[ai])  # fmt: skip
         # moves the plan's end cuts off
-        ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=cap) & inside
+        ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=cap, since=base) & inside
         ok &= (t < n) & (t + d[:, None] > n)
         ai, ti = np.nonzero(ok)
+        ti += base
         if len(ai) and at_end:
             e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
                   ti, u[ai])  # fmt: skip
@@ -160,10 +168,10 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int) -> tuple[Plan, fl
                   places)  # fmt: skip
         stations = [p for p in np.flatnonzero(exp.reach[li]) if net.places[p].kind == "station"]
         for p in stations:
-            ks = np.arange(max(lo[p], 0), hi[p] + 1)
+            ks = np.arange(max(lo[p], base), hi[p] + 1)
             e.add(node(k, p, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, p)
         # arriving: the next leg starts where and when this one completes
-        ks = np.arange(max(lo[leg.dest], 0), hi[leg.dest] + 1)
+        ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
         if k + 1 < len(legs):
             nxt = legs[k + 1]
             nlo, nhi = _window(exp, windows, nxt)
