@@ -13,8 +13,6 @@ around its result, not the other way round.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -48,33 +46,40 @@ def departure_order(exp: Expansion, rng: np.random.Generator | None = None) -> l
     return [trains[i] for i in sorted(range(len(trains)), key=keys.__getitem__)]
 
 
-@dataclass
 class _Edges:
-    """A train's time-expanded graph as parallel arrays: u -> v, cost, and what it is."""
+    """A train's time-expanded graph: u -> v and cost as arrays for the search; what each
+    edge is (kind, leg, arc, start step, place) kept per block as given (scalars stay
+    scalars) and read back only for the few edges on the path."""
 
-    u: list
-    v: list
-    cost: list
-    kind: list
-    leg: list
-    arc: list
-    t0: list
-    place: list
+    def __init__(self) -> None:
+        self.u: list[np.ndarray] = []
+        self.v: list[np.ndarray] = []
+        self.cost: list[np.ndarray] = []
+        self.blocks: list[tuple] = []  # (kind, leg, arc, t0, place) per block
+        self.sizes: list[int] = []
 
     def add(self, u, v, cost, kind, leg, arc, t0, place) -> None:
-        values = (u, v, cost, arc, t0, place)
-        if any(np.ndim(x) > 0 and np.size(x) == 0 for x in values):
+        m = max(np.size(x) for x in (u, v, cost, arc, t0, place))
+        if m == 0 or any(np.ndim(x) > 0 and np.size(x) == 0 for x in (u, v, cost, arc, t0, place)):
             return  # no edges of this kind
-        m = max(np.size(x) for x in values)
-        for name, val in (("u", u), ("v", v), ("cost", cost), ("arc", arc), ("t0", t0),
-                          ("place", place)):  # fmt: skip
-            getattr(self, name).append(np.broadcast_to(np.asarray(val), (m,)).astype(
-                np.float64 if name == "cost" else np.int64))  # fmt: skip
-        self.kind.append(np.full(m, kind, dtype=np.int64))
-        self.leg.append(np.full(m, leg, dtype=np.int64))
+        for name, val, dtype in (("u", u, np.int64), ("v", v, np.int64),
+                                 ("cost", cost, np.float64)):  # fmt: skip
+            getattr(self, name).append(np.broadcast_to(np.asarray(val, dtype=dtype), (m,)))
+        self.blocks.append((kind, leg, arc, t0, place))
+        self.sizes.append(m)
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        return {k: np.concatenate(getattr(self, k)) for k in _Edges.__dataclass_fields__}
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.concatenate(self.u), np.concatenate(self.v), np.concatenate(self.cost)
+
+    def info(self, edges: np.ndarray) -> list[tuple[int, int, int, int, int]]:
+        """(kind, leg, arc, t0, place) of each edge (indices into `arrays`)."""
+        offsets = np.cumsum([0, *self.sizes])
+        which = np.searchsorted(offsets, edges, side="right") - 1
+        out = []
+        for i, b in zip(edges.tolist(), which.tolist(), strict=True):
+            j = i - int(offsets[b])
+            out.append(tuple(int(x if np.ndim(x) == 0 else x[j]) for x in self.blocks[b]))
+        return out
 
 
 def plan_train(
@@ -96,19 +101,26 @@ def plan_train(
     least `c_min`, so a path found for cost C within T steps of the train's
     earliest start is optimal once c_min x T >= C.
     """
+    return _plan_train(exp, legs, occ, windows, step_costs)[0]
+
+
+def _plan_train(exp, legs, occ, windows=None, step_costs=None, hint: int = 0) -> tuple[Plan, int]:
+    """`plan_train`, and the look-out (steps) it needed; it starts from `hint` when that
+    is longer than the train's own journey asks for (the train before it in a
+    congested order waited about as long: fewer widenings, the same answer)."""
     n = exp.n_steps
     first = int(exp.e_start[legs[0]])
     costs = exp.step_cost if step_costs is None else step_costs
     w = exp.scenario.weights
     c_min = min(float(costs.min(initial=np.inf)), w.beta * exp.scenario.time_step_min)
     run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
-    span = int(3 * run + 30)
+    span = max(int(3 * run + 30), hint)
     full = occ.full_prefix()  # the counts do not change while one train is planned
     while True:
         cap = min(n, first + span)
         routes, cost = _plan_within(exp, legs, occ, windows, costs, cap, full)
         if cap >= n or (c_min > 0 and cost <= c_min * (cap - first)):
-            return routes
+            return routes, span
         span *= 2
 
 
@@ -125,7 +137,7 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     P = net.n_places
     per_leg = P * n1
     source, sink = len(legs) * per_leg, len(legs) * per_leg + 1
-    e = _Edges([], [], [], [], [], [], [], [])
+    e = _Edges()
     at_end = cap >= n  # the plan's end lies inside the look-out
 
     def node(k: int, place, t):
@@ -152,12 +164,15 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         ti += base
         e.add(node(k, u[ai], ti), node(k, v[ai], ti + d[ai]), cost[ai] + tie[ai] * d[ai], MOVE,
               li, arcs[ai], ti, u[ai])  # fmt: skip
-        # moves the plan's end cuts off
-        ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=cap, since=base) & inside
-        ok &= (t < n) & (t + d[:, None] > n)
-        ai, ti = np.nonzero(ok)
-        ti += base
-        if len(ai) and at_end:
+        # moves the plan's end cuts off: started in its last d - 1 steps, so only those
+        # steps are asked about (the rest of the look-out cannot hold one)
+        cut_from = max(base, n - int(d.max(initial=1)) + 1)
+        if at_end and cut_from <= n - 1:
+            tc = t[:, cut_from - base : n - base]
+            ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from)
+            ok &= inside[:, cut_from - base : n - base] & (tc + d[:, None] > n)
+            ai, ti = np.nonzero(ok)
+            ti += cut_from
             e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
                   ti, u[ai])  # fmt: skip
         # standing somewhere at the plan's end, or cancelled at a station
@@ -189,7 +204,7 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     ks = ks[~occ.start_blocked(origin)[ks]]
     e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
     e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
-    return _shortest_routes(exp, legs, e.arrays(), source, sink, len(legs) * per_leg + 2)
+    return _shortest_routes(exp, legs, e, source, sink, len(legs) * per_leg + 2)
 
 
 def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
@@ -200,15 +215,13 @@ def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
     return np.maximum(windows[0][li], exp.earliest[li]), windows[1][li]
 
 
-def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int):
+def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: int):
     """Dijkstra from source to sink; the edges on the path, read back into routes."""
-    # one edge per (u, v): the cheapest (parallel arcs, several ways to the sink)
-    key = E["u"] * n_nodes + E["v"]
-    order = np.lexsort((E["cost"], key))
-    ks = key[order]
-    first = np.r_[True, ks[1:] != ks[:-1]]
-    pick, ks = order[first], ks[first]
-    g = csr_matrix((E["cost"][pick], (E["u"][pick], E["v"][pick])), shape=(n_nodes, n_nodes))
+    eu, ev, ecost = edges.arrays()
+    pick = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes)
+    u, v = eu[pick], ev[pick]
+    g = csr_matrix((ecost[pick], (u, v)), shape=(n_nodes, n_nodes))
+    g.sort_indices()  # the order Dijkstra meets equal paths in: by (u, v), as always
     dist, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
     nodes, at = [sink], sink
     while at != source:
@@ -216,32 +229,54 @@ def _shortest_routes(exp, legs, E: dict, source: int, sink: int, n_nodes: int):
         if at < 0:
             raise RuntimeError("prioritised planning found no path (the skip arc is missing)")
         nodes.append(at)
-    nodes = np.array(nodes[::-1], dtype=np.int64)
-    chosen = pick[np.searchsorted(ks, nodes[:-1] * n_nodes + nodes[1:])]
-    return _routes(exp, legs, E, chosen.tolist()), float(dist[sink])
+    # the path's edges without sorting them all: (u, v) is on it when v is and u is
+    # v's predecessor (one edge per pair after `_cheapest_parallel`)
+    position = np.full(n_nodes, -1, dtype=np.int64)
+    position[np.array(nodes[::-1], dtype=np.int64)] = np.arange(len(nodes))
+    on_path = np.flatnonzero((position[v] > 0) & (pred[v] == u))
+    chosen = pick[on_path[np.argsort(position[v[on_path]])]]
+    return _routes(legs, edges.info(chosen)), float(dist[sink])
 
 
-def _routes(exp, legs, E, chosen: list[int]) -> Plan:
+def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int) -> np.ndarray:
+    """Edge indices with one edge per (u, v), the cheapest (the first of equals).
+
+    Pairs repeat only into the sink (completing, cancelling, standing at the plan's
+    end) and, on a network with parallel arcs of the same length, between moves:
+    only those are sorted (sorting every edge of a long look-out cost more than the
+    shortest path itself).
+    """
+    net = exp.net
+    shape = np.stack([net.arc_from, net.arc_to, net.arc_steps])
+    if np.unique(shape, axis=1).shape[1] < net.n_arcs:
+        maybe = np.ones(len(u), dtype=bool)
+    else:
+        maybe = v == sink
+    idx = np.flatnonzero(maybe)
+    key = u[idx] * n_nodes + v[idx]
+    order = np.lexsort((cost[idx], key))
+    ks = key[order]
+    first = np.r_[True, ks[1:] != ks[:-1]]
+    return np.sort(np.concatenate([np.flatnonzero(~maybe), idx[order[first]]]))
+
+
+def _routes(legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
+    """The path's edges (kind, leg, arc, t0, place), in order, as one route per leg."""
     by_leg: dict[int, dict] = {li: {"start": None, "arcs": [], "t0": [], "end": None}
                                for li in legs}  # fmt: skip
-    current = legs[0]
-    for i in chosen:
-        kind, li = int(E["kind"][i]), int(E["leg"][i])
+    for kind, li, arc, t0, place in path:
         rec = by_leg[li]
         if kind == START:
-            rec["start"] = int(E["t0"][i])
+            rec["start"] = t0
         elif kind == MOVE:
-            rec["arcs"].append(int(E["arc"][i]))
-            rec["t0"].append(int(E["t0"][i]))
+            rec["arcs"].append(arc)
+            rec["t0"].append(t0)
         elif kind == SKIP:
             break
         else:
-            rec["end"] = (kind, int(E["place"][i]), int(E["t0"][i]), int(E["arc"][i]))
+            rec["end"] = (kind, place, t0, arc)
             if kind == COMPLETE and li != legs[-1]:
-                nxt = legs[legs.index(li) + 1]
-                by_leg[nxt]["start"] = int(E["t0"][i])
-                current = nxt
-    del current
+                by_leg[legs[legs.index(li) + 1]]["start"] = t0
     plan = []
     for li in legs:
         rec = by_leg[li]
@@ -269,10 +304,13 @@ def prioritised_plan(
     for r in fixed or []:
         plan[r.leg] = r
         occ.book(r)
+    span = 0
     for legs in order or departure_order(exp):
         if all(plan[li] is not None for li in legs):
             continue
-        for r in plan_train(exp, legs, occ, step_costs=step_costs):
+        routes, used = _plan_train(exp, legs, occ, step_costs=step_costs, hint=span // 2)
+        span = used
+        for r in routes:
             plan[r.leg] = r
             occ.book(r)
     return [r if r is not None else Route.skipped(i) for i, r in enumerate(plan)]
