@@ -3,6 +3,7 @@
     python bench/run.py                      # every row, budgets 1 2 5 10 15 60 s (~30 min)
     python bench/run.py --rows "30 trains/12 h x2" --budgets 10 60
     python bench/run.py --quick              # paper cases and two small rows, short budgets
+    python bench/run.py --day --budgets 10 30   # the whole-day rows (60/100 trains, 24 h)
     python bench/run.py --rows ROW --budgets 1200 --update-best   # a long run for best_known
 
 Every (row, budget) is its own process (peak memory is that run's own; a second
@@ -84,6 +85,27 @@ ROWS = {
     "10 trains/4 h 2-min x2": _congested(10, 4, 2, 4, 2.0),
     "10 trains/4 h 2-min x3": _congested(10, 4, 2, 4, 3.0),
 }
+
+
+def _day(trains, c):
+    """A whole day of a big mine: 12 loops, 3 load-outs, 1-min steps (issue 19)."""
+    return ("gen", dict(trains=trains, hours=24, step_min=1, loops=12, loadouts=3, seed=5,
+                        congestion=c))  # fmt: skip
+
+
+ROWS |= {
+    "60 trains/24 h x1": _day(60, 1.0),
+    "60 trains/24 h x2": _day(60, 2.0),
+    "100 trains/24 h x1": _day(100, 1.0),
+    "100 trains/24 h x2": _day(100, 2.0),
+    # the issue's line: every third train starts loaded at a load-out and runs to the
+    # depot; departures every 12 min over the first 12 h (the generator's spacing)
+    "60 trains/24 h mixed": (
+        "mixed",
+        dict(trains=60, hours=24, step_min=1, loops=12, loadouts=3, seed=5),
+    ),  # fmt: skip
+}
+DAY = [r for r in ROWS if "/24 h x" in r or r.endswith("mixed")]
 QUICK = ["paper1", "paper2", "paper3", "paper4", "easy 10 legs/4 h", "10 trains/4 h 2-min x2"]
 
 
@@ -94,7 +116,23 @@ def scenario_for(row: str):
     kind, arg = ROWS[row]
     if kind == "paper":
         return load_scenario(ROOT / "data" / f"paper_case{arg}.json")
+    if kind == "mixed":
+        return _from_loadouts(generate_scenario(**arg))
     return generate_scenario(**arg)
+
+
+def _from_loadouts(s):
+    """Every third train starts at a load-out (in turn) and runs to its depot."""
+    from mineplan_core.model.scenario import parse_scenario
+
+    data = json.loads(s.to_json())
+    loadouts = [n["id"] for n in data["nodes"] if n["kind"] == "loadout"]
+    for k, t in enumerate(data["trains"]):
+        if k % 3 == 2:
+            depot = t["depart_node"]
+            t["depart_node"], t["stops"] = loadouts[(k // 3) % len(loadouts)], [depot]
+    data["name"] += ", every third train from a load-out"
+    return parse_scenario(data)
 
 
 def command_for(row: str, budget: float, seed: int = 0) -> str:
@@ -123,6 +161,8 @@ def run_one(row: str, budget: float, seed: int, parallel: bool) -> dict:
         vars=sm["n_vars"], cons=sm["n_constraints"], nnz=sm["n_nonzeros"],
         completed=sm["trains_completed"], cancelled=sm["trains_cancelled"],
         loads=k["loads_delivered"], improvements=sm["improvements"],
+        stages=[[st["stage"], st["end_s"], st["objective"]] for st in sm["stages"]],
+        budget=budget,
     )  # fmt: skip
 
 
@@ -237,7 +277,30 @@ def tables(results: dict, budgets: list[float], best: dict) -> str:
             _f(lg.get("total_s"), ".2f"), _f(lg.get("peak_mb"), ".0f"),
             _f(lg.get("children_mb"), ".0f"), lg.get("method", lg.get("error", "-")),
         ]) + " |")  # fmt: skip
+    lines += ["", "Stages (the longest budget's run): each stage's time and what it gained "
+              "(objective before minus after; a stage that ends with the deadline shows its "
+              "share of it):", ""]  # fmt: skip
+    lines.append("| row | first plan s | stages: name time s (gain) | total s | over the "
+                 "deadline s |")  # fmt: skip
+    lines.append("|---|---|---|---|---|")
+    for row, r in results.items():
+        lg = r["runs"].get(str(max(budgets)), {})
+        lines.append("| " + " | ".join([
+            row, _f(lg.get("first_plan_s"), ".2f"), _stages(lg.get("stages", [])),
+            _f(lg.get("total_s"), ".2f"),
+            _f(lg["total_s"] - lg["budget"], "+.2f") if "budget" in lg else "-",
+        ]) + " |")  # fmt: skip
     return "\n".join(lines)
+
+
+def _stages(stages: list) -> str:
+    """'name 1.2 (-345)' per stage: its own time and the objective it took off."""
+    out, t_prev, obj_prev = [], 0.0, None
+    for name, end_s, obj in stages:
+        gain = "" if obj_prev is None else f" ({obj - obj_prev:+.0f})"
+        out.append(f"{name} {end_s - t_prev:.2f}{gain}")
+        t_prev, obj_prev = end_s, obj
+    return "; ".join(out) or "-"
 
 
 def update_best(results: dict, best: dict, seed: int) -> list[str]:
@@ -266,6 +329,7 @@ def main() -> int:
     ap.add_argument("--rows", nargs="*", help="subset of: " + "; ".join(ROWS))
     ap.add_argument("--budgets", nargs="*", type=float, default=list(BUDGETS))
     ap.add_argument("--quick", action="store_true", help="paper cases and two small rows")
+    ap.add_argument("--day", action="store_true", help="the whole-day rows (60 and 100 trains)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--single-core", action="store_true", help="parallel off (one core)")
     ap.add_argument("--update-best", action="store_true", help="record better plans found")
@@ -283,7 +347,7 @@ def main() -> int:
         out["children_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         print(json.dumps(out))
         return 0
-    rows = args.rows or (QUICK if args.quick else list(ROWS))
+    rows = args.rows or (QUICK if args.quick else DAY if args.day else list(ROWS))
     budgets = [1.0, 5.0] if args.quick and args.budgets == list(BUDGETS) else args.budgets
     best = json.loads(BEST.read_text()) if BEST.exists() else {}
     results: dict = {}

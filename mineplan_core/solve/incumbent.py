@@ -14,8 +14,9 @@ import numpy as np
 
 from ..model.expansion import Expansion
 from ..model.routes import Plan, plan_cost
+from ..results.plan import Plan as PlanTables
 from ..results.plan import plan_tables
-from ..results.validate import validate
+from ..results.validate import ValidationReport, validate
 from .backends import relative_gap
 from .params import BoundKind
 
@@ -37,6 +38,8 @@ class Incumbent:
         self.improvements: list[tuple[float, float]] = []
         self.rejected = 0  # cheaper plans the validator turned down (a bug if ever > 0)
         self.first_plan_s: float | None = None
+        self.tables: PlanTables | None = None  # the plan's tables, as validated
+        self.report: ValidationReport | None = None
 
     def offer(self, plan: Plan, method: str, cost: float | None = None) -> bool:
         """Take `plan` if it is cheaper and valid; True when it became the incumbent."""
@@ -44,10 +47,15 @@ class Incumbent:
         if cost >= self.objective - 1e-6:
             return False
         tables = plan_tables(self.exp, plan)
-        if not validate(self.exp.scenario, tables.schedule, tables.trains).ok:
+        report = validate(self.exp.scenario, tables.schedule, tables.trains)
+        if not report.ok:
             self.rejected += 1
             return False
-        self.plan, self.objective, self.method = plan, cost, method
+        # a copy: the search goes on changing its own list of routes in place
+        self.plan, self.objective, self.method = list(plan), cost, method
+        # kept: the pipeline publishes these very tables and their report at the end,
+        # with no time to read out and validate the plan a second time past the deadline
+        self.tables, self.report = tables, report
         now = time.perf_counter() - self.t_start
         self.improvements.append((round(now, 3), cost))
         if self.first_plan_s is None:

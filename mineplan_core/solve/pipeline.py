@@ -29,7 +29,7 @@ from .incumbent import Incumbent, Progress
 from .model_path import solve_on_model, valid_fallback
 from .params import KEEP, BoundKind, Method, SolveParams, SolveStatus, SolveSummary
 from .prioritised import prioritised_plan
-from .stages import Context, RegionModel
+from .stages import Context
 from .strategy import run_stages
 
 
@@ -65,6 +65,11 @@ class PlanResult:
             f"{s['trains_completed']} completed, {s['trains_cancelled']} cancelled, "
             f"{s['trains_en_route']} en route, {s['total_s']:.2f} s; {self.validation.summary()}"
         )
+
+
+#: seconds kept back from the stages for reading out, validating and writing the plan
+#: (about what they take for 100 trains over 24 hours)
+OUTPUT_RESERVE_S = 0.3
 
 
 def _noop(*_args) -> None:
@@ -111,13 +116,19 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
     build_s = time.perf_counter() - t_start
     inc = Incumbent(exp, say, t_start)
     ctx = Context(exp, params, say, t_start)
-    run_stages(ctx, inc, deadline)
+    # the stages end a little early: the plan is still to be read out and validated
+    # (and the caller writes it) within the limit
+    stages_end = deadline - min(OUTPUT_RESERVE_S, 0.1 * params.time_limit_s)
+    run_stages(ctx, inc, stages_end)
     t_extract = time.perf_counter()
     routes = inc.plan
-    plan = plan_tables(exp, routes)
+    # the incumbent's tables and report are those of this very plan, made when it was
+    # accepted by the same validator: not made again past the deadline
+    plan = inc.tables if inc.tables is not None else plan_tables(exp, routes)
     extract_s = time.perf_counter() - t_extract
     t_val = time.perf_counter()
-    report = validate(scenario, plan.schedule, plan.trains)
+    report = inc.report if inc.report is not None else validate(scenario, plan.schedule,
+                                                                 plan.trains)  # fmt: skip
     rejected = None
     method = inc.method
     if not report.ok:  # never publish a plan the validator rejects
@@ -127,17 +138,14 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         say("fallback", f"the plan failed validation; publishing {method} instead",
             inc.objective, inc.bound, inc.gap)  # fmt: skip
     validate_s = time.perf_counter() - t_val
-    if ctx.model is None and params.method != Method.HEURISTIC:
-        # the model the search worked in: the trust region around the final plan
-        delta = np.full(len(exp.legs), ctx.base_delta, dtype=np.int64)
-        region = RegionModel(ctx, routes, delta)
-        ctx.model = (region.ts, region.form)
+    # the model sizes are those of the last model the solve built (none: the search
+    # needed none); nothing is built after the deadline, which the output must meet
     ts, form = ctx.model if ctx.model is not None else (None, None)
     x = None
     if ts is not None:
         arcs = CandidateLookup(ts).vector(routes)
         x = None if arcs is None else np.concatenate([arcs, np.zeros(form.n_vars - form.n_x)])
-    timed_out = time.perf_counter() >= deadline - 0.05 and not ctx.stop.is_set()
+    timed_out = time.perf_counter() >= stages_end - 0.05 and not ctx.stop.is_set()
     status = _status(report, inc.proven(params.mip_rel_gap), timed_out)
     unpruned = unpruned_count(exp.net, exp.legs, exp.n_steps)
     summary = SolveSummary(

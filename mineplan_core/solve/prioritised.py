@@ -13,6 +13,8 @@ around its result, not the other way round.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -296,9 +298,14 @@ def prioritised_plan(
     occ: Occupancy | None = None,
     fixed: Plan | None = None,
     step_costs: np.ndarray | None = None,
+    deadline: float | None = None,
 ) -> Plan:
     """Every train of `order` (default: by departure) on its cheapest route around those
-    before it and around `fixed` (routes kept as they are, booked first)."""
+    before it and around `fixed` (routes kept as they are, booked first).
+
+    At `deadline` (a `time.perf_counter()` value) the trains not yet placed stay off
+    the plan (not run): a valid plan on time, the best there is when a shift is too
+    big to plan whole within its limit."""
     occ = occ if occ is not None else Occupancy(exp)
     plan: list[Route | None] = [None] * len(exp.legs)
     for r in fixed or []:
@@ -308,6 +315,8 @@ def prioritised_plan(
     for legs in order or departure_order(exp):
         if all(plan[li] is not None for li in legs):
             continue
+        if deadline is not None and time.perf_counter() >= deadline:
+            break
         routes, used = _plan_train(exp, legs, occ, step_costs=step_costs, hint=span // 2)
         span = used
         for r in routes:

@@ -71,11 +71,12 @@ def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     alone (the uncoupled bound, and how much each train is delayed by the others)."""
     t0 = time.perf_counter()
     ctx.say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
-    inc.offer(prioritised_plan(ctx.exp), "heuristic (prioritised planning)")
+    inc.offer(prioritised_plan(ctx.exp, deadline=deadline), "heuristic (prioritised planning)")
     empty = Occupancy(ctx.exp)
-    ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))
-                          for legs in trains_of(ctx.exp)])  # fmt: skip
-    inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
+    if not ctx.done(deadline):  # past it, no time for a bound: the plan goes out now
+        ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))
+                              for legs in trains_of(ctx.exp)])  # fmt: skip
+        inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
     ctx.best_objective = inc.objective
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
@@ -124,7 +125,8 @@ def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
     for order in priority_orders(ctx.exp, ctx.alone):
         if ctx.done(deadline):
             break
-        inc.offer(prioritised_plan(ctx.exp, order), "prioritised planning, another order")
+        inc.offer(prioritised_plan(ctx.exp, order, deadline=deadline),
+                  "prioritised planning, another order")  # fmt: skip
     ctx.best_objective = inc.objective
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 

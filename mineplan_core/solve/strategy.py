@@ -142,14 +142,16 @@ class _SearchBeside:
     """A second search (another seed) in its own process, for the second core."""
 
     def __init__(self, ctx: Context, deadline: float):
-        self.ctx = ctx
+        self.ctx, self.deadline = ctx, deadline
         p = ctx.params
         until = time.time() + ctx.left(deadline) - 0.3  # back in time to be offered
         child = p.replace(seed=p.seed + 1, parallel=False)
         self.child = Elsewhere(ctx.exp.scenario.to_json(), child, until)
 
     def join(self, inc: Incumbent) -> None:
-        routes = self.child.result(timeout=5.0)
+        # waited for only until the deadline (it was asked to end before it): a child
+        # that overran is stopped, the search's plan goes out on time
+        routes = self.child.result(timeout=max(0.1, self.deadline + 0.2 - time.perf_counter()))
         if routes is not None:
             inc.offer(routes, "large-neighbourhood search (second core, another seed)")
         self.ctx.records.append(StageRecord("second core: search with another seed",

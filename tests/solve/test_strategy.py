@@ -65,7 +65,7 @@ def test_the_widening_look_out_finds_the_same_route(congested, monkeypatch):
     monkeypatch.setattr(
         prioritised,
         "_plan_within",
-        lambda e, legs, occ, w, c, cap: real(e, legs, occ, w, c, e.n_steps),
+        lambda e, legs, occ, w, c, cap, full: real(e, legs, occ, w, c, e.n_steps, full),
     )
     assert plan_cost(exp, prioritised_plan(exp)) == quick
 
@@ -145,3 +145,13 @@ def test_params_keep_the_scenario_settings_and_the_callers_overrides(congested):
     s = congested.model_copy(
         update={"solver": congested.solver.model_copy(update={"name": "heuristic"})})  # fmt: skip
     assert SolveParams.from_scenario(s).method.value == "heuristic"
+
+
+def test_the_published_plan_is_the_one_the_summary_reports(congested):
+    """The search goes on changing its own routes after offering its best plan (moves
+    within the record-to-record threshold): the incumbent keeps a copy, so the routes
+    published cost exactly the objective reported (they once cost more)."""
+    params = SolveParams.from_scenario(congested, time_limit_s=600)
+    result = plan_scenario(congested, params=params.replace(max_moves=150, parallel=False))
+    assert result.validation.ok
+    assert plan_cost(expand(congested), result.routes) == result.summary["objective"]
