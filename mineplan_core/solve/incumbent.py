@@ -18,7 +18,7 @@ from ..results.plan import Plan as PlanTables
 from ..results.plan import plan_tables
 from ..results.validate import ValidationReport, validate
 from .backends import relative_gap
-from .params import BoundKind
+from .params import BoundKind, bound_words
 
 #: progress callback: (phase, message, objective, bound, gap); values may be nan
 Progress = Callable[[str, str, float, float, float], None]
@@ -73,6 +73,9 @@ class Incumbent:
             self.region_bound = max(self.region_bound, min(bound, self.objective))
         elif bound > self.bound + 1e-9:
             self.bound, self.bound_kind = min(bound, self.objective), kind
+            # said once per better bound, with what it is: a gap means little without it
+            self.say("bound", f"lower bound ({kind}): {bound_words(kind)}", self.objective,
+                     self.bound, self.gap)  # fmt: skip
 
     @property
     def gap(self) -> float:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from ..model.scenario import Scenario
 
@@ -41,6 +42,24 @@ class BoundKind(enum.StrEnum):
     MIP = "mip"  # the MIP solver's own dual bound on the whole model
     REGION = "trust region"  # the MIP's bound on the trust region: holds inside it only
     NONE = "none"
+
+
+#: what each bound is, in a dispatcher's words (CLI text, progress, dashboard): a gap
+#: to the uncoupled bound measures how much trains wait for each other, not how far
+#: the plan is from the best one
+BOUND_WORDS = MappingProxyType({
+    "uncoupled": "every train alone on the railway: no train waits for another, so on a "
+                 "busy line it lies far below any real plan",
+    "lp": "the whole model's LP relaxation",
+    "mip": "the MIP's proven bound on the whole model",
+    "trust region": "the MIP's bound inside the trust region only",
+    "none": "no bound known",
+})  # fmt: skip
+
+
+def bound_words(kind: str) -> str:
+    """`BOUND_WORDS` for a `bound_kind` (itself if unknown)."""
+    return BOUND_WORDS.get(str(kind), str(kind))
 
 
 #: keep the scenario's setting (distinct from None, which means "no band")

@@ -27,7 +27,15 @@ from ..results.validate import ValidationReport, validate
 from .backends import SolveResult, relative_gap
 from .incumbent import Incumbent, Progress
 from .model_path import solve_on_model, valid_fallback
-from .params import KEEP, BoundKind, Method, SolveParams, SolveStatus, SolveSummary
+from .params import (
+    KEEP,
+    BoundKind,
+    Method,
+    SolveParams,
+    SolveStatus,
+    SolveSummary,
+    bound_words,
+)
 from .prioritised import prioritised_plan
 from .stages import Context
 from .strategy import run_stages
@@ -61,7 +69,8 @@ class PlanResult:
         s = self.summary
         return (
             f"{s['status']} by {s['method']}: objective {s['objective']:.1f}, bound "
-            f"{s['bound']:.1f} ({s['bound_kind']}), gap {100 * s['gap']:.2f} %, "
+            f"{s['bound']:.1f} ({s['bound_kind']}: {bound_words(s['bound_kind'])}), gap to "
+            f"it {100 * s['gap']:.2f} %, "
             f"{s['trains_completed']} completed, {s['trains_cancelled']} cancelled, "
             f"{s['trains_en_route']} en route, {s['total_s']:.2f} s; {self.validation.summary()}"
         )

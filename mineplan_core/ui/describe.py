@@ -11,6 +11,7 @@ import networkx as nx
 
 from ..model.scenario import Scenario
 from ..results.kpis import fmt_time, kpi_delta
+from ..solve.params import bound_words
 from .tables import COLUMNS, LABELS, TABLES, TIME_FIELDS, TITLES
 
 PHASES = MappingProxyType(
@@ -18,6 +19,7 @@ PHASES = MappingProxyType(
         "build": "Building the time-space network and the model",
         "heuristic": "Heuristic: prioritised planning, one train at a time",
         "lp": "LP relaxation: a bound on the best possible plan",
+        "bound": "A lower bound: no plan can cost less",
         "mip": "MIP: improving the plan",
         "windows": "Time windows: improving the plan piece by piece",
         "trains": "Train groups: improving the plan a few trains at a time",
@@ -227,7 +229,9 @@ def verdict(summary: dict) -> tuple[str, str]:
     validation = summary.get("validation") or {}
     violations = validation.get("violations") or []
     gap = summary.get("gap")
-    gap_txt = f", gap {100 * gap:.2f} %" if gap is not None and math.isfinite(gap) else ""
+    kind = summary.get("bound_kind")
+    to = f" to the {kind} bound" if kind and kind != "none" else ""
+    gap_txt = f", gap{to} {100 * gap:.2f} %" if gap is not None and math.isfinite(gap) else ""
     text = f"{words} by {summary.get('method', '?')}{gap_txt}; "
     if validation.get("ok", not violations):
         text += "the independent validator found no violations."
@@ -359,8 +363,23 @@ def plan_metrics(kpis: dict, summary: dict) -> tuple[list, list]:
     ]
     solver = [
         ("Objective", _val(summary.get("objective")) or "—", "Weighted cost; lower is better"),
-        ("Bound", _val(summary.get("bound")) or "—", "No plan can cost less than this"),
-        ("Gap", _val(summary.get("gap"), pct=True) or "—", "How far from proven optimal"),
+        (
+            "Bound" + (f" ({kind})" if (kind := summary.get("bound_kind")) else ""),
+            _val(summary.get("bound")) or "—",
+            "No plan can cost less than this"
+            + (f". The bound is {bound_words(kind)}" if kind and kind != "none" else ""),
+        ),
+        (
+            "Gap",
+            _val(summary.get("gap"), pct=True) or "—",
+            "How far above the bound the plan is: proven optimal at 0"
+            + (
+                ". Against the uncoupled bound a large gap is how much trains wait for "
+                "each other, not how far the plan is from the best one"
+                if kind == "uncoupled"
+                else ""
+            ),
+        ),
         ("Solve time", f"{summary.get('total_s', 0):.1f} s", None),
         (
             "Validator",
