@@ -31,7 +31,7 @@ from ..model.routes import (
     route_cost,
     routes_from_vector,
 )
-from ..model.timespace import CUT, MOVE, START, Adjustment, build_timespace
+from ..model.timespace import CANCEL, CUT, MOVE, START, Adjustment, build_timespace
 from .backends.highs import HighsOptions, solve_mip
 from .occupancy import Occupancy
 from .params import SolveParams
@@ -51,6 +51,7 @@ class Local:
         self.cost = plan_cost(exp, self.plan)
         self.trains = trains_of(exp)
         self.alone = np.zeros(len(self.trains))  # filled by `delays_known`
+        self.tries = np.zeros(len(self.trains), dtype=np.int64)  # moves on a cancelled train
 
     def train_cost(self, k: int) -> float:
         return sum(route_cost(self.exp, self.plan[li]) for li in self.trains[k])
@@ -130,12 +131,35 @@ class Operators:
             self.used[:] = 0
 
 
+#: moves spent on one cancelled train before the search stops insisting on it (it may
+#: not fit at all: then cancelling it is right)
+CANCEL_TRIES = 30
+
+
+def cancelled(local: Local) -> np.ndarray:
+    """Trains the plan cancels or does not run, worth bringing back first: a cancellation
+    is the most expensive term of the objective. One tried `CANCEL_TRIES` times is left."""
+    out = [k for k, legs in enumerate(local.trains)
+           if local.tries[k] < CANCEL_TRIES and (local.plan[legs[0]].start is None or any(
+               local.plan[li].end == CANCEL for li in legs))]  # fmt: skip
+    return np.array(out, dtype=np.int64)
+
+
 def neighbourhood(local: Local, rng: np.random.Generator, size: int, alone: np.ndarray,
                   kind: str) -> list[int]:  # fmt: skip
-    """Trains to take out together (indices into `local.trains`)."""
+    """Trains to take out together (indices into `local.trains`). While the plan cancels
+    a train, every neighbourhood is one around it (the trains nearest it in time), so
+    the search removes cancellations before anything else."""
     n = len(local.trains)
     size = min(size, n)
     starts = start_steps(local)
+    lost = cancelled(local)
+    if len(lost):
+        seed = int(lost[0])  # the earliest in train order: the same for a seed
+        local.tries[seed] += 1
+        near = np.argsort(np.abs(starts - starts[seed]), kind="stable")
+        # the cancelled train first: a neighbourhood MIP frees the first few only
+        return [seed, *sorted(k for k in near[:size].tolist() if k != seed)][:size]
     if kind == "random":
         return sorted(rng.choice(n, size=size, replace=False).tolist())
     if kind == "consecutive":

@@ -114,14 +114,22 @@ def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
     return [[trains[int(k)] for k in order] for order in orders]
 
 
+#: the share of the time left that other priority orders may take (the most promising
+#: come first; 100 trains over 24 h: about 1 s of work each, 16 orders)
+ORDERS_SHARE = 0.25
+
+
 def neighbourhoods_until_stuck(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """The search as a warm start for the whole model: until it finds nothing better."""
     neighbourhoods(ctx, inc, deadline, until_stuck=True)
 
 
 def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
-    """Prioritised planning again in other priority orders (`priority_orders`)."""
+    """Prioritised planning again in other priority orders (`priority_orders`), for at
+    most `ORDERS_SHARE` of the time left: on a whole day each order costs as much as
+    the first plan, and the search gains more from the rest."""
     t0 = time.perf_counter()
+    deadline = min(deadline, t0 + ORDERS_SHARE * ctx.left(deadline))
     for order in priority_orders(ctx.exp, ctx.alone):
         if ctx.done(deadline):
             break

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -14,18 +16,19 @@ import pandas as pd
 import mineplan_core.solve.prioritised as prioritised
 from mineplan_core.model.expansion import expand
 from mineplan_core.model.generate import generate_scenario
-from mineplan_core.model.routes import plan_cost
+from mineplan_core.model.routes import Route, plan_cost
 from mineplan_core.results.plan import plan_tables
 from mineplan_core.results.validate import validate
+from mineplan_core.solve.lns import DESTROY, Local, neighbourhood
 from mineplan_core.solve.occupancy import Occupancy
-from mineplan_core.solve.prioritised import plan_train, prioritised_plan
+from mineplan_core.solve.prioritised import plan_train, prioritised_plan, trains_of
 
 #: the product's promise: the solve, output written, ends within the limit plus this
 PROMISE_S = 0.5
 #: what the test allows on top: a machine shared by many jobs stretches the little
-#: work left after the deadline (the output, the interpreter's exit) several times over;
-#: the code before this fix took 5 s of work past a 1-s limit on a quiet machine
-MARGIN_S = 2.5
+#: work left after the deadline several times over; the code before this fix did about
+#: 5 s of work past a 1-s limit here
+MARGIN_S = 1.5
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -35,8 +38,9 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 def test_a_day_too_big_for_its_limit_is_answered_on_time(tmp_path):
     """100 trains over 24 h with one second: too little to finish even the first plan
-    on a loaded machine. `solve` still ends on time (from its first progress line to
-    the process's exit, files written) with a valid plan of what it had."""
+    on a loaded machine. `solve` still answers on time, from its first progress line
+    (the scenario is read, the solve begins) to its "wrote" line (the files are
+    written), with a valid plan of what it had."""
     gen = _cli("generate", "--trains", "100", "--hours", "24", "--loops", "12", "--loadouts",
                "3", "--congestion", "2", "--seed", "5", cwd=tmp_path)  # fmt: skip
     assert gen.returncode == 0, gen.stderr
@@ -46,13 +50,27 @@ def test_a_day_too_big_for_its_limit_is_answered_on_time(tmp_path):
         [sys.executable, "-m", "mineplan_core", "solve", "day.json", "--out", "out",
          "--time-limit", str(limit)],
         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},  # each line as it is printed
     )  # fmt: skip
-    first_line = proc.stderr.readline()  # the solve has begun (the scenario is read)
-    started = time.monotonic()
-    _, err = proc.communicate(timeout=300)
-    took = time.monotonic() - started
-    assert proc.returncode == 0, first_line + err
-    assert "build" in first_line
+    began: list[float] = []
+    errors: list[str] = []
+
+    def read_progress() -> None:
+        for line in proc.stderr:
+            began.append(time.monotonic())
+            errors.append(line)
+
+    reader = threading.Thread(target=read_progress, daemon=True)
+    reader.start()
+    wrote = None
+    for line in proc.stdout:
+        if line.startswith("wrote "):
+            wrote = time.monotonic()
+    proc.wait(timeout=300)
+    reader.join(timeout=60)
+    assert proc.returncode == 0, "".join(errors)
+    assert "build" in errors[0] and wrote is not None
+    took = wrote - began[0]
     assert took <= limit + PROMISE_S + MARGIN_S, took
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["validation"]["ok"]
@@ -104,3 +122,26 @@ def test_a_late_train_plans_as_fast_as_an_early_one(monkeypatch):
     for a, b in zip(r1, r2, strict=True):
         assert b.start == a.start + shift
         assert np.array_equal(b.t0, a.t0 + shift) and np.array_equal(b.arcs, a.arcs)
+
+
+def _with_one_cancelled(s, k: int):
+    exp = expand(s)
+    plan = prioritised_plan(exp)
+    legs = trains_of(exp)[k]
+    for li in legs:
+        plan[li] = Route.skipped(li)
+    return exp, plan, legs
+
+
+def test_every_neighbourhood_starts_from_a_cancelled_train():
+    """While the plan cancels a train, each destroy operator's neighbourhood is built
+    around it (a cancellation is the costliest term: it comes off first)."""
+    s = generate_scenario(trains=16, hours=8, step_min=1, loops=6, loadouts=2, seed=3,
+                          congestion=2.0)  # fmt: skip
+    exp, plan, _ = _with_one_cancelled(s, 9)
+    local = Local(exp, plan)
+    rng = np.random.default_rng(0)
+    alone = np.zeros(len(local.trains))
+    for kind in DESTROY:
+        chosen = neighbourhood(local, rng, 3, alone, kind)
+        assert chosen[0] == 9 and len(chosen) == 3, (kind, chosen)
