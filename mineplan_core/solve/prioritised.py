@@ -259,7 +259,9 @@ def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int) -> np.ndarray:
     order = np.lexsort((cost[idx], key))
     ks = key[order]
     first = np.r_[True, ks[1:] != ks[:-1]]
-    return np.sort(np.concatenate([np.flatnonzero(~maybe), idx[order[first]]]))
+    keep = ~maybe
+    keep[idx[order[first]]] = True
+    return np.flatnonzero(keep)
 
 
 def _routes(legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
