@@ -19,6 +19,8 @@ adapts (grows after a failure, shrinks after a success).
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ..model.expansion import Expansion
@@ -56,21 +58,28 @@ class Local:
     def train_cost(self, k: int) -> float:
         return sum(route_cost(self.exp, self.plan[li]) for li in self.trains[k])
 
-    def replan(self, chosen: list[int], order: list[int], accept) -> bool:
+    def replan(self, chosen: list[int], order: list[int], accept,
+               deadline: float | None = None) -> bool:  # fmt: skip
         """Re-plan trains `chosen` (indices into `trains`) in `order`; keep the result
-        when `accept(new total cost)` says so, else put the old routes back."""
+        when `accept(new total cost)` says so, else put the old routes back. At
+        `deadline` (perf_counter) the move is given up and the old routes put back: a
+        move freeing everybody from some moment on is a whole prioritised pass."""
         old = [self.plan[li] for k in chosen for li in self.trains[k]]
         old_cost = sum(route_cost(self.exp, r) for r in old)
         for r in old:
             self.occ.book(r, -1)
         new: list[Route] = []
+        late = False
         for k in order:
+            if deadline is not None and time.perf_counter() >= deadline:
+                late = True
+                break
             routes = plan_train(self.exp, self.trains[k], self.occ)
             for r in routes:
                 self.occ.book(r)
             new += routes
         total = self.cost + sum(route_cost(self.exp, r) for r in new) - old_cost
-        if accept(total):
+        if not late and accept(total):
             for r in new:
                 self.plan[r.leg] = r
             self.cost = total

@@ -175,7 +175,7 @@ def neighbourhoods(
         before = local.cost
         if ctx.rng.random() >= mip_rate:
             order = recreate_order(local, chosen, ctx.rng, repair, ctx.alone)
-            kept = local.replan(chosen, order, accept)
+            kept = local.replan(chosen, order, accept, deadline)
         else:
             # a few trains: a neighbourhood MIP grows fast with every train set free
             t0 = time.perf_counter()

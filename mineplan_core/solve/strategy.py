@@ -98,7 +98,7 @@ class _MipBeside:
     (highspy releases the interpreter while it solves); a proof stops the search."""
 
     def __init__(self, ctx: Context, inc: Incumbent, deadline: float, whole: bool):
-        self.ctx, self.whole, self.done = ctx, whole, []
+        self.ctx, self.whole, self.done, self.deadline = ctx, whole, [], deadline
         plan = inc.plan
         # built here, before the search starts: the thread then only runs HiGHS, which
         # releases the interpreter (building it beside the search would wait on it)
@@ -128,7 +128,12 @@ class _MipBeside:
                                                 round(time.perf_counter() - self.ctx.t_start, 3),
                                                 inc.objective))  # fmt: skip
             return
-        self.thread.join()
+        # HiGHS has the deadline as its time limit but may overrun it (its root node is
+        # not interruptible): at the deadline it is told to stop, then waited for
+        self.thread.join(timeout=max(0.0, self.deadline - time.perf_counter()))
+        if self.thread.is_alive():
+            self.model.cancel()
+            self.thread.join()
         for model in self.done:
             model.offer_to(inc)
             self.ctx.model = (model.ts, model.form)

@@ -145,3 +145,18 @@ def test_every_neighbourhood_starts_from_a_cancelled_train():
     for kind in DESTROY:
         chosen = neighbourhood(local, rng, 3, alone, kind)
         assert chosen[0] == 9 and len(chosen) == 3, (kind, chosen)
+
+
+def test_a_move_past_the_deadline_is_given_up_and_the_plan_kept():
+    """A ruin-and-recreate move freeing every train is a whole prioritised pass: past
+    the deadline it stops, puts the old routes back and keeps nothing."""
+    s = generate_scenario(trains=16, hours=8, step_min=1, loops=6, loadouts=2, seed=3,
+                          congestion=2.0)  # fmt: skip
+    exp = expand(s)
+    local = Local(exp, prioritised_plan(exp))
+    before, counts = list(local.plan), local.occ.res.copy()
+    everybody = list(range(len(local.trains)))
+    kept = local.replan(everybody, everybody[::-1], lambda _total: True, time.perf_counter())
+    assert not kept
+    assert local.plan == before and np.array_equal(local.occ.res, counts)
+    assert local.replan(everybody, everybody, lambda _total: True)  # no deadline: it runs
