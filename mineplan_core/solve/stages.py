@@ -71,11 +71,12 @@ def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     alone (the uncoupled bound, and how much each train is delayed by the others)."""
     t0 = time.perf_counter()
     ctx.say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
-    inc.offer(prioritised_plan(ctx.exp), "heuristic (prioritised planning)")
+    inc.offer(prioritised_plan(ctx.exp, deadline=deadline), "heuristic (prioritised planning)")
     empty = Occupancy(ctx.exp)
-    ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))
-                          for legs in trains_of(ctx.exp)])  # fmt: skip
-    inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
+    if not ctx.done(deadline):  # past it, no time for a bound: the plan goes out now
+        ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))
+                              for legs in trains_of(ctx.exp)])  # fmt: skip
+        inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
     ctx.best_objective = inc.objective
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
@@ -113,18 +114,27 @@ def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
     return [[trains[int(k)] for k in order] for order in orders]
 
 
+#: the share of the time left that other priority orders may take (the most promising
+#: come first; 100 trains over 24 h: about 1 s of work each, 16 orders)
+ORDERS_SHARE = 0.25
+
+
 def neighbourhoods_until_stuck(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """The search as a warm start for the whole model: until it finds nothing better."""
     neighbourhoods(ctx, inc, deadline, until_stuck=True)
 
 
 def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
-    """Prioritised planning again in other priority orders (`priority_orders`)."""
+    """Prioritised planning again in other priority orders (`priority_orders`), for at
+    most `ORDERS_SHARE` of the time left: on a whole day each order costs as much as
+    the first plan, and the search gains more from the rest."""
     t0 = time.perf_counter()
+    deadline = min(deadline, t0 + ORDERS_SHARE * ctx.left(deadline))
     for order in priority_orders(ctx.exp, ctx.alone):
         if ctx.done(deadline):
             break
-        inc.offer(prioritised_plan(ctx.exp, order), "prioritised planning, another order")
+        inc.offer(prioritised_plan(ctx.exp, order, deadline=deadline),
+                  "prioritised planning, another order")  # fmt: skip
     ctx.best_objective = inc.objective
     ctx.timings["heuristic_s"] += time.perf_counter() - t0
 
@@ -165,7 +175,7 @@ def neighbourhoods(
         before = local.cost
         if ctx.rng.random() >= mip_rate:
             order = recreate_order(local, chosen, ctx.rng, repair, ctx.alone)
-            kept = local.replan(chosen, order, accept)
+            kept = local.replan(chosen, order, accept, deadline)
         else:
             # a few trains: a neighbourhood MIP grows fast with every train set free
             t0 = time.perf_counter()
