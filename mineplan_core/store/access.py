@@ -148,8 +148,8 @@ class RoleSettings:
     """Where roles come from (the `[mineplan]` table of `.streamlit/secrets.toml`).
 
     `roles_claim`: the ID-token claim listing the user's roles (a dotted path such
-    as `realm_access.roles` reaches into nested claims); its values are role names,
-    optionally after `role_prefix` (e.g. "mineplan-"). `default_role`: the role of a
+    as `realm_access.roles` reaches into nested claims); a value names a role when it is
+    exactly `role_prefix` + the role's lower-case name (e.g. "mineplan-planner"). `default_role`: the role of a
     signed-in user whom neither the claim nor the store's roles table names; empty
     means such a user gets no access.
     """
@@ -184,22 +184,21 @@ def user_id(claims: Mapping) -> str:
 
 
 def claimed_role(claims: Mapping, settings: RoleSettings) -> Role | None:
-    """The highest role the ID token's roles claim names, if it names any."""
+    """The highest role the ID token's roles claim names, if it names any.
+
+    A value names a role only when it is exactly `role_prefix` + the role's name
+    ("mineplan-admin" with the prefix "mineplan-"): no trimming, no case folding, no
+    substring. The claim is a security boundary: "Admin ", "admin-ish" or, with a
+    prefix configured, an unprefixed "admin" (another application's role) name none.
+    """
     value: object = claims
     for part in settings.roles_claim.split("."):
         value = value.get(part) if isinstance(value, Mapping) else None
     if value is None:
         return None
     values = [value] if isinstance(value, str) else list(value) if isinstance(value, list) else []
-    found = []
-    for item in values:
-        text = str(item).strip()
-        if settings.role_prefix and text.lower().startswith(settings.role_prefix.lower()):
-            text = text[len(settings.role_prefix) :]
-        try:
-            found.append(Role.parse(text))
-        except ValueError:
-            continue  # other applications' roles
+    by_claim = {settings.role_prefix + role.label: role for role in Role}
+    found = [by_claim[item] for item in values if isinstance(item, str) and item in by_claim]
     return max(found) if found else None
 
 

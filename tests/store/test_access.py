@@ -86,12 +86,26 @@ def test_roles_come_from_the_claim_then_the_table_then_the_default():
     assert nobody is None and why.startswith("ann@mine.test has no MinePlan role yet")
 
 
+def test_a_role_claim_matches_only_exactly():
+    """Only prefix + the role's name maps: no trimming, case folding, substring, and with
+    a prefix configured an unprefixed role (another application's) names none."""
+    plain = RoleSettings()
+    for near in ("admin-ish", "Admin ", "Admin", " admin", "ADMIN", "administrator", "xadmin"):
+        assert claimed_role({"roles": [near]}, plain) is None, near
+    assert claimed_role({"roles": ["admin-ish", "Admin ", "viewer"]}, plain) == Role.VIEWER
+    keycloak = RoleSettings(roles_claim="realm_access.roles", role_prefix="mineplan-")
+    for near in ("admin", "Mineplan-admin", "mineplan-Admin", "mineplan-admin ", "mineplan-"):
+        assert claimed_role({"realm_access": {"roles": [near]}}, keycloak) is None, near
+    assert claimed_role({"realm_access": {"roles": ["mineplan-admin"]}}, keycloak) == Role.ADMIN
+    assert claimed_role({"roles": [["admin"], {"admin": 1}, 4]}, plain) is None
+
+
 def test_nested_claims_prefixes_and_ids():
     """Keycloak-style nested claims, prefixed role names, and the id fallbacks."""
     keycloak = {"realm_access": {"roles": ["offline_access", "mineplan-planner"]}}
     settings = RoleSettings(roles_claim="realm_access.roles", role_prefix="mineplan-")
     assert claimed_role(keycloak, settings) == Role.PLANNER
-    assert claimed_role({"roles": "Admin"}, RoleSettings()) == Role.ADMIN
+    assert claimed_role({"roles": "admin"}, RoleSettings()) == Role.ADMIN
     assert claimed_role({"roles": ["x"]}, RoleSettings()) is None
     assert user_id({"preferred_username": "Bob", "sub": "s"}) == "bob"
     assert user_id({"sub": "abc"}) == "abc"
