@@ -131,7 +131,7 @@ with right:
     if not present:
         st.download_button(
             "Download scenario JSON",
-            scenario.to_json(),
+            scenario.to_json,  # made on click: no lingering /media file
             file_name=f"{scenario.name.replace(' ', '_')}.json",
             mime="application/json",
             icon=":material/download:",

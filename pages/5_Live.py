@@ -217,7 +217,9 @@ with auth:
     table = movement_authorities(scenario, planned, now_min)
     st.dataframe(authorities_view(table, shift), hide_index=True, width="stretch")
     doc = json_text(authorities_document(table, now_min))
-    st.download_button("Authorities (JSON)", doc, "authorities.json", "application/json")
+    st.download_button(  # made on click: no lingering /media file
+        "Authorities (JSON)", lambda: doc, "authorities.json", "application/json"
+    )
     if shell.can("publish") and st.button(
         "Publish to the trains", icon=":material/send:", disabled=table.empty, key="publish"
     ):  # recorded in the store: the authorities, the plan, who and when

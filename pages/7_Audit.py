@@ -35,7 +35,7 @@ with trail:
     st.dataframe(table, hide_index=True, width="stretch", key="audit_table")
     st.download_button(
         "Audit trail (CSV)",
-        audit_csv(table),
+        lambda: audit_csv(table),  # made on click: never a lingering /media file
         "mineplan_audit.csv",
         "text/csv",
         icon=":material/download:",
@@ -53,7 +53,7 @@ with trail:
         tomb = store.load_tombstone(tid)
         st.download_button(
             "Tombstone (JSON)",
-            json_text(tomb),
+            lambda: json_text(tomb),
             f"tombstone_{tid}.json",
             "application/json",
             on_click="ignore",

@@ -97,7 +97,9 @@ def downloads(
     tag = f"plan{plan['id']}"
     d[0].download_button(
         "Schedule (CSV)",
-        schedule_csv_bytes(schedule),
+        # each download is made on click (a callable): an unauthenticated /media URL
+        # then lives only until the next rerun, not for as long as the page is shown
+        lambda: schedule_csv_bytes(schedule),
         file_name=f"schedule_{tag}.csv",
         mime="text/csv",
         icon=":material/table:",
@@ -111,7 +113,7 @@ def downloads(
     else:
         d[1].download_button(
             "Timetable (Excel)",
-            workbook,
+            lambda: workbook,
             file_name=f"timetable_{tag}.xlsx",
             mime=XLSX,
             icon=":material/grid_on:",
@@ -136,7 +138,7 @@ def downloads(
         if png_key in pngs:
             row[2].download_button(
                 "PNG",
-                pngs[png_key],
+                lambda png=pngs[png_key]: png,
                 file_name=f"{kind}_{tag}.png",
                 mime="image/png",
                 icon=":material/image:",
