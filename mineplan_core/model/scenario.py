@@ -26,6 +26,8 @@ from pydantic import (
     model_validator,
 )
 
+from .limits import LimitError, check_data, check_size, check_text
+
 NodeKind = Literal["station", "junction", "loadout"]
 LinkKind = Literal["main", "siding", "crossover"]
 NonNegative = Annotated[float, Field(ge=0)]
@@ -342,13 +344,16 @@ def problems_of(error: ValidationError) -> list[str]:
 
 def parse_scenario(data: dict | str) -> Scenario:
     """Validate a scenario from a dict or a JSON string; raise `ScenarioError`."""
-    if isinstance(data, str):
-        try:
-            data = json.loads(data)
-        except json.JSONDecodeError as exc:
-            raise ScenarioError(
-                [f"file: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"]
-            ) from exc
+    try:  # size, depth, counts and text lengths first (`limits`): one rule for every reader
+        if isinstance(data, str):
+            data = check_text(data)
+        check_data(data)
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(
+            [f"file: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"]
+        ) from exc
+    except LimitError as exc:
+        raise ScenarioError(exc.problems) from None
     if not isinstance(data, dict):
         raise ScenarioError(["file: a scenario must be a JSON object"])
     try:
@@ -411,7 +416,10 @@ def load_scenario(path: str | Path) -> Scenario:
 def read_text_file(path: str | Path, field: str = "file") -> str:
     """A UTF-8 text file's contents; `ScenarioError` naming the file and the problem."""
     try:
+        check_size(Path(path).stat().st_size, field)  # before reading it into memory
         raw = Path(path).read_bytes()
+    except LimitError as exc:
+        raise ScenarioError(exc.problems) from None
     except OSError as exc:
         raise ScenarioError([f"{field}: cannot read {path} ({exc.strerror})"]) from exc
     try:

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
+from ...model.limits import LimitError, check_text
 from ...model.scenario import ScenarioError, problems_of, read_text_file
 
 #: the largest number of minutes an input may give (about two years): far beyond any
@@ -38,7 +39,9 @@ def read_json_list(path: str | Path, label: str) -> list:
     if not text.strip():
         raise InputFileError([f"{label}: {path} is empty (expected a JSON list, [] for none)"])
     try:
-        data = json.loads(text)
+        data = check_text(text, label)  # the scenario's size and depth limits
+    except LimitError as exc:
+        raise InputFileError(exc.problems) from None
     except json.JSONDecodeError as exc:
         raise InputFileError(
             [f"{label}: {path} is not valid JSON ({exc.msg} at line {exc.lineno}, "
