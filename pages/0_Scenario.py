@@ -3,11 +3,15 @@
 import streamlit as st
 
 from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.limits import LimitError, check_size
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.plots import network_map_figure
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, scenario_size, train_lines
 from mineplan_core.ui.present import figure_height, sized
+
+MAX_SHOWN_PROBLEMS = 30  # of an upload's problems: the rest are counted
+MAX_SHOWN_NAME = 120  # characters of an uploaded file's name
 
 ss = shell.start()
 present = ss["presentation"]
@@ -46,18 +50,32 @@ def load_generated() -> None:
         ss["flash"] = f"Loaded {s.name}."
 
 
+def upload_key() -> str:
+    return f"upload_{ss.get('upload_rev', 0)}"
+
+
 def load_upload() -> None:
-    file = ss.get("upload")
+    key = upload_key()
+    file = ss.get(key)
     ss["upload_problems"] = None
     if file is None:
         return
+    # a fresh uploader next run: this one's file (valid or not) is then released by
+    # Streamlit instead of staying in the session's memory
+    ss["upload_rev"] = ss.get("upload_rev", 0) + 1
+    name = file.name[:MAX_SHOWN_NAME]
     try:
+        check_size(file.size)  # before reading it (Streamlit's own cap is the backstop)
         s = parse_scenario(file.getvalue().decode("utf-8", errors="replace"))
-    except ScenarioError as exc:
-        ss["upload_problems"] = (file.name, exc.problems)
+    except (LimitError, ScenarioError) as exc:
+        shown = exc.problems[:MAX_SHOWN_PROBLEMS]
+        if len(exc.problems) > len(shown):
+            shown.append(f"… and {len(exc.problems) - len(shown)} more")
+        ss["upload_problems"] = (name, shown)
     else:
-        state.load(ss, s, f"Uploaded: {file.name}")
-        ss["flash"] = f"Loaded {file.name}."
+        state.load(ss, s, f"Uploaded: {name}")
+        ss["flash"] = f"Loaded {name}."
+    del file
 
 
 if not present and shell.can("edit"):  # viewers read the current scenario only
@@ -83,7 +101,7 @@ if not present and shell.can("edit"):  # viewers read the current scenario only
         st.file_uploader(
             "Scenario JSON",
             type=["json"],
-            key="upload",
+            key=upload_key(),
             on_change=load_upload,
             help="The same format as `data/*.json`; problems are listed field by field.",
         )

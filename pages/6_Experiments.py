@@ -8,6 +8,7 @@ from mineplan_core.experiments import VaryError, parse_varies, run_sweep
 from mineplan_core.experiments.params import suggestions
 from mineplan_core.experiments.persist import save_sweep
 from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.limits import current as current_limits
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.store import StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
@@ -72,7 +73,8 @@ def new_experiment() -> None:
     cores = os.cpu_count() or 1
     workers = c[0].number_input("Worker processes", 1, max(cores, 1) * 2, min(2, cores))
     limit = c[1].number_input("Time limit per variant (s)", 0.5, 3600.0, 10.0, step=5.0)
-    name = c[2].text_input("Experiment name", f"{first} — {base.name}")
+    n = current_limits().name_chars
+    name = c[2].text_input("Experiment name", f"{first} — {base.name}"[:n], max_chars=n)
     if not c[3].button("Run", type="primary", icon=":material/play_arrow:", width="stretch"):
         return
     try:
@@ -108,7 +110,10 @@ def save_current() -> None:
                 scenario, scenario_id=ref["id"], base_version=ref["version"]
             )
             remember(ss, saved, scenario, f"Saved {saved.name} as version {saved.version}.")
-        name = c[1].text_input("New scenario name", scenario.name, key="save_new_name")
+        n = current_limits().name_chars
+        name = c[1].text_input(
+            "New scenario name", scenario.name[:n], key="save_new_name", max_chars=n
+        )
         if c[1].button("Save as a new scenario"):
             saved = store.save_scenario(scenario, name=name)
             remember(ss, saved, scenario, f"Saved {saved.name} as version {saved.version}.")

@@ -73,7 +73,8 @@ def train_columns(start_ids: list[str], clock: bool) -> dict:
         "depart_min": _clock("depart_min", "Earliest departure", clock),
         "stops": _text(
             "stops",
-            "Places to visit in order, separated by commas or arrows, e.g. 'G, A' or 'G → A'",
+            "Places to visit in order, separated by arrows or commas, e.g. 'North Yard → A' "
+            "or 'North Yard, A' (spaces belong to a name)",
             width="large",
         ),
     }

@@ -15,6 +15,7 @@ from typing import Protocol, TypeVar
 
 import streamlit as st
 
+from ..model.limits import current as current_limits
 from ..model.scenario import parse_scenario
 from ..store import NotFound
 from ..store.records import ScenarioRef
@@ -60,7 +61,8 @@ def rename(key: str, current: str, action: Callable[[str], object]) -> None:
     if not can("save"):
         return
     c = st.columns([3, 1], vertical_alignment="bottom")
-    name = c[0].text_input("Name", current, key=f"name_{key}")
+    n = current_limits().name_chars  # a name longer than the limit cannot be typed
+    name = c[0].text_input("Name", current[:n], key=f"name_{key}", max_chars=n)
     if c[1].button("Rename", key=f"ren_{key}") and name.strip() and name != current:
         action(name.strip())
         st.rerun()

@@ -11,6 +11,7 @@ from collections.abc import MutableMapping
 
 import streamlit as st
 
+from ..model.limits import current as current_limits
 from ..model.scenario import Scenario, SolverSettings, Weights
 from . import state
 from .fields import choices, defaults, help_text, number_field
@@ -98,6 +99,7 @@ def settings_form(ss: MutableMapping, blocked: bool) -> bool:
             "Plan name (optional)",
             placeholder="e.g. what-if: loop B–G holds 2",
             key=f"plan_name_{v}",
+            max_chars=current_limits().name_chars,
         )
         pressed = b[1].form_submit_button(
             "Solve", type="primary", icon=":material/play_arrow:", width="stretch",

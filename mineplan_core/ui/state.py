@@ -23,7 +23,7 @@ from types import MappingProxyType
 import pandas as pd
 
 from ..model.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
-from .tables import join_scenario, locate_problems, split_scenario, typed
+from .tables import join_scenario, locate_problems, separator_problems, split_scenario, typed
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 MAX_PLANS = 12
@@ -70,6 +70,9 @@ def rebuild(ss: MutableMapping) -> bool:
     """Validate meta + tables; a valid result replaces `scenario`, else `problems` say why."""
     data, rows = join_scenario(ss["meta"], ss["tables"])
     try:
+        separators = separator_problems(data)
+        if separators:
+            raise ScenarioError(separators)
         scenario = parse_scenario(data)
     except ScenarioError as exc:
         found = locate_problems(exc.problems, ss["tables"], rows)

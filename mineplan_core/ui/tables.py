@@ -2,7 +2,8 @@
 
 `split_scenario` turns a scenario dict (`Scenario.model_dump(by_alias=True)`) into
 "meta" (name, time step, horizon, weights, solver) and four tables: nodes, links,
-possessions and trains (stops as text, "G → A"; commas work too). `join_scenario` turns possibly
+possessions and trains (stops as text, "North Yard → A"; commas work too, spaces are part
+of a name). `join_scenario` turns possibly
 half-edited tables back into a dict for `parse_scenario`, skipping rows left
 completely empty, and says which table row each item came from, so
 `locate_problems` can turn `links[2].run_min: ...` into "Links row 3 (B-G) ...".
@@ -60,6 +61,7 @@ NUMBER_FIELDS = frozenset(
 #: the time columns of each table (minutes from the horizon start)
 TIME_FIELDS = MappingProxyType({"possessions": ("start_min", "end_min"), "trains": ("depart_min",)})
 DAY_MIN = 24 * 60
+MAX_ROW_ID = 40  # characters of a row's id quoted in a problem
 
 
 def _missing(value) -> bool:
@@ -80,11 +82,33 @@ def _plain(value):
     return value
 
 
+#: what separates the stops in the Trains table's one text cell: an arrow or a comma.
+#: Not spaces: a stop is a node id, and ids may hold spaces ("North Yard"); so a node
+#: id holding a separator cannot be written there (`separator_problems` says so).
+STOP_SEPARATORS = ("→", ",")
+_SEPARATOR = re.compile("|".join(map(re.escape, STOP_SEPARATORS)))
+
+
 def split_stops(text) -> list[str]:
-    """'G, A' or 'G → A' or 'G A' -> ['G', 'A']."""
+    """'North Yard → A' or 'North Yard, A' -> ['North Yard', 'A'] (spaces around a
+    separator are not part of a name)."""
     if isinstance(text, list | tuple):
         return [str(s).strip() for s in text if str(s).strip()]
-    return [s for s in re.split(r"[,;→>\s]+", str(text)) if s]
+    return [s.strip() for s in _SEPARATOR.split(str(text)) if s.strip()]
+
+
+def separator_problems(data: dict) -> list[str]:
+    """`nodes[i].id: ...` for each node id of a joined scenario dict (`join_scenario`)
+    that holds a stop separator: the Trains table could not name it as a stop."""
+    out = []
+    for i, node in enumerate(data.get("nodes") or []):
+        value = node.get("id") if isinstance(node, dict) else None
+        if isinstance(value, str) and _SEPARATOR.search(value):
+            out.append(
+                f"nodes[{i}].id: must not contain {' or '.join(map(repr, STOP_SEPARATORS))} "
+                "(they separate the stops in the Trains table)"
+            )
+    return out
 
 
 def split_scenario(data: dict) -> tuple[dict, dict[str, pd.DataFrame]]:
@@ -253,7 +277,10 @@ def _row_id(tables, name: str, row: int) -> str | None:
         return None
     key = "link" if name == "possessions" else "id"
     value = tables[name].reset_index(drop=True).iloc[row].get(key)
-    return None if _missing(value) else str(value)
+    if _missing(value):
+        return None
+    text = str(value)  # a pasted 50 MB id names its row, but is not repeated whole
+    return text if len(text) <= MAX_ROW_ID else text[: MAX_ROW_ID - 1] + "…"
 
 
 # --- clock times -------------------------------------------------------------------

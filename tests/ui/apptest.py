@@ -68,3 +68,11 @@ def metrics(at: AppTest) -> dict[str, str]:
 
 def texts(elements) -> str:
     return "\n".join(e.value for e in elements)
+
+
+def upload(at: AppTest, name: str, data: bytes, mime: str = "application/json") -> AppTest:
+    """Scenario page: drop a file on the uploader (its key changes after each upload, so
+    the file is released) and rerun."""
+    [uploader] = [u for u in at.get("file_uploader") if u.key and u.key.startswith("upload_")]
+    at.file_uploader(key=uploader.key).set_value((name, data, mime)).run()
+    return at

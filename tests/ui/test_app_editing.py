@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from mineplan_core.model.generate import generate_scenario
-from tests.ui.apptest import edit, editor_key, go, load_case, solve, texts
+from tests.ui.apptest import edit, editor_key, go, load_case, solve, texts, upload
 
 
 def test_a_bad_cell_names_its_row_and_field_and_other_edits_stay(at):
@@ -138,7 +138,7 @@ def test_added_and_deleted_train_rows(at):
 def test_fill_a_shift_creates_cycling_trains(at):
     """The helper makes N trains at the interval, alternating depots and load-outs."""
     s = generate_scenario(trains=1, hours=3, step_min=1, loops=1, loadouts=2, seed=0)
-    at.file_uploader(key="upload").set_value(("g.json", s.to_json().encode(), "text/json")).run()
+    upload(at, "g.json", s.to_json().encode(), "text/json")
     go(at, "Trains")
     at.number_input(key="fill_n").set_value(5)
     at.number_input(key="fill_interval").set_value(20.0)

@@ -9,7 +9,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 from mineplan_core.model.generate import generate_scenario
-from tests.ui.apptest import PAGES, charts, go, load_case, metrics, solve, texts
+from tests.ui.apptest import PAGES, charts, go, load_case, metrics, solve, texts, upload
 
 
 def test_home_page_shows_the_bundled_sample_and_its_map(at):
@@ -97,8 +97,7 @@ def test_uploading_a_broken_scenario_lists_its_problems_and_keeps_the_current_on
     ]
     nodes = [{"id": "A", "kind": "station"}, {"id": "A2", "kind": "station"}]
     bad = json.dumps({"nodes": nodes, "links": links})
-    at.file_uploader(key="upload").set_value(("bad.json", bad.encode(), "application/json"))
-    at.run()
+    upload(at, "bad.json", bad.encode())
     assert not at.exception
     error = texts(at.error)
     assert "bad.json" in error
@@ -110,8 +109,7 @@ def test_uploading_a_broken_scenario_lists_its_problems_and_keeps_the_current_on
 def test_uploading_a_good_scenario_loads_it(at):
     """A valid upload becomes the current scenario."""
     s = generate_scenario(trains=3, hours=1, step_min=2, loops=1, loadouts=1, seed=2)
-    upload = ("mine.json", s.to_json().encode(), "application/json")
-    at.file_uploader(key="upload").set_value(upload).run()
+    upload(at, "mine.json", s.to_json().encode())
     assert not at.error
     assert at.session_state["scenario"] == s
     assert at.session_state["source"] == "Uploaded: mine.json"

@@ -4,7 +4,17 @@ from __future__ import annotations
 
 from mineplan_core.model.generate import generate_scenario
 from mineplan_core.ui.solving import solve_cached
-from tests.ui.apptest import charts, edit, go, load_case, metrics, solve, texts, train_traces
+from tests.ui.apptest import (
+    charts,
+    edit,
+    go,
+    load_case,
+    metrics,
+    solve,
+    texts,
+    train_traces,
+    upload,
+)
 
 
 def test_solve_shows_kpis_and_one_trace_per_train(at):
@@ -78,8 +88,7 @@ def test_a_blocked_line_says_so_and_still_shows_the_plan(at):
 def test_time_limited_solve_says_so_and_shows_the_best_plan(at):
     """A big scenario with a tiny time limit: 'time limit' in the verdict, plan drawn."""
     s = generate_scenario(trains=8, hours=4, step_min=1, loops=2, loadouts=2, seed=1)
-    at.file_uploader(key="upload").set_value(("big.json", s.to_json().encode(), "text/json"))
-    at.run()
+    upload(at, "big.json", s.to_json().encode(), "text/json")
     go(at, "Plan")
     at.number_input[2].set_value(0.05)  # time limit (s)
     solve(at)

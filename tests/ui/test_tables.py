@@ -104,9 +104,11 @@ def test_stop_problems_name_the_stop():
 
 
 def test_stops_text_forms():
-    """Commas, arrows and spaces all separate stops."""
-    assert split_stops("G, A") == split_stops("G → A") == split_stops(" G  A ") == ["G", "A"]
+    """Commas and arrows separate stops; spaces belong to a name (tests/ui/
+    test_names_with_spaces.py takes one through the solve)."""
+    assert split_stops("G, A") == split_stops("G → A") == split_stops(" G  ,A ") == ["G", "A"]
     assert split_stops("B-G-loop,X") == ["B-G-loop", "X"]
+    assert split_stops("G A") == ["G A"]
 
 
 def test_clock_times_wrap_past_midnight():
