@@ -13,6 +13,7 @@ import streamlit as st
 
 from mineplan_core.store.access import AccessDenied
 from mineplan_core.ui import auth, shell
+from mineplan_core.ui.text import md
 
 ss = shell.frame()  # served: sign in first (a sign-in screen and stop)
 pages = [
@@ -41,4 +42,4 @@ try:
         st.navigation(pages, position=position).run()
     shell.sidebar()  # after the page: it may change the scenario the sidebar sums up
 except AccessDenied as exc:  # the core refused (a role changed since the page was drawn)
-    st.error(str(exc), icon=":material/lock:")
+    st.error(md(exc), icon=":material/lock:")

@@ -9,6 +9,7 @@ from mineplan_core.plots import network_map_figure
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, scenario_size, train_lines
 from mineplan_core.ui.present import figure_height, sized
+from mineplan_core.ui.text import md
 
 MAX_SHOWN_PROBLEMS = 30  # of an upload's problems: the rest are counted
 MAX_SHOWN_NAME = 120  # characters of an uploaded file's name
@@ -108,18 +109,18 @@ if not present and shell.can("edit"):  # viewers read the current scenario only
         if ss.get("upload_problems"):
             name, problems = ss["upload_problems"]
             st.error(
-                f"**{name}** is not a valid scenario; the current one is unchanged.\n\n"
-                + "\n".join(f"- `{p}`" for p in problems)
+                f"**{md(name)}** is not a valid scenario; the current one is unchanged.\n\n"
+                + "\n".join(f"- {md(p)}" for p in problems)
             )
     if ss.get("flash"):
-        st.success(ss.pop("flash"), icon=":material/check:")
+        st.success(md(ss.pop("flash")), icon=":material/check:")
     if ss.get("flash_error"):
-        st.error(ss.pop("flash_error"))
+        st.error(md(ss.pop("flash_error")))
 
 scenario = ss["scenario"]
 size = scenario_size(scenario)
-st.subheader(scenario.name)
-st.caption(f"Source: {ss['source']}")
+st.subheader(md(scenario.name))
+st.caption(f"Source: {md(ss['source'])}")
 m = st.columns(6)
 m[0].metric("Nodes", size["nodes"], help="Stations, junctions and load-outs")
 m[1].metric("Links", size["links"], help=f"{size['sidings']} of them sidings")
@@ -139,7 +140,7 @@ left, right = st.columns([2, 1])
 with left:
     st.markdown("**Trains**")
     lines = train_lines(scenario, shift)
-    st.markdown("\n".join(f"- {line}" for line in lines) or "_No trains yet._")
+    st.markdown("\n".join(f"- {md(line)}" for line in lines) or "_No trains yet._")
 with right:
     if ss.get("problems"):
         st.warning(

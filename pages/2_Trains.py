@@ -11,6 +11,7 @@ from mineplan_core.ui.editors import (
     train_columns,
 )
 from mineplan_core.ui.tables import clock_ok, fill_shift, minutes_of, to_clock
+from mineplan_core.ui.text import md
 
 # the page header of every editing page, parallel by design: each page is its own script
 ss = shell.start()
@@ -94,8 +95,8 @@ else:
             d[2].checkbox("Replace the current trains", value=True, key="fill_replace")
             st.form_submit_button("Create trains", type="primary", on_click=fill)
         if ss.get("fill_error"):
-            st.error(ss.pop("fill_error"))
+            st.error(md(ss.pop("fill_error")))
         if ss.get("fill_done"):
-            st.success(ss.pop("fill_done"), icon=":material/check:")
+            st.success(md(ss.pop("fill_done")), icon=":material/check:")
 
 shell.end()

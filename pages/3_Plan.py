@@ -27,6 +27,7 @@ from mineplan_core.ui.plan_view import (
 from mineplan_core.ui.present import figure_height, sized
 from mineplan_core.ui.settings import settings_form
 from mineplan_core.ui.solving import begin, current_job, plan_figure, scenario_of
+from mineplan_core.ui.text import md
 
 # the page header (imports, shell, shift), parallel by design to 1_Network's and 2_Trains'
 ss = shell.start()
@@ -54,7 +55,7 @@ if not present and shell.can("solve"):  # viewers read plans, they do not solve
     if job is not None:
         show_solve(ss, job)
     if ss.get("solve_error"):
-        st.error(ss.pop("solve_error"))
+        st.error(md(ss.pop("solve_error")))
 
 plans = ss["plans"]
 if not plans:
@@ -78,9 +79,9 @@ else:
     schedule, trains, summary = plan["schedule"], plan["trains"], plan["summary"]
     violations = violations_of(plan)
 
-    st.subheader(plan["label"])
+    st.subheader(md(plan["label"]))
     for note in plan_notes(plans, plan, ss["scenario"].to_json(), shift, present):
-        st.caption(note)
+        st.caption(md(note))
     # a manager's slide says whether the plan is checked, not how the solver did
     level, text = (plain_verdict if present else verdict)(summary)
     getattr(st, level)(text)

@@ -9,6 +9,7 @@ from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_d
 from mineplan_core.ui.plan_view import plan_label
 from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of
+from mineplan_core.ui.text import md, plot_text
 
 ss = shell.start()
 
@@ -33,7 +34,7 @@ if len(plans) < 2:
         icon=":material/info:",
     )
     if plans:
-        st.caption(f"Solved so far: {plans[0]['label']} ({plans[0]['solved_at']}).")
+        st.caption(f"Solved so far: {md(plans[0]['label'])} ({plans[0]['solved_at']}).")
 else:
     newest_first = list(reversed(plans))
     tag = plans[-1]["id"]  # a new plan resets the choice to the two newest
@@ -58,11 +59,12 @@ else:
 
     sa, sb = scenario_of(a["scenario_json"]), scenario_of(b["scenario_json"])
     diff = scenario_diff(sa.model_dump(by_alias=True), sb.model_dump(by_alias=True), shift)
-    st.subheader(f"{a['label']}  →  {b['label']}")
+    st.subheader(f"{md(a['label'])}  →  {md(b['label'])}")
     if a["id"] == b["id"]:
         st.warning("Plan A and plan B are the same plan; pick two different ones.")
     elif diff:
-        st.markdown("**What changed from A to B:** " + "; ".join(f"`{d}`" for d in diff[:12]))
+        # plain escaped text, not code spans: a backtick in an id cannot break out
+        st.markdown("**What changed from A to B:** " + "; ".join(md(d) for d in diff[:12]))
         if len(diff) > 12:
             st.caption(f"… and {len(diff) - 12} more changes.")
     else:
@@ -112,7 +114,7 @@ else:
     with right:
         for p in (a, b):
             level, text = (plain_verdict if present else verdict)(p["summary"])
-            getattr(st, level)(f"**{p['label'].split(' ')[0]}** — {text}")
+            getattr(st, level)(f"**{md(p['label'].split(' ')[0])}** — {text}")
 
     st.subheader("Time-distance diagrams on the same axes")
     figs = []
@@ -132,7 +134,8 @@ else:
     # real shift crowd their labels
     height = figure_height(present)
     for fig, p, key in zip(same_axes(*figs), (a, b), ("compare_a", "compare_b"), strict=True):
-        fig.update_layout(title_text=f"{'A' if key.endswith('a') else 'B'}: {p['label']}")
+        which = "A" if key.endswith("a") else "B"
+        fig.update_layout(title_text=f"{which}: {plot_text(p['label'])}")
         st.plotly_chart(sized(fig, height), key=key, config={"displaylogo": False})
 
 shell.end()

@@ -17,6 +17,7 @@ from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural
 from mineplan_core.ui.live import authorities_view, cycles_view, why_table
 from mineplan_core.ui.present import figure_height, sized
+from mineplan_core.ui.text import md
 
 ss = shell.start(need="run_live")  # dispatchers (and admins) only
 present = ss["presentation"]
@@ -159,12 +160,12 @@ if not session.done:
         late = d[1].number_input("Minutes", 1.0, 120.0, 10.0, step=1.0, key="live_delay_min")
         if d[2].button("Delay the train"):
             session.delay(who, late)
-            st.toast(f"{who} held {late:g} min from {fmt_time(now_min, shift)}")
+            st.toast(f"{md(who)} held {late:g} min from {fmt_time(now_min, shift)}")
         link = d[4].selectbox("Link", [x.id for x in scenario.links], key="live_close_link")
         closed = d[5].number_input("Minutes", 5.0, 480.0, 30.0, step=5.0, key="live_close_min")
         if d[6].button("Close the link"):
             session.close_link(link, closed)
-            st.toast(f"{link} closed from {fmt_time(now_min, shift)} for {closed:g} min")
+            st.toast(f"{md(link)} closed from {fmt_time(now_min, shift)} for {closed:g} min")
         st.caption("The next cycle learns of it and re-plans.")
 
 planned = session.published
@@ -196,12 +197,12 @@ if not session.done:
             session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
         for i, pin in enumerate(list(session.pins)):
             cols = st.columns([5, 1])
-            cols[0].write(f"`{pin}`")
+            cols[0].text(str(pin))  # as it is: a pin names trains, links and places
             if cols[1].button("Remove", key=f"live_unpin_{i}"):
                 session.pins.remove(pin)
                 st.rerun()
         if last is not None and last.outcome.notes.pins:
-            st.warning("; ".join(last.outcome.notes.pins))
+            st.warning(md("; ".join(last.outcome.notes.pins)))
 
 # ---- what the plan says, in tables -------------------------------------------------------
 why, changes, auth, log = st.tabs(["Why it waits", "Changes", "Movement authorities", "Cycles"])
@@ -224,7 +225,7 @@ with auth:
         "Publish to the trains", icon=":material/send:", disabled=table.empty, key="publish"
     ):  # recorded in the store: the authorities, the plan, who and when
         pid = publish_authorities(shell.store(), scenario, planned, now_min)
-        st.success(f"Published as #{pid} by {shell.user().label}.", icon=":material/send:")
+        st.success(f"Published as #{pid} by {md(shell.user().label)}.", icon=":material/send:")
 with log:
     st.dataframe(cycles_view(session.cycles_table(), shift), hide_index=True, width="stretch")
 

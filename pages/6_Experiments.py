@@ -8,6 +8,7 @@ from mineplan_core.experiments import VaryError, parse_varies, run_sweep
 from mineplan_core.experiments.params import suggestions
 from mineplan_core.experiments.persist import save_sweep
 from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.limits import LimitError, check_size
 from mineplan_core.model.limits import current as current_limits
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.store import StaleScenario, StoreSchemaError, default_store
@@ -15,12 +16,13 @@ from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, vary_words
 from mineplan_core.ui.experiment_view import send_buttons, show_experiment, show_plan_figure
 from mineplan_core.ui.library import manage, open_scenario, remember, save_session_plan, store_ref
+from mineplan_core.ui.text import md
 
 ss = shell.start()
 try:
     store = default_store().as_user(shell.user())  # every change checked and recorded
 except StoreSchemaError as exc:
-    st.error(f"The scenario store cannot be opened: {exc}", icon=":material/database:")
+    st.error(f"The scenario store cannot be opened: {md(exc)}", icon=":material/database:")
     st.stop()
 CURRENT, GENERATED, UPLOAD = "Current scenario", "Generated: 5 trains, 4 h (bench)", "Upload…"
 NONE = "(none)"
@@ -49,9 +51,10 @@ def choose_base():
         if up is None:
             return None
         try:
-            return parse_scenario(up.getvalue().decode("utf-8"))
-        except ScenarioError as exc:
-            st.error("Invalid scenario: " + "; ".join(exc.problems[:5]))
+            check_size(up.size)  # before reading it
+            return parse_scenario(up.getvalue().decode("utf-8", errors="replace"))
+        except (LimitError, ScenarioError) as exc:
+            st.error("Invalid scenario: " + "; ".join(md(p) for p in exc.problems[:5]))
             return None
     return load_scenario(state.bundled()[pick])
 
@@ -99,10 +102,10 @@ def save_current() -> None:
     ref, scenario = store_ref(ss), ss["scenario"]
     if not shell.can("save"):  # planners and up
         return
-    st.markdown(f"**Current scenario:** {scenario.name}")
+    st.markdown(f"**Current scenario:** {md(scenario.name)}")
     c = st.columns(2, vertical_alignment="bottom")
     if ref and ref["scenario"] == scenario:
-        c[0].caption(f"Saved as {ref['name']} version {ref['version']}; no unsaved changes.")
+        c[0].caption(f"Saved as {md(ref['name'])} version {ref['version']}; no unsaved changes.")
         ref = None
     try:
         if ref and c[0].button(f"Save as version {ref['version'] + 1}", type="primary"):
@@ -119,7 +122,7 @@ def save_current() -> None:
             remember(ss, saved, scenario, f"Saved {saved.name} as version {saved.version}.")
     except StaleScenario as exc:
         st.warning(
-            f"{exc}. Save it as a new scenario, or open the latest version (your edits "
+            f"{md(exc)}. Save it as a new scenario, or open the latest version (your edits "
             "would then be replaced).",
             icon=":material/sync_problem:",
         )
@@ -171,9 +174,9 @@ def plans_section() -> None:
         if st.button("Save this plan", icon=":material/save:"):
             try:
                 saved = save_session_plan(store, state.plan_by_id(ss, pid), store_ref(ss))
-                st.toast(f"Saved with {saved.name} v{saved.version}.")
+                st.toast(f"Saved with {md(saved.name)} v{saved.version}.")
             except StaleScenario as exc:
-                st.warning(str(exc), icon=":material/sync_problem:")
+                st.warning(md(exc), icon=":material/sync_problem:")
     plans = store.list_plans()
     if not plans:
         st.caption("No saved plans yet.")
@@ -214,7 +217,7 @@ def saved_experiments() -> None:
 
 
 if ss.get("flash"):
-    st.success(ss.pop("flash"), icon=":material/check:")
+    st.success(md(ss.pop("flash")), icon=":material/check:")
 # the chosen tab is kept across reruns (a save or delete reruns), and only it runs
 TABS = {"New experiment": new_experiment} if shell.can("sweep") else {}
 TABS["Saved experiments"] = saved_experiments

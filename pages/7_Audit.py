@@ -7,6 +7,7 @@ from mineplan_core.store import audit_csv
 from mineplan_core.store.access import AccessDenied
 from mineplan_core.ui import shell
 from mineplan_core.ui.audit import OBJECT_KINDS, ROLE_CHOICES, chosen_role, window
+from mineplan_core.ui.text import md
 
 ss = shell.start(need="audit")
 store = shell.store()
@@ -83,11 +84,11 @@ with people:
             try:
                 store.set_role(who, chosen_role(role))
             except (AccessDenied, ValueError) as exc:
-                st.error(str(exc))
+                st.error(md(exc))
             else:
                 ss["role_flash"] = f"{who.strip().lower()}: {ROLE_CHOICES[role]}."
                 st.rerun()
     if ss.get("role_flash"):
-        st.success(ss.pop("role_flash"), icon=":material/check:")
+        st.success(md(ss.pop("role_flash")), icon=":material/check:")
 
 shell.end()

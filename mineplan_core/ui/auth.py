@@ -30,6 +30,7 @@ from ..store.access import (
     user_id,
 )
 from ..store.access import can as user_can
+from .text import md
 
 AUTH_KEYS = ("redirect_uri", "cookie_secret")
 PROVIDER_KEYS = ("client_id", "client_secret", "server_metadata_url")
@@ -123,7 +124,7 @@ def gate() -> User:
             icon=":material/lock:",
         )
     elif why and served():
-        st.warning(f"{why} Ask an admin to assign you one.", icon=":material/lock:")
+        st.warning(f"{md(why)} Ask an admin to assign you one.", icon=":material/lock:")
         st.button("Sign out", on_click=st.logout, key="sign_out_norole")
     elif why:
         st.error(why, icon=":material/lock:")
@@ -167,7 +168,7 @@ def require_page(action: str) -> None:
         require(user(), action)
     except AccessDenied as exc:
         st.title("Not for your role")
-        st.error(str(exc), icon=":material/lock:")
+        st.error(md(exc), icon=":material/lock:")
         st.stop()
 
 
@@ -178,11 +179,13 @@ def identity() -> None:
         return
     if u.source == "local":
         st.caption(
-            f":material/person: **Local dispatcher** `{u.id}` — no sign-in, full rights; "
+            f":material/person: **Local dispatcher** {md(u.id)} — no sign-in, full rights; "
             "served to this computer only. To serve a team, see *Serving to a team* in "
             "the README."
         )
         return
     reading = " — reading only" if u.role.label == "viewer" else ""
-    st.caption(f":material/person: Signed in as **{u.label}** ({u.id}) · {u.role.label}{reading}")
+    st.caption(
+        f":material/person: Signed in as **{md(u.label)}** ({md(u.id)}) · {u.role.label}{reading}"
+    )
     st.button("Sign out", on_click=st.logout, key="sign_out", icon=":material/logout:")

@@ -12,6 +12,7 @@ import networkx as nx
 from ..model.scenario import Scenario
 from ..results.kpis import fmt_time, kpi_delta
 from .tables import COLUMNS, LABELS, TABLES, TIME_FIELDS, TITLES
+from .text import md
 
 PHASES = MappingProxyType(
     {
@@ -205,7 +206,7 @@ def progress_text(phase: str, message: str, objective, bound, gap) -> str:
         )
         if v is not None
     ]
-    head = f"**{phase}** — {message}"
+    head = f"**{md(phase)}** — {md(message)}"
     return head + (f" · {' · '.join(parts)}" if parts else "")
 
 
@@ -411,7 +412,8 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
     if len(done):
         last = done.loc[done["finish_min"].astype(float).idxmax()]
         out[0] += (
-            f" The last, {last['train']}, finishes at {fmt_time(last['finish_min'], shift_start)}."
+            f" The last, {md(last['train'])}, finishes at "
+            f"{fmt_time(last['finish_min'], shift_start)}."
         )
     waits = kpis["wait_by_train"]
     total = kpis["total_wait_min"]
@@ -420,7 +422,7 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
     if total > 0 and len(waits):
         worst = waits.loc[waits["wait_min"].idxmax()]
         out.append(
-            f"Waiting on the way: **{number_text(total)} min** in all; most {worst['train']} "
+            f"Waiting on the way: **{number_text(total)} min** in all; most {md(worst['train'])} "
             f"({number_text(worst['wait_min'])} min)."
         )
     elif not len(late):
@@ -433,10 +435,10 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
             f"Late departures: **{plural(len(late), 'train')}, "
             f"{number_text(float(late['delay_min'].sum()))} min** in all — "
             + ", ".join(
-                f"{r.train} leaves {fmt_time(r.departs_min, shift_start)} "
+                f"{md(r.train)} leaves {fmt_time(r.departs_min, shift_start)} "
                 f"({number_text(r.delay_min)} min late)"
                 if r.departs_min is not None and not math.isnan(r.departs_min)
-                else f"{r.train} has not left by "
+                else f"{md(r.train)} has not left by "
                 f"{fmt_time(r.requested_min + r.delay_min, shift_start)} "
                 f"(at least {number_text(r.delay_min)} min late)"
                 for r in who[:5]
@@ -446,11 +448,11 @@ def plan_highlights(kpis: dict, trains, shift_start: datetime | None = None) -> 
         )
     loads = kpis.get("loads_by_loadout") or {}
     if loads:
-        out.append("Loads: " + ", ".join(f"{lo} **{k}**" for lo, k in loads.items()) + ".")
+        out.append("Loads: " + ", ".join(f"{md(lo)} **{k}**" for lo, k in loads.items()) + ".")
     for status, words in (("cancelled", "Cancelled"), ("en_route", "Still running at the end")):
         ids = trains.loc[trains["status"] == status, "train"].tolist()
         if ids:
-            out.append(f"{words}: **{', '.join(map(str, ids))}**.")
+            out.append(f"{words}: **{', '.join(map(md, ids))}**.")
     return out
 
 

@@ -8,6 +8,7 @@ import streamlit as st
 
 from . import state
 from .tables import LABELS, as_text, from_clock, to_clock, typed
+from .text import md
 
 NODE_KINDS = ("station", "junction", "loadout")
 LINK_KINDS = ("main", "siding", "crossover")
@@ -125,7 +126,7 @@ def table_editor(ss, name: str, columns: dict, *, shift=None, clock: bool = Fals
 def show_problems(problems) -> None:
     """One red box listing problems (nothing when there are none)."""
     if problems:
-        st.error("\n".join(f"- {p.text}" for p in problems), icon=":material/error:")
+        st.error("\n".join(f"- {md(p.text)}" for p in problems), icon=":material/error:")
 
 
 def show_problems_elsewhere(ss, page: str) -> None:
@@ -133,6 +134,6 @@ def show_problems_elsewhere(ss, page: str) -> None:
     listed on the page as well."""
     for where, problems in state.problems_elsewhere(ss, page).items():
         st.warning(
-            f"On the **{where}** page:\n" + "\n".join(f"- {p.text}" for p in problems),
+            f"On the **{where}** page:\n" + "\n".join(f"- {md(p.text)}" for p in problems),
             icon=":material/error:",
         )

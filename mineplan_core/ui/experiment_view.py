@@ -25,6 +25,7 @@ from .describe import verdict
 from .library import open_scenario
 from .present import figure_height, sized
 from .solving import plan_figure
+from .text import md, plot_text
 
 
 def show_experiment(ss: MutableMapping, store, exp_id: int) -> None:
@@ -36,9 +37,9 @@ def show_experiment(ss: MutableMapping, store, exp_id: int) -> None:
         return
     params = saved_params(exp)
     table = exp.results
-    st.subheader(exp.name)
+    st.subheader(md(exp.name))
     st.caption(
-        f"Base: {exp.base.name} v{exp.base.version} · {len(table)} variants · "
+        f"Base: {md(exp.base.name)} v{exp.base.version} · {len(table)} variants · "
         f"{exp.settings.get('engine', '')} · {exp.settings.get('wall_s', 0):.1f} s"
     )
     kpis = kpi_columns(table)
@@ -75,11 +76,11 @@ def show_variant(ss: MutableMapping, store, exp, row) -> None:
     plan_id = exp.plan_ids.get(int(row["variant"]))
     values = ", ".join(f"{param_label(p)} = {row[p.label]:g}" for p in saved_params(exp))
     if plan_id is None:
-        st.error(f"Variant {row['variant']} ({values}): {row['status']} — {row['reason']}")
+        st.error(f"Variant {row['variant']} ({md(values)}): {row['status']} — {md(row['reason'])}")
         return
     plan = store.load_plan(plan_id)
     level, text = verdict(plan.summary)
-    getattr(st, level)(f"Variant {row['variant']} ({values}): {text}")
+    getattr(st, level)(f"Variant {row['variant']} ({md(values)}): {text}")
     m = st.columns(4)
     m[0].metric("Loads delivered", plan.kpis.get("loads_total"))
     m[1].metric("Trains completed", plan.kpis.get("trains_completed"))
@@ -112,5 +113,5 @@ def show_plan_figure(ss: MutableMapping, plan, title: str | None = None) -> None
         shift_start=state.shift_start(ss),
     )
     fig = sized(fig, figure_height(ss["presentation"]))
-    fig.update_layout(title_text=f"{title or plan.name} — time-distance chart")
+    fig.update_layout(title_text=f"{plot_text(title or plan.name)} — time-distance chart")
     st.plotly_chart(fig, key=f"td_{plan.id}")

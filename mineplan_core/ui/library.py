@@ -21,6 +21,7 @@ from ..store import NotFound
 from ..store.records import ScenarioRef
 from . import state
 from .auth import can
+from .text import md
 
 
 class Named(Protocol):
@@ -42,7 +43,7 @@ def confirm_delete(ss: MutableMapping, key: str, what: str, action: Callable[[],
             ss["confirm"] = key
             st.rerun()
         return
-    st.warning(f"Delete {what}? This cannot be undone.", icon=":material/warning:")
+    st.warning(f"Delete {md(what)}? This cannot be undone.", icon=":material/warning:")
     yes, no = st.columns(2)
     if yes.button("Yes, delete", key=f"yes_{key}", type="primary"):
         try:

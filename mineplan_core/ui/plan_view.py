@@ -15,6 +15,7 @@ import pandas as pd
 from ..results.kpis import fmt_time
 from .describe import plan_metrics, scenario_diff
 from .solving import scenario_of
+from .text import md
 
 #: the per-train table's columns as the page names them
 TRAIN_COLUMNS = {
@@ -91,7 +92,8 @@ def metric_rows(kpis: dict, summary: dict, present: bool) -> list[list[tuple[str
 def finding_lines(violations: Sequence[Mapping], shift: datetime) -> list[str]:
     """Each validator finding as a markdown list line: kind, clock time and message."""
     return [
-        f"- **{v['kind']}** {fmt_time(v['start_min'], shift)}: {v['message']}" for v in violations
+        f"- **{md(v['kind'])}** {fmt_time(v['start_min'], shift)}: {md(v['message'])}"
+        for v in violations
     ]
 
 

@@ -29,6 +29,7 @@ from .auth import can, store, user
 from .describe import plural, scenario_size
 from .present import css
 from .solving import collect, current_job
+from .text import md
 
 __all__ = [
     "can", "end", "exit_presentation", "frame", "framing", "sidebar", "start", "stop",
@@ -137,7 +138,7 @@ def sidebar() -> None:
         auth.identity()
         scenario = ss["scenario"]
         size = scenario_size(scenario)
-        st.markdown(f"**{scenario.name}**")
+        st.markdown(f"**{md(scenario.name)}**")
         st.caption(
             f"{plural(size['nodes'], 'node')} · {plural(size['links'], 'link')} · "
             f"{plural(size['trains'], 'train')} · "
@@ -153,7 +154,8 @@ def sidebar() -> None:
         if current_job(ss) is not None:
             _watch_solve()
         if ss.get("solve_finished"):
-            st.success(f"Solved: {ss.pop('solve_finished')} (see Plan).", icon=":material/check:")
+            solved = md(ss.pop("solve_finished"))
+            st.success(f"Solved: {solved} (see Plan).", icon=":material/check:")
         # widget keys differ from the state keys, so the values survive pages without
         # this sidebar (Streamlit forgets the state of widgets not on the page)
         st.time_input(

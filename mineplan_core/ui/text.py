@@ -1,0 +1,37 @@
+"""User text shown as text: the one escaping rule for every page.
+
+Scenario, node, link, train, plan and experiment names, notes and user ids come from
+people, and a served dashboard shows one user's names to another. Streamlit renders
+the text of `st.markdown`, `st.caption`, titles, alerts, toasts, expander, tab,
+button and metric labels and `help` tooltips as Markdown (with LaTeX between `$`,
+`:material/icon:` shortcodes and `:red[...]` colours), so a name such as
+`![x](http://host/x.png)` would make a viewer's browser fetch an image, and
+`[Re-login](http://host/p)` would be a live link. Every user string put into such
+text goes through `md`; tables (`st.dataframe` cells) and `st.text`/`st.code` show
+text as it is and need nothing.
+"""
+
+from __future__ import annotations
+
+import html
+import re
+import string
+
+# CommonMark lets a backslash escape any ASCII punctuation character, and an escaped
+# character is always literal: no emphasis, link, image, code span, HTML, entity,
+# heading, list, table, LaTeX `$`, shortcode `:` or autolinked URL (`http\:\/\/` and
+# `www\.` no longer read as one) can start from it
+_PUNCTUATION = re.compile("([" + re.escape(string.punctuation) + "])")
+# a line break would end the surrounding bold or list item, and start a new block
+_BREAKS = re.compile(r"[\r\n\u2028\u2029\x0b\x0c\x85]+")
+
+
+def md(value: object) -> str:
+    """`value` as Markdown that renders exactly as its text, on one line."""
+    return _PUNCTUATION.sub(r"\\\1", _BREAKS.sub(" ", str(value)))
+
+
+def plot_text(value: object) -> str:
+    """`value` for a Plotly title or label, which reads a few HTML tags (`<a href>`
+    among them) and entities: escaped, it shows as its text."""
+    return html.escape(str(value), quote=False)
