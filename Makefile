@@ -14,11 +14,13 @@ ADDRESS ?= 0.0.0.0
 
 .PHONY: run serve test fuzz lint bench bench-sweep bench-replay screenshots system-deps clean
 
-# Debian's chromium (browser tests, kaleido image export) and venv support.
+# Debian's chromium (browser tests, kaleido image export), venv support, PostgreSQL
+# (store tests) and nginx (the reverse-proxy example in deploy/, tests/browser/test_proxy.py).
 system-deps:
 	@python3 -c "import venv, ensurepip" 2>/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv)
 	@command -v chromium >/dev/null 2>&1 || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
 	@ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql)
+	@command -v nginx >/dev/null 2>&1 || test -x /usr/sbin/nginx || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nginx)
 
 $(STAMP): requirements.txt
 	python3 -m venv $(VENV)

@@ -115,6 +115,9 @@ def gate() -> User:
     ss["user"] = user
     if user is not None:
         return user
+    # no navigation before sign-in: without an `st.navigation` call in this run,
+    # Streamlit would list every file of `pages/` (Audit and Live among them)
+    st.navigation([st.Page(_signed_out, title="Sign in", url_path="sign-in")], position="hidden")
     st.title("MinePlan")
     if problems:
         st.error(
@@ -145,6 +148,10 @@ def gate() -> User:
         )
     st.stop()
     raise AssertionError("unreachable")  # st.stop() raises
+
+
+def _signed_out() -> None:
+    """The only page before sign-in (never run: `gate` draws the screen and stops)."""
 
 
 def user() -> User | None:

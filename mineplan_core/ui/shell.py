@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
+from pathlib import Path
 
 import streamlit as st
 
@@ -36,6 +37,7 @@ __all__ = [
     "store", "user",
 ]  # fmt: skip
 
+FAVICON = Path(__file__).with_name("favicon.png")
 # True while `app.py` runs the page inside its frame; one value per script run (a
 # context variable: each session's script runs in its own thread)
 _FRAMED: ContextVar[bool] = ContextVar("mineplan_framed", default=False)
@@ -48,7 +50,9 @@ def frame(need: str | None = None):
     `start`, with its `need` (checked right after sign-in)."""
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
-        page_icon=":material/train:",
+        # a file of the app's own: a Material icon is drawn with a font from a public
+        # host, which an offline control room cannot reach
+        page_icon=str(FAVICON),
         layout="wide",
         initial_sidebar_state="expanded",
     )

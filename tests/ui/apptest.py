@@ -4,6 +4,8 @@ and what a page shows (figures, metrics, texts)."""
 from __future__ import annotations
 
 import json
+import re
+import string
 from pathlib import Path
 
 from streamlit.testing.v1 import AppTest
@@ -16,6 +18,7 @@ PAGES = {
     "Plan": "pages/3_Plan.py",
     "Compare": "pages/4_Compare.py",
 }
+_ESCAPE = re.compile(r"\\([" + re.escape(string.punctuation) + "])")
 NO_EDIT = {"edited_rows": {}, "added_rows": [], "deleted_rows": []}
 
 
@@ -66,8 +69,15 @@ def metrics(at: AppTest) -> dict[str, str]:
     return {m.label: m.value for m in at.metric}
 
 
+def shown(markdown: str) -> str:
+    """Markdown source as a reader sees it: the pages escape user text (`ui.text.md`),
+    and an escaped character renders as itself."""
+    return _ESCAPE.sub(r"\1", markdown)
+
+
 def texts(elements) -> str:
-    return "\n".join(e.value for e in elements)
+    """The elements' text as shown (escapes undone)."""
+    return "\n".join(shown(e.value) for e in elements)
 
 
 def upload(at: AppTest, name: str, data: bytes, mime: str = "application/json") -> AppTest:

@@ -9,7 +9,7 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 from mineplan_core.model.generate import generate_scenario
-from tests.ui.apptest import PAGES, charts, go, load_case, metrics, solve, texts, upload
+from tests.ui.apptest import PAGES, charts, go, load_case, metrics, shown, solve, texts, upload
 
 
 def test_home_page_shows_the_bundled_sample_and_its_map(at):
@@ -63,10 +63,10 @@ def test_every_page_loads_with_solved_plans(at, page):
     elif page == "Plan":
         [chooser] = [s for s in at.selectbox if s.label == "Show plan"]
         assert [o.split(" · ")[0] for o in chooser.options] == labels[::-1]
-        assert at.subheader[0].value == labels[1]
+        assert shown(at.subheader[0].value) == labels[1]
         assert metrics(at)["Trains completed"] == "2"
     else:
-        assert at.subheader[0].value == f"{labels[0]}  →  {labels[1]}"
+        assert shown(at.subheader[0].value) == f"{labels[0]}  →  {labels[1]}"
         assert "Same scenario and settings in A and B." in texts(at.markdown)
         assert {"Trains completed", "Objective"} <= set(at.dataframe[0].value["KPI"])
 

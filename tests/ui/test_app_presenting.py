@@ -7,7 +7,18 @@ import json
 import pytest
 from streamlit.testing.v1 import AppTest
 
-from tests.ui.apptest import PAGES, charts, edit, go, load_case, metrics, solve, texts, train_traces
+from tests.ui.apptest import (
+    PAGES,
+    charts,
+    edit,
+    go,
+    load_case,
+    metrics,
+    shown,
+    solve,
+    texts,
+    train_traces,
+)
 
 
 def test_compare_shows_what_changed_and_both_diagrams_on_the_same_axes(at):
@@ -61,7 +72,7 @@ def test_scenario_words_one_train_and_a_generated_name_said_once(at):
     at.number_input(key="gen_trains").set_value(1)
     [submit] = [b for b in at.button if b.label == "Generate"]
     submit.click().run()
-    [flash] = [s.value for s in at.success]
+    [flash] = [shown(s.value) for s in at.success]
     assert flash.startswith("Loaded Generated: 1 train, ") and "Generated Generated" not in flash
 
 
@@ -92,8 +103,8 @@ SOLVER_WORDS = ("objective", "bound", "gap", "solve again", "heuristic", "mip", 
 
 def shown_words(at: AppTest) -> str:
     """Every text on the page a viewer reads (markdown, captions, boxes, metrics)."""
-    parts = [e.value for kind in ("markdown", "caption", "success", "warning", "error", "info")
-             for e in getattr(at, kind)]  # fmt: skip
+    kinds = ("markdown", "caption", "success", "warning", "error", "info")
+    parts = [shown(e.value) for kind in kinds for e in getattr(at, kind)]
     parts += [f"{m.label} {m.value}" for m in at.metric]
     return "\n".join(parts).lower()
 

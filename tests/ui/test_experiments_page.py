@@ -7,6 +7,8 @@ from pathlib import Path
 import pytest
 from streamlit.testing.v1 import AppTest
 
+from tests.ui.apptest import shown
+
 PAGE = str(Path(__file__).resolve().parents[2] / "pages" / "6_Experiments.py")
 
 
@@ -48,7 +50,7 @@ def test_siding_sweep_from_the_page_shows_curve_table_and_plan(app):
     by_label(app.selectbox, "Variant (or click a point)").set_value(2).run()
     assert not app.exception, app.exception
     assert by_label(app.metric, "Trains completed").value == "3"
-    assert any("Variant 2 (passing sidings B–G = 1)" in m.value for m in app.success)
+    assert any("Variant 2 (passing sidings B–G = 1)" in shown(m.value) for m in app.success)
 
 
 def test_results_read_in_words_and_a_variant_chart_is_titled_by_the_variant(app):

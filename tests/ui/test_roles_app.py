@@ -10,6 +10,7 @@ from streamlit.testing.v1 import AppTest
 
 from mineplan_core.store.access import Role, os_user
 from mineplan_core.ui.auth import is_loopback
+from tests.ui.apptest import shown as shown_text
 
 ROOT = Path(__file__).resolve().parents[2]
 AUTH = {
@@ -72,7 +73,7 @@ def test_each_role_sees_exactly_the_controls_it_may_use(served, role):
     for the roles allowed them and for no other; the sidebar names the user and role."""
     may = MAY[role]
     at = app(signed_in(role.label))
-    caption = at.sidebar.caption[0].value
+    caption = shown_text(at.sidebar.caption[0].value)
     who = f"**{role.label.title()}** ({role.label}@mine.test) · {role.label}"
     assert f"Signed in as {who}" in caption
     assert ("Load" in labels(at)) == ("edit" in may)
@@ -93,7 +94,9 @@ def test_each_role_sees_exactly_the_controls_it_may_use(served, role):
     audit = page(at, "pages/7_Audit.py")
     assert (audit.title[0].value == "Audit") == ("audit" in may)
     if "audit" not in may:
-        assert "may not read the audit trail: that needs the admin role" in audit.error[0].value
+        assert "may not read the audit trail: that needs the admin role" in shown_text(
+            audit.error[0].value
+        )
 
 
 def test_served_without_sign_in_shows_only_the_sign_in_screen(served):
@@ -121,10 +124,10 @@ def test_a_role_from_the_store_and_a_user_with_no_role(served):
     default_store().set_role("pat@mine.test", Role.PLANNER, user=os_user())
     claims = {"is_logged_in": True, "email": "Pat@Mine.Test", "name": "Pat"}
     at = app(claims, {"roles_claim": "mineplan_roles", "default_role": ""})
-    assert "Pat** (pat@mine.test) · planner" in at.sidebar.caption[0].value
+    assert "Pat** (pat@mine.test) · planner" in shown_text(at.sidebar.caption[0].value)
     assert "Load" in labels(at)
     nobody = app({**claims, "email": "eve@mine.test"}, {"default_role": ""})
-    assert "eve@mine.test, who has no MinePlan role yet" in nobody.warning[0].value
+    assert "eve@mine.test, who has no MinePlan role yet" in shown_text(nobody.warning[0].value)
     assert labels(nobody) == {"Sign out"}
 
 
@@ -134,7 +137,7 @@ def test_single_user_mode_says_so_and_only_on_loopback(monkeypatch, tmp_path):
     monkeypatch.delenv("MINEPLAN_SERVE", raising=False)
     monkeypatch.setenv("MINEPLAN_DB", str(tmp_path / "mineplan.db"))
     at = app(None, auth=None)
-    caption = at.sidebar.caption[0].value
+    caption = shown_text(at.sidebar.caption[0].value)
     assert "**Local dispatcher**" in caption and "no sign-in" in caption
     assert "served to this computer only" in caption
     from streamlit import config
