@@ -40,7 +40,9 @@ with trail:
         "mineplan_audit.csv",
         "text/csv",
         icon=":material/download:",
-        on_click="ignore",
+        # the rerun after the click drops the file made for it: its /media address
+        # (which answers without a cookie) is gone once the browser has it
+        on_click="rerun",
         key="audit_csv",
     )
     deleted = table[table["action"] == "delete"]
@@ -57,7 +59,7 @@ with trail:
             lambda: json_text(tomb),
             f"tombstone_{tid}.json",
             "application/json",
-            on_click="ignore",
+            on_click="rerun",  # as the CSV: the file made on click is dropped after
             key="audit_tomb_json",
         )
         st.json(tomb["content"], expanded=False)

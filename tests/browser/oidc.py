@@ -55,9 +55,10 @@ def oidc_provider(users: list[dict], log_path: Path) -> Iterator[str]:
         log.close()
 
 
-def write_secrets(path: Path, issuer: str, app_port: int) -> dict:
-    """A `.streamlit/secrets.toml` for the served dashboard (fresh random secrets);
-    returns the secrets, so a test can check that none of them is ever logged."""
+def write_secrets(path: Path, issuer: str, app_port: int, role_prefix: str = "") -> dict:
+    """A `.streamlit/secrets.toml` for the served dashboard (fresh random secrets, roles
+    from `ROLES_CLAIM`, each value `role_prefix` + a role); returns the secrets, so a
+    test can check that none of them is ever logged."""
     values = {
         "cookie_secret": secrets.token_urlsafe(32),
         "client_secret": secrets.token_urlsafe(24),
@@ -71,6 +72,7 @@ def write_secrets(path: Path, issuer: str, app_port: int) -> dict:
         f'server_metadata_url = "{issuer}/.well-known/openid-configuration"\n'
         "\n[mineplan]\n"
         f'roles_claim = "{ROLES_CLAIM}"\n'
+        f'role_prefix = "{role_prefix}"\n'
         'default_role = ""\n',
         encoding="utf-8",
     )

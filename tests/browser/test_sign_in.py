@@ -8,6 +8,8 @@ import csv
 import os
 import subprocess
 import sys
+import urllib.error
+import urllib.request
 from types import SimpleNamespace
 from urllib.parse import urlsplit
 
@@ -26,13 +28,23 @@ from .server import ROOT, free_port, streamlit_server
 
 pytestmark = pytest.mark.browser
 
+PREFIX = "mineplan-"  # role_prefix: the provider's roles for this application
 USERS = {
-    "vera": {"email": "vera@mine.test", "name": "Vera Viewer", ROLES_CLAIM: ["viewer"]},
+    "vera": {"email": "vera@mine.test", "name": "Vera Viewer", ROLES_CLAIM: ["mineplan-viewer"]},
     "pat": {"email": "pat@mine.test", "name": "Pat Planner"},  # role: the store's table
-    "dan": {"email": "dan@mine.test", "name": "Dan Dispatcher", ROLES_CLAIM: ["dispatcher"]},
-    "ada": {"email": "ada@mine.test", "name": "Ada Admin", ROLES_CLAIM: ["admin", "x"]},
+    "dan": {
+        "email": "dan@mine.test", "name": "Dan Dispatcher", ROLES_CLAIM: ["mineplan-dispatcher"]
+    },
+    "ada": {"email": "ada@mine.test", "name": "Ada Admin", ROLES_CLAIM: ["mineplan-admin", "x"]},
     "eve": {"email": "eve@mine.test", "name": "Eve"},  # no role anywhere
-}
+    # near misses of admin: none names a role, so the claim gives nothing...
+    "mal": {
+        "email": "mal@mine.test", "name": "Mal",
+        ROLES_CLAIM: ["admin-ish", "Admin ", "admin", "mineplan-Admin", "mineplan-admin "],
+    },
+    # ... and next to a real role, only that one counts
+    "max": {"email": "max@mine.test", "name": "Max", ROLES_CLAIM: ["admin", "mineplan-viewer"]},
+}  # fmt: skip
 READER_PAGES = ["Scenario", "Network", "Trains", "Plan", "Compare", "Experiments"]
 SEEDER = User("seed@mine.test", Role.PLANNER, "Seed")
 
@@ -59,7 +71,7 @@ def team(tmp_path_factory):
     users = [{"sub": sub, **claims} for sub, claims in USERS.items()]
     with oidc_provider(users, tmp / "oidc.log") as issuer:
         port = free_port()
-        secret_values = write_secrets(tmp / "secrets.toml", issuer, port)
+        secret_values = write_secrets(tmp / "secrets.toml", issuer, port, role_prefix=PREFIX)
         args = ("--secrets.files", str(tmp / "secrets.toml"))
         env = {"MINEPLAN_SERVE": "1"}
         log = tmp / "streamlit.log"
@@ -126,6 +138,26 @@ def pick(page: Page, label: str, option: str) -> None:
     page.locator('[data-testid="stSelectbox"]').filter(has_text=label).first.click()
     page.get_by_role("option").filter(has_text=option).first.click()
     wait_idle(page)
+
+
+def test_the_sign_in_screen_lists_no_page(team, browser):
+    """Before anyone signs in (the first test on a fresh server, when Streamlit would
+    list every file of pages/): no navigation, no sidebar, no Audit or Live, not even by
+    their addresses."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1000})
+    context.route("**/*", only_local)
+    page = context.new_page()
+    try:
+        for path in ("", "/Audit", "/Live"):
+            page.goto(team.url + path)
+            expect(page.get_by_role("button", name="Sign in")).to_be_visible(timeout=LONG_MS)
+            wait_idle(page)
+            expect(page.locator('[data-testid="stSidebarNav"]')).to_have_count(0)
+            expect(page.locator('[data-testid="stSidebar"]')).to_have_count(0)
+            for title in ("Audit", "Live", "Scenario"):
+                expect(page.get_by_role("link", name=title)).to_have_count(0)
+    finally:
+        context.close()
 
 
 def test_a_viewer_reads_and_compares_saved_plans_and_changes_nothing(team, sign_in):
@@ -258,6 +290,47 @@ def test_someone_without_a_role_gets_no_page(team, sign_in):
     page = sign_in("eve", lands_on="eve@mine.test, who has no MinePlan role yet")
     expect(page.locator('[data-testid="stSidebarNav"]')).to_have_count(0)
     expect(page.get_by_role("button", name="Sign out")).to_be_visible()
+
+
+def test_near_misses_of_a_role_name_give_no_role(team, sign_in):
+    """Mal's claim says "admin-ish", "Admin ", an unprefixed "admin", "mineplan-Admin"
+    and "mineplan-admin " (role_prefix = "mineplan-"): none is a role, so no page."""
+    page = sign_in("mal", lands_on="mal@mine.test, who has no MinePlan role yet")
+    expect(page.locator('[data-testid="stSidebarNav"]')).to_have_count(0)
+    expect(page.get_by_role("heading", name="Plan the next shift")).to_have_count(0)
+
+
+def test_only_the_exact_prefixed_role_counts(team, sign_in):
+    """Max's claim says "admin" (another application's, unprefixed) and
+    "mineplan-viewer": he is a viewer, with no Live and no Audit."""
+    page = sign_in("max")
+    assert nav(page) == READER_PAGES
+    sidebar = page.locator('[data-testid="stSidebar"]')
+    expect(sidebar.get_by_text("Signed in as Max (max@mine.test) · viewer")).to_be_visible()
+
+
+def test_the_audit_csv_is_made_on_click_and_not_served_after(team, sign_in, tmp_path):
+    """Ada's audit CSV is no file on the server until she asks for it, and once she has
+    it (and the page has run again) the address she downloaded it from answers nobody
+    (no cookie) any more."""
+    page = sign_in("ada")
+    media: list[str] = []
+    page.on("response", lambda r: media.append(r.url) if "/media/" in r.url else None)
+    go(page, "Audit")
+    assert not [u for u in media if u.endswith(".csv")]  # nothing made before the click
+    with page.expect_download() as download:
+        page.get_by_role("button", name="Audit trail (CSV)").click()
+    url = download.value.url
+    download.value.save_as(tmp_path / "audit.csv")
+    assert (tmp_path / "audit.csv").read_text(encoding="utf-8").startswith("id,at,actor,")
+    wait_idle(page)  # the rerun after the click marks the file made for it
+    assert "/media/" in url
+    page.get_by_label("Name or id contains").fill("a")  # any later run drops it
+    page.keyboard.press("Enter")
+    wait_idle(page)
+    with pytest.raises(urllib.error.HTTPError) as gone:
+        urllib.request.urlopen(url, timeout=10)  # no cookie: like anyone on the network
+    assert gone.value.code == 404
 
 
 def test_no_secret_reaches_the_server_log(team):
