@@ -153,8 +153,8 @@ else:
     pick = None
     if not present:
         ids = list(dict.fromkeys(table["train"]))
-        pick = st.segmented_control(
-            "Train", [ALL_TRAINS, *ids], default=ALL_TRAINS, key=f"tt_{plan['id']}"
+        pick = st.segmented_control(  # its options are Markdown: the ids escaped
+            "Train", [ALL_TRAINS, *ids], default=ALL_TRAINS, key=f"tt_{plan['id']}", format_func=md
         )
     st.dataframe(
         timetable_for(table, pick),

@@ -24,11 +24,23 @@ import string
 _PUNCTUATION = re.compile("([" + re.escape(string.punctuation) + "])")
 # a line break would end the surrounding bold or list item, and start a new block
 _BREAKS = re.compile(r"[\r\n\u2028\u2029\x0b\x0c\x85]+")
+# GitHub-flavoured autolinks are found in the text *after* escapes are undone, so an
+# escaped `http\:\/\/host` or `www\.host` or `a\@b\.c` would still become a live link
+# (seen in Chromium): an invisible word joiner after each `:`, before each `@` and after
+# `www` breaks the pattern without changing what a reader sees
+JOINER = "\u2060"
+_AUTOLINK = re.compile(r"(\\:)|(\\@)|(?i:(www)(?=\\\.))")
 
 
 def md(value: object) -> str:
     """`value` as Markdown that renders exactly as its text, on one line."""
-    return _PUNCTUATION.sub(r"\\\1", _BREAKS.sub(" ", str(value)))
+    escaped = _PUNCTUATION.sub(r"\\\1", _BREAKS.sub(" ", str(value)))
+    return _AUTOLINK.sub(_join, escaped)
+
+
+def _join(m: re.Match) -> str:
+    colon, at, www = m.groups()
+    return f"{colon}{JOINER}" if colon else f"{JOINER}{at}" if at else f"{www}{JOINER}"
 
 
 def plot_text(value: object) -> str:

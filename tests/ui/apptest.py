@@ -10,6 +10,8 @@ from pathlib import Path
 
 from streamlit.testing.v1 import AppTest
 
+from mineplan_core.ui.text import JOINER
+
 ROOT = Path(__file__).resolve().parents[2]
 APP = ROOT / "app.py"
 PAGES = {
@@ -72,7 +74,7 @@ def metrics(at: AppTest) -> dict[str, str]:
 def shown(markdown: str) -> str:
     """Markdown source as a reader sees it: the pages escape user text (`ui.text.md`),
     and an escaped character renders as itself."""
-    return _ESCAPE.sub(r"\1", markdown)
+    return _ESCAPE.sub(r"\1", markdown).replace(JOINER, "")
 
 
 def texts(elements) -> str:

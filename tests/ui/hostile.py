@@ -48,7 +48,8 @@ def hostile_case() -> dict:
 
 
 # proto fields Streamlit renders as Markdown (or, `Html.body`, as HTML): text bodies of
-# markdown, captions, headings and alerts, and every label, help and radio option;
+# markdown, captions, headings and alerts, and every label, help, radio option and
+# segmented-control or pills option;
 # `Text.body` (st.text), selectbox options, code and dataframe cells are shown as text
 _RENDERED = {"body", "label", "help"}
 _PLAIN = {"Text", "Code", "PlotlyChart", "Json"}
@@ -68,7 +69,9 @@ def rendered_texts(at) -> list[tuple[str, str]]:
                 if isinstance(v, Message):
                     walk_proto(v)
                 elif isinstance(v, str) and (
-                    fd.name in _RENDERED or (kind == "Radio" and fd.name == "options")
+                    fd.name in _RENDERED
+                    or (kind == "Radio" and fd.name == "options")
+                    or (kind == "Option" and fd.name == "content")  # segmented control, pills
                 ):
                     out.append((f"{kind}.{fd.name}", v))
 
@@ -84,7 +87,8 @@ def rendered_texts(at) -> list[tuple[str, str]]:
 
 
 def _repeated(value) -> bool:
-    return not isinstance(value, str | bytes | Message) and hasattr(value, "__iter__")
+    """A repeated proto field (protobuf's containers are sequences without __iter__)."""
+    return not isinstance(value, str | bytes | Message) and hasattr(value, "__len__")
 
 
 _UNESCAPED_LINK = re.compile(r"(?<!\\)!?\[[^\]]*(?<!\\)\]\(")

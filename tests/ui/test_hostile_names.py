@@ -4,11 +4,12 @@ on every page: no Markdown-rendered element holds them live (AppTest)."""
 from __future__ import annotations
 
 import json
+import re
 
 from streamlit.testing.v1 import AppTest
 
-from mineplan_core.ui.text import md
-from tests.ui.apptest import APP, edit, go, solve, upload
+from mineplan_core.ui.text import JOINER, md
+from tests.ui.apptest import APP, edit, go, shown, solve, upload
 from tests.ui.hostile import (
     NODES,
     PLAN_NAMES,
@@ -19,6 +20,9 @@ from tests.ui.hostile import (
     live_markup,
     rendered_texts,
 )
+
+# what GitHub-flavoured Markdown turns into a link without any brackets
+AUTOLINKABLE = re.compile(r"https?://|www\.|[\w.+-]@|mailto:\w", re.IGNORECASE)
 
 
 def check(at: AppTest, page: str, seen: dict) -> None:
@@ -34,9 +38,14 @@ def test_md_escapes_every_markdown_construct():
     out = md(text)
     assert "\n" not in out and "\r" not in out
     for i, ch in enumerate(out):  # every punctuation character follows a backslash
-        if not ch.isalnum() and ch not in " \\":
+        if not ch.isalnum() and ch not in " \\" + JOINER:
             assert out[i - 1] == "\\", (ch, out)
     assert md("North Yard 2") == "North Yard 2"
+    # autolinks are found after escapes are undone: a joiner breaks each pattern
+    for link in ("http://h/p", "HTTPS://h", "www.h.example", "a@b.example", "mailto:a@b"):
+        rendered_text = md(link).replace("\\", "")  # what the autolinker sees
+        assert not AUTOLINKABLE.search(rendered_text), (link, rendered_text)
+        assert shown(md(link)) == link
 
 
 def test_a_hostile_scenario_is_shown_as_text_on_every_page():
