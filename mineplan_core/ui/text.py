@@ -19,28 +19,23 @@ import string
 
 # CommonMark lets a backslash escape any ASCII punctuation character, and an escaped
 # character is always literal: no emphasis, link, image, code span, HTML, entity,
-# heading, list, table, LaTeX `$`, shortcode `:` or autolinked URL (`http\:\/\/` and
-# `www\.` no longer read as one) can start from it
+# heading, list, table, LaTeX `$` or shortcode `:` can start from it
 _PUNCTUATION = re.compile("([" + re.escape(string.punctuation) + "])")
 # a line break would end the surrounding bold or list item, and start a new block
 _BREAKS = re.compile(r"[\r\n\u2028\u2029\x0b\x0c\x85]+")
 # GitHub-flavoured autolinks are found in the text *after* escapes are undone, so an
-# escaped `http\:\/\/host` or `www\.host` or `a\@b\.c` would still become a live link
-# (seen in Chromium): an invisible word joiner after each `:`, before each `@` and after
-# `www` breaks the pattern without changing what a reader sees
+# escaped `http\:\/\/host` or `www\.host` would still become a live link (seen in
+# Chromium): an invisible word joiner between `:` and `//` and after `www` breaks the
+# pattern without changing what a reader sees. (A bare e-mail address still shows as a
+# mailto: link, as user ids do; it opens the mail program and fetches nothing.)
 JOINER = "\u2060"
-_AUTOLINK = re.compile(r"(\\:)|(\\@)|(?i:(www)(?=\\\.))")
+_AUTOLINK = re.compile(r"(\\:)(?=\\/)|(?i:(www)(?=\\\.))")
 
 
 def md(value: object) -> str:
     """`value` as Markdown that renders exactly as its text, on one line."""
     escaped = _PUNCTUATION.sub(r"\\\1", _BREAKS.sub(" ", str(value)))
-    return _AUTOLINK.sub(_join, escaped)
-
-
-def _join(m: re.Match) -> str:
-    colon, at, www = m.groups()
-    return f"{colon}{JOINER}" if colon else f"{JOINER}{at}" if at else f"{www}{JOINER}"
+    return _AUTOLINK.sub(lambda m: (m[1] or m[2]) + JOINER, escaped)
 
 
 def plot_text(value: object) -> str:
