@@ -149,9 +149,9 @@ class RoleSettings:
 
     `roles_claim`: the ID-token claim listing the user's roles (a dotted path such
     as `realm_access.roles` reaches into nested claims); a value names a role when it is
-    exactly `role_prefix` + the role's lower-case name (e.g. "mineplan-planner"). `default_role`: the role of a
-    signed-in user whom neither the claim nor the store's roles table names; empty
-    means such a user gets no access.
+    exactly `role_prefix` + the role's lower-case name (e.g. "mineplan-planner").
+    `default_role`: the role of a signed-in user whom neither the claim nor the store's
+    roles table names; empty means such a user gets no access.
     """
 
     roles_claim: str = "roles"
