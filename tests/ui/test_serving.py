@@ -88,3 +88,17 @@ def test_the_example_secrets_file_is_complete_and_the_real_one_never_committed()
         ["git", "check-ignore", "-q", ".streamlit/secrets.toml"], cwd=ROOT, check=False
     )
     assert ignored.returncode == 0
+
+
+def test_the_server_caps_match_the_scenario_limits():
+    """Streamlit refuses an upload over the same size the app checks (one number in the
+    README), a rerun's widget state is capped, and the protections are on."""
+    import tomllib
+
+    from mineplan_core.model.limits import Limits
+
+    config = tomllib.loads((ROOT / ".streamlit" / "config.toml").read_text())["server"]
+    assert config["maxUploadSize"] == Limits().upload_mb
+    assert 0 < config["maxWidgetStateSize"] <= 25  # Streamlit's default is 25 MB
+    assert config["enableXsrfProtection"] and config["enableCORS"]
+    assert not config["enableStaticServing"]
