@@ -7,6 +7,7 @@ from mineplan_core.store import audit_csv
 from mineplan_core.store.access import AccessDenied
 from mineplan_core.ui import shell
 from mineplan_core.ui.audit import OBJECT_KINDS, ROLE_CHOICES, chosen_role, window
+from mineplan_core.ui.text import md
 
 ss = shell.start(need="audit")
 store = shell.store()
@@ -35,11 +36,13 @@ with trail:
     st.dataframe(table, hide_index=True, width="stretch", key="audit_table")
     st.download_button(
         "Audit trail (CSV)",
-        audit_csv(table),
+        lambda: audit_csv(table),  # made on click: never a lingering /media file
         "mineplan_audit.csv",
         "text/csv",
         icon=":material/download:",
-        on_click="ignore",
+        # the rerun after the click drops the file made for it: its /media address
+        # (which answers without a cookie) is gone once the browser has it
+        on_click="rerun",
         key="audit_csv",
     )
     deleted = table[table["action"] == "delete"]
@@ -53,10 +56,10 @@ with trail:
         tomb = store.load_tombstone(tid)
         st.download_button(
             "Tombstone (JSON)",
-            json_text(tomb),
+            lambda: json_text(tomb),
             f"tombstone_{tid}.json",
             "application/json",
-            on_click="ignore",
+            on_click="rerun",  # as the CSV: the file made on click is dropped after
             key="audit_tomb_json",
         )
         st.json(tomb["content"], expanded=False)
@@ -83,11 +86,11 @@ with people:
             try:
                 store.set_role(who, chosen_role(role))
             except (AccessDenied, ValueError) as exc:
-                st.error(str(exc))
+                st.error(md(exc))
             else:
                 ss["role_flash"] = f"{who.strip().lower()}: {ROLE_CHOICES[role]}."
                 st.rerun()
     if ss.get("role_flash"):
-        st.success(ss.pop("role_flash"), icon=":material/check:")
+        st.success(md(ss.pop("role_flash")), icon=":material/check:")
 
 shell.end()

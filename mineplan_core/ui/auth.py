@@ -30,6 +30,7 @@ from ..store.access import (
     user_id,
 )
 from ..store.access import can as user_can
+from .text import md
 
 AUTH_KEYS = ("redirect_uri", "cookie_secret")
 PROVIDER_KEYS = ("client_id", "client_secret", "server_metadata_url")
@@ -114,6 +115,9 @@ def gate() -> User:
     ss["user"] = user
     if user is not None:
         return user
+    # no navigation before sign-in: without an `st.navigation` call in this run,
+    # Streamlit would list every file of `pages/` (Audit and Live among them)
+    st.navigation([st.Page(_signed_out, title="Sign in", url_path="sign-in")], position="hidden")
     st.title("MinePlan")
     if problems:
         st.error(
@@ -123,7 +127,7 @@ def gate() -> User:
             icon=":material/lock:",
         )
     elif why and served():
-        st.warning(f"{why} Ask an admin to assign you one.", icon=":material/lock:")
+        st.warning(f"{md(why)} Ask an admin to assign you one.", icon=":material/lock:")
         st.button("Sign out", on_click=st.logout, key="sign_out_norole")
     elif why:
         st.error(why, icon=":material/lock:")
@@ -144,6 +148,10 @@ def gate() -> User:
         )
     st.stop()
     raise AssertionError("unreachable")  # st.stop() raises
+
+
+def _signed_out() -> None:
+    """The only page before sign-in (never run: `gate` draws the screen and stops)."""
 
 
 def user() -> User | None:
@@ -167,7 +175,7 @@ def require_page(action: str) -> None:
         require(user(), action)
     except AccessDenied as exc:
         st.title("Not for your role")
-        st.error(str(exc), icon=":material/lock:")
+        st.error(md(exc), icon=":material/lock:")
         st.stop()
 
 
@@ -178,11 +186,13 @@ def identity() -> None:
         return
     if u.source == "local":
         st.caption(
-            f":material/person: **Local dispatcher** `{u.id}` — no sign-in, full rights; "
+            f":material/person: **Local dispatcher** {md(u.id)} — no sign-in, full rights; "
             "served to this computer only. To serve a team, see *Serving to a team* in "
             "the README."
         )
         return
     reading = " — reading only" if u.role.label == "viewer" else ""
-    st.caption(f":material/person: Signed in as **{u.label}** ({u.id}) · {u.role.label}{reading}")
+    st.caption(
+        f":material/person: Signed in as **{md(u.label)}** ({md(u.id)}) · {u.role.label}{reading}"
+    )
     st.button("Sign out", on_click=st.logout, key="sign_out", icon=":material/logout:")

@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
+from pathlib import Path
 
 import streamlit as st
 
@@ -29,12 +30,14 @@ from .auth import can, store, user
 from .describe import plural, scenario_size
 from .present import css
 from .solving import collect, current_job
+from .text import md
 
 __all__ = [
     "can", "end", "exit_presentation", "frame", "framing", "sidebar", "start", "stop",
     "store", "user",
 ]  # fmt: skip
 
+FAVICON = Path(__file__).with_name("favicon.png")
 # True while `app.py` runs the page inside its frame; one value per script run (a
 # context variable: each session's script runs in its own thread)
 _FRAMED: ContextVar[bool] = ContextVar("mineplan_framed", default=False)
@@ -47,7 +50,9 @@ def frame(need: str | None = None):
     `start`, with its `need` (checked right after sign-in)."""
     st.set_page_config(
         page_title="MinePlan — train dispatcher",
-        page_icon=":material/train:",
+        # a file of the app's own: a Material icon is drawn with a font from a public
+        # host, which an offline control room cannot reach
+        page_icon=str(FAVICON),
         layout="wide",
         initial_sidebar_state="expanded",
     )
@@ -137,7 +142,7 @@ def sidebar() -> None:
         auth.identity()
         scenario = ss["scenario"]
         size = scenario_size(scenario)
-        st.markdown(f"**{scenario.name}**")
+        st.markdown(f"**{md(scenario.name)}**")
         st.caption(
             f"{plural(size['nodes'], 'node')} · {plural(size['links'], 'link')} · "
             f"{plural(size['trains'], 'train')} · "
@@ -153,7 +158,8 @@ def sidebar() -> None:
         if current_job(ss) is not None:
             _watch_solve()
         if ss.get("solve_finished"):
-            st.success(f"Solved: {ss.pop('solve_finished')} (see Plan).", icon=":material/check:")
+            solved = md(ss.pop("solve_finished"))
+            st.success(f"Solved: {solved} (see Plan).", icon=":material/check:")
         # widget keys differ from the state keys, so the values survive pages without
         # this sidebar (Streamlit forgets the state of widgets not on the page)
         st.time_input(
