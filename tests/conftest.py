@@ -12,15 +12,20 @@ from tests.pg import pg_server, store  # noqa: F401
 
 @pytest.fixture(autouse=True, scope="session")
 def _throwaway_store():
-    """MINEPLAN_DB points at a temporary SQLite file, never the repository's var/."""
+    """MINEPLAN_DB points at a temporary SQLite file, never the repository's var/; and
+    the dashboard keeps no work between sessions (`MINEPLAN_KEEP_WORK=0`): every test's
+    session is the same local user, and would otherwise open on the last test's work.
+    The tests of kept work turn it on for themselves."""
     with tempfile.TemporaryDirectory(prefix="mineplan-test-") as tmp:
-        old = os.environ.get("MINEPLAN_DB")
+        old = {k: os.environ.get(k) for k in ("MINEPLAN_DB", "MINEPLAN_KEEP_WORK")}
         os.environ["MINEPLAN_DB"] = os.path.join(tmp, "test.db")
+        os.environ["MINEPLAN_KEEP_WORK"] = "0"
         yield
-        if old is None:
-            os.environ.pop("MINEPLAN_DB", None)
-        else:
-            os.environ["MINEPLAN_DB"] = old
+        for key, value in old.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 # Property tests (tests/pipeline/test_properties.py): a few dozen examples in `make test`,

@@ -25,9 +25,10 @@ from .records import (
     StoreSchemaError,
 )
 from .sweeps import SweepStore
+from .workspace import SavedWorkspace, WorkspaceStore
 
 
-class Store(SweepStore, PeopleStore):
+class Store(SweepStore, PeopleStore, WorkspaceStore):
     """The whole store API; every method is one transaction. See docs/store.md."""
 
 
@@ -61,6 +62,7 @@ __all__ = [
     "RoleAssignment",
     "SavedExperiment",
     "SavedPlan",
+    "SavedWorkspace",
     "ScenarioInfo",
     "ScenarioRef",
     "StaleScenario",

@@ -9,7 +9,8 @@ experiment's variant scenarios are the one link the store deletes itself).
 Schema 2 adds, and changes nothing else: `audit_log` (who did what, when),
 `tombstones` (what a deletion removed), `user_roles` (roles assigned in the store)
 and `publications` (movement authorities issued). These hold no foreign keys, so a
-deletion never takes its own record with it.
+deletion never takes its own record with it. Schema 3 adds `workspaces` (each user's
+dashboard work in progress, `workspace.py`).
 """
 
 from __future__ import annotations
@@ -55,10 +56,13 @@ class Base(DeclarativeBase):
 
 
 #: bump on any change to the tables (and add a migration); checked when a store opens
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: older schemas this code upgrades in place when it opens them: version -> what changed
 #: (only added tables: `create_all` adds them, nothing existing is touched)
-UPGRADES = {1: "added audit_log, tombstones, user_roles and publications"}
+UPGRADES = {
+    1: "added audit_log, tombstones, user_roles and publications",
+    2: "added workspaces",
+}
 
 
 class MetaRow(Base):
@@ -222,3 +226,16 @@ class PublicationRow(Base):
     schedule: Mapped[dict] = mapped_column(Json)  # the published plan's timetable
     published_by: Mapped[str] = mapped_column(String(200))
     published_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)
+
+
+class WorkspaceRow(Base):
+    """One user's dashboard work in progress: the scenario as edited and its plans.
+
+    Private scratch, one row per user, overwritten on every save: not a shared record,
+    so it is neither versioned nor audited (saving to the library is)."""
+
+    __tablename__ = "workspaces"
+    user_id: Mapped[str] = mapped_column(String(200), primary_key=True)
+    data: Mapped[dict] = mapped_column(Json)
+    digest: Mapped[str] = mapped_column(String(64))  # sha256 of the data: skip equal saves
+    saved_at: Mapped[datetime] = mapped_column(UtcDateTime, default=now)

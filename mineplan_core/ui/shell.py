@@ -23,8 +23,10 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 
 import streamlit as st
+from sqlalchemy.exc import SQLAlchemyError
 
-from . import auth, state
+from ..store import default_store
+from . import auth, state, workspace
 from .auth import can, store, user
 from .describe import plural, scenario_size
 from .present import css
@@ -55,6 +57,7 @@ def frame(need: str | None = None):
     if need is not None:
         auth.require_page(need)
     ss = st.session_state
+    _restore(ss)
     state.init(ss)
     finished = collect(ss)  # a solve that ended while the user was on another page
     if finished is not None:
@@ -71,6 +74,45 @@ def frame(need: str | None = None):
             width="stretch",
         )
     return ss
+
+
+def _restore(ss) -> None:
+    """Bring back the user's kept work, once per browser session (see `workspace`)."""
+    u = auth.user()
+    if u is None:
+        return
+    try:
+        workspace.restore(ss, default_store(), u.id)
+    except SQLAlchemyError as exc:  # the store is unreachable: work on, say so
+        ss[workspace.CHECKED] = True
+        ss["_work_unreadable"] = f"Your kept work could not be read: {exc.__class__.__name__}."
+
+
+def _keep(ss) -> None:
+    """Save the user's work if it changed (after the page: its edits and plans are in),
+    and say in the sidebar since when it is kept."""
+    u = auth.user()
+    if u is None or not workspace.enabled():
+        return
+    try:
+        saved = workspace.keep(ss, default_store(), u.id)
+    except SQLAlchemyError as exc:
+        st.warning(
+            f"Your work could not be kept in the store ({exc.__class__.__name__}): a "
+            "reload would lose it. Save to the library, or download the scenario.",
+            icon=":material/warning:",
+        )
+        return
+    found = ss.get(workspace.RESTORED)
+    if found is not None:
+        st.info(found.sentence(), icon=":material/history:")
+    if ss.get("_work_unreadable"):
+        st.warning(ss["_work_unreadable"], icon=":material/warning:")
+    if saved is not None:
+        st.caption(
+            f":material/save: Your work is kept (saved {saved.astimezone():%H:%M:%S}): "
+            "a reload or a server restart brings it back."
+        )
 
 
 @contextmanager
@@ -176,3 +218,4 @@ def sidebar() -> None:
         if ss["plans"]:
             n = len(ss["plans"])
             st.caption(f"{plural(n, 'plan')} solved in this session — see Compare.")
+        _keep(ss)
