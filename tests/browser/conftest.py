@@ -45,3 +45,22 @@ def page(browser, app_url):
     open_app(page, app_url)
     yield page
     context.close()
+
+
+@pytest.fixture
+def shots(tmp_path):
+    """`shots(page, name)`: a full-page PNG to look at, in `MINEPLAN_SHOTS` (a folder) if
+    set, else in the test's temporary folder."""
+    from pathlib import Path
+
+    from .driver import full_page
+
+    where = Path(os.environ.get("MINEPLAN_SHOTS") or tmp_path)
+    where.mkdir(parents=True, exist_ok=True)
+
+    def take(page, name: str) -> Path:
+        path = where / f"{name}.png"
+        full_page(page, path)
+        return path
+
+    return take
