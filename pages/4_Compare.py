@@ -9,6 +9,7 @@ from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_d
 from mineplan_core.ui.plan_view import plan_label
 from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of
+from mineplan_core.ui.verdicts import CLOSE_WORDS, NOISE_WORDS, compare, hedge, plan_quality
 
 ss = shell.start()
 
@@ -70,8 +71,16 @@ else:
 
     ka = plan_kpis(sa, a["schedule"], a["trains"]) | a["summary"]
     kb = plan_kpis(sb, b["schedule"], b["trains"]) | b["summary"]
-    rows = comparison_rows(ka, kb, solver=not present)
+    qa, qb = plan_quality(a["summary"]), plan_quality(b["summary"])
+    sure = compare(qa, qb)
+    rows = hedge(
+        comparison_rows(ka, kb, solver=not present), sure, CLOSE_WORDS if present else NOISE_WORDS
+    )
     top = {r["metric"]: r for r in rows}
+    if present:  # a slide: in plain words, nothing of the solver
+        st.markdown(f"**How sure:** A is {qa.plain()}; B is {qb.plain()}. {sure.plain}")
+    else:
+        st.markdown(f"**How sure:** A {qa.text()}; B {qb.text()}. {sure.text}")
     st.markdown("**Plan B, and its change from plan A**")
     headline = [
         ("Trains completed", False),
@@ -85,12 +94,13 @@ else:
     for col, (name, inverse) in zip(st.columns(len(headline)), headline, strict=True):
         r = top[name]
         same = r["change"] is None or r["change_text"] == "±0"
+        noise = not same and not sure.sure  # a change, but no surer than the solver
         col.metric(
             name,
             r["B_text"],
             delta="same as A" if same else _tidy(r["change"]),
-            delta_description=None if same else "vs plan A",
-            delta_color="off" if same else ("inverse" if inverse else "normal"),
+            delta_description=None if same else "vs A, within noise" if noise else "vs plan A",
+            delta_color="off" if same or noise else ("inverse" if inverse else "normal"),
             delta_arrow="off" if same else "auto",
         )
 

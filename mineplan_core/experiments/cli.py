@@ -34,6 +34,13 @@ def register(sub) -> None:
     p.add_argument("--timeout", type=SECONDS, default=None, help="hard seconds per variant")
     p.add_argument("--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None)
     p.add_argument(
+        "--seeds",
+        type=COUNT,
+        default=1,
+        help="solve every variant with this many solver seeds (the scenario's and the ones "
+        "after it), each with the full time limit; results.csv adds each KPI's spread",
+    )
+    p.add_argument(
         "--scheduler", default=None, help="Dask scheduler address ($MINEPLAN_DASK_SCHEDULER)"
     )
     p.add_argument("--save", action="store_true", help="also save in the store ($MINEPLAN_DB)")
@@ -73,6 +80,7 @@ def sweep_command(args: argparse.Namespace) -> int:
         time_limit_s=args.time_limit,
         method=args.method,
         timeout_s=args.timeout,
+        seeds=args.seeds,
         on_result=_progress,
     )
     out = write_sweep(result, args.out)

@@ -28,6 +28,10 @@ class VariantTask:
     scenario: Scenario
     time_limit_s: float | None = None
     method: str | None = None
+    #: the solver seeds to solve with, one after the other in this worker (empty: the
+    #: scenario's own); a sweep gives every variant the same ones, so that each is
+    #: solved with the same effort and differences are not down to the seed
+    seeds: tuple[int, ...] = ()
 
 
 @dataclass
@@ -65,15 +69,58 @@ def failed(task: VariantTask, status: str, reason: str, **extra) -> VariantOutco
     return VariantOutcome(task.index, task.values, status, reason, row, task.scenario)
 
 
+#: the KPI columns whose spread over several seeds a row reports (`*_lo`, `*_hi`)
+SPREAD = ("objective", "loads_total", "total_wait_min", "departure_delay_min", "mean_cycle_min")
+
+
 def run_variant(task: VariantTask) -> VariantOutcome:
-    """Solve one variant and return its outcome (never raises)."""
+    """Solve one variant (with each of its seeds) and return its outcome (never raises).
+
+    With several seeds the outcome is the seed whose plan costs least (lowest
+    objective), its row adding the lowest and highest value over the seeds of the
+    `SPREAD` columns (`objective_lo`, `objective_hi`, ...)."""
+    seeds = task.seeds or (task.scenario.solver.seed,)
+    outcomes = [_run_seed(task, seed) for seed in seeds]
+    solved = [o for o in outcomes if o.ok]
+    if not solved:
+        return outcomes[0]
+    best = min(solved, key=lambda o: _cost(o.row.get("objective")))
+    if len(seeds) > 1:
+        best.row["seeds"] = len(seeds)
+        for column in SPREAD:
+            values = [o.row[column] for o in solved if _finite(o.row.get(column))]
+            best.row[f"{column}_lo"] = min(values) if values else None
+            best.row[f"{column}_hi"] = max(values) if values else None
+        if len(solved) < len(outcomes):
+            best.row["reason"] = "; ".join(
+                x for x in (best.row["reason"], f"{len(outcomes) - len(solved)} seed(s) failed")
+                if x
+            )  # fmt: skip
+            best.reason = best.row["reason"]
+    return best
+
+
+def _finite(x) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _cost(objective) -> float:
+    return objective if _finite(objective) else math.inf
+
+
+def _run_seed(task: VariantTask, seed: int) -> VariantOutcome:
+    """One solve of the variant with solver seed `seed`."""
     from ..results.kpis import plan_kpis
     from ..solve import plan_scenario
 
     t0, cpu0 = time.perf_counter(), time.process_time()
+    scenario = task.scenario
+    if seed != scenario.solver.seed:
+        solver = scenario.solver.model_copy(update={"seed": seed})
+        scenario = scenario.model_copy(update={"solver": solver})
     try:
-        result = plan_scenario(task.scenario, time_limit_s=task.time_limit_s, method=task.method)
-        kpis = plan_kpis(task.scenario, result.schedule, result.trains)
+        result = plan_scenario(scenario, time_limit_s=task.time_limit_s, method=task.method)
+        kpis = plan_kpis(scenario, result.schedule, result.trains)
     except Exception as exc:  # the variant's outcome, not the sweep's
         wall = time.perf_counter() - t0
         return failed(
@@ -104,6 +151,8 @@ def run_variant(task: VariantTask) -> VariantOutcome:
         # added later: appended, so the earlier columns keep their places
         "departure_delay_min": kpis["total_departure_delay_min"],
         "trains_departed_late": kpis["trains_departed_late"],
+        "bound": s.get("bound"),
+        "seed": seed,
     }
     return VariantOutcome(
         task.index,
@@ -111,7 +160,7 @@ def run_variant(task: VariantTask) -> VariantOutcome:
         s["status"],
         row["reason"],
         row,
-        task.scenario,
+        scenario,
         result.schedule,
         result.trains,
         s,

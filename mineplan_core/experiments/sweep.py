@@ -50,9 +50,10 @@ class SweepResult:
 
 
 def build_tasks(
-    base: Scenario, params: list[Parameter], time_limit_s=None, method=None
+    base: Scenario, params: list[Parameter], time_limit_s=None, method=None, seeds=()
 ) -> tuple[list[VariantTask], list[VariantOutcome]]:
-    """Every combination of values, numbered from 1, as tasks (or as failed outcomes)."""
+    """Every combination of values, numbered from 1, as tasks (or as failed outcomes);
+    each task solved with the same `seeds` (empty: the base scenario's seed)."""
     data = scenario_dict(base)
     tasks, invalid = [], []
     combos = itertools.product(*(p.values for p in params))
@@ -69,7 +70,7 @@ def build_tasks(
             outcome.scenario = None
             invalid.append(outcome)
             continue
-        tasks.append(VariantTask(index, values, scenario, time_limit_s, method))
+        tasks.append(VariantTask(index, values, scenario, time_limit_s, method, tuple(seeds)))
     return tasks, invalid
 
 
@@ -82,21 +83,35 @@ def run_sweep(
     time_limit_s: float | None = None,
     method: str | None = None,
     timeout_s: float | None = None,
+    seeds: int = 1,
     on_result: OnResult | None = None,
     runner: Callable[[VariantTask], VariantOutcome] = run_variant,
 ) -> SweepResult:
     """Solve every variant; local processes (`workers`, default one per core) or Dask.
 
-    `time_limit_s` is each solve's own limit (default: the scenario's); `timeout_s`
-    is a hard wall-clock limit per variant (default twice the time limit plus 30 s),
-    after which the variant is recorded as "timeout" and its worker given up on.
+    Every variant gets the same effort: the same time limit (`time_limit_s`, default
+    the base scenario's, also for a variant whose parameter is the time step) and the
+    same solver seeds, the base scenario's seed and the `seeds - 1` after it; with
+    several seeds, a variant's row says the spread of its KPIs over them
+    (`runner.SPREAD`). `timeout_s` is a hard wall-clock limit per variant (default
+    each seed's time limit twice, plus 30 s), after which the variant is recorded as
+    "timeout" and its worker given up on.
     """
+    if seeds < 1:
+        raise ValueError(f"seeds: must be at least 1, not {seeds}")
     t0 = time.perf_counter()
-    tasks, outcomes = build_tasks(base, params, time_limit_s, method)
+    first = base.solver.seed
+    seed_list = tuple(range(first, first + seeds))
+    tasks, outcomes = build_tasks(base, params, time_limit_s, method, seed_list)
     total = len(tasks) + len(outcomes)
     limit = time_limit_s if time_limit_s is not None else base.solver.time_limit_s
-    hard = timeout_s if timeout_s is not None else 2 * limit + 30
-    settings = {"time_limit_s": limit, "timeout_s": hard, "method": method}
+    hard = timeout_s if timeout_s is not None else seeds * 2 * limit + 30
+    settings = {
+        "time_limit_s": limit,
+        "timeout_s": hard,
+        "method": method,
+        "seeds": list(seed_list),
+    }
     report = on_result or (lambda *_: None)
     for done, o in enumerate(outcomes, start=1):
         report(o, done, total)

@@ -84,10 +84,43 @@ def results_view(table: pd.DataFrame, params: list[Parameter]) -> pd.DataFrame:
     return out.rename(columns=names)
 
 
+def _gap_text(gap) -> str:
+    if gap is None or pd.isna(gap):
+        return "no bound"
+    return "proven optimal" if gap <= 1e-9 else f"gap {100 * gap:.1f} %"
+
+
+def proof_note(table: pd.DataFrame) -> str:
+    """How sure the curve's points are: '3 of 5 points not proven optimal (gaps 25–31 %):
+    a difference smaller than a gap may be the solver's, not the parameter's'."""
+    if "gap" not in table or "status" not in table:
+        return ""
+    solved = table[table["status"].isin(SOLVED)]
+    open_ = solved[solved["status"] != "optimal"]
+    if open_.empty:
+        return f"All {len(solved)} points proven optimal." if len(solved) else ""
+    gaps = 100 * open_["gap"].where(open_["gap"] < 1e9).dropna()
+    span = (
+        f" (gaps {gaps.min():.0f}–{gaps.max():.0f} %)"
+        if len(gaps) > 1 and round(gaps.min()) != round(gaps.max())
+        else f" (gap {gaps.iloc[0]:.0f} %)"
+        if len(gaps)
+        else " (no bound)"
+    )
+    return (
+        f"{len(open_)} of {len(solved)} points not proven optimal{span} (open markers): "
+        "a difference smaller than a gap may be the solver's, not the parameter's."
+    )
+
+
 def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads_total"):
     """KPI against the first parameter, one line per value of the second (if any).
 
-    Failed or timed-out variants appear as grey crosses on the x axis with their reason.
+    A point not proven optimal is an open marker, its gap in its hover text, and the
+    figure's subtitle says how many there are and their gaps (`proof_note`). With
+    several seeds per variant (`{kpi}_lo`, `{kpi}_hi` columns), the spread over the
+    seeds is a band around the line. Failed or timed-out variants appear as grey
+    crosses on the x axis with their reason.
     """
     x_param = params[0]
     fig = go.Figure()
@@ -95,11 +128,30 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
     if len(params) > 1:
         groups = list(table.groupby(params[1].label, sort=True))
     ok = table["status"].isin(SOLVED) if "status" in table else pd.Series(True, table.index)
+    lo, hi = f"{kpi}_lo", f"{kpi}_hi"
     for i, (value, rows) in enumerate(groups):
         rows = rows[ok.loc[rows.index]].sort_values(x_param.label)
         if rows.empty or kpi not in rows:
             continue
+        colour = QUALITATIVE[i % len(QUALITATIVE)]
         name = kpi_label(kpi) if value is None else f"{param_label(params[1])} = {value:g}"
+        if {lo, hi} <= set(rows.columns) and rows[[lo, hi]].notna().all(axis=None):
+            seeds = int(rows["seeds"].max()) if "seeds" in rows else 0
+            fig.add_trace(
+                go.Scatter(
+                    x=[*rows[x_param.label], *rows[x_param.label][::-1]],
+                    y=[*rows[hi], *rows[lo][::-1]],
+                    fill="toself",
+                    fillcolor=colour,
+                    opacity=0.18,
+                    line=dict(width=0),
+                    hoverinfo="skip",
+                    name=f"{name}: spread over {seeds} seeds" if seeds else f"{name}: spread",
+                    meta="spread",
+                )
+            )
+        proven = rows["status"] == "optimal" if "status" in rows else pd.Series(True, rows.index)
+        gaps = rows["gap"] if "gap" in rows else pd.Series(None, rows.index)
         fig.add_trace(
             go.Scatter(
                 x=rows[x_param.label],
@@ -107,9 +159,15 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
                 mode="lines+markers",
                 name=name,
                 customdata=rows["variant"],
-                marker=dict(size=10, color=QUALITATIVE[i % len(QUALITATIVE)]),
+                text=[_gap_text(g) for g in gaps],
+                marker=dict(
+                    size=10,
+                    color=colour,
+                    symbol=["circle" if p else "circle-open" for p in proven],
+                    line=dict(width=2, color=colour),
+                ),
                 hovertemplate=f"variant %{{customdata}}<br>{param_label(x_param)} = %{{x}}<br>"
-                f"{kpi_label(kpi)} = %{{y}}<extra>{name}</extra>",
+                f"{kpi_label(kpi)} = %{{y}}<br>%{{text}}<extra>{name}</extra>",
             )
         )
     bad = table[~ok]
@@ -127,6 +185,9 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
             )
         )
     apply_layout(fig, f"{kpi_label(kpi).capitalize()} vs {param_label(x_param)}")
+    note = proof_note(table)
+    if note:
+        fig.update_layout(title_subtitle_text=note)
     fig.update_xaxes(title=param_label(x_param), tickvals=list(x_param.values))
     fig.update_yaxes(title=kpi_label(kpi), rangemode="tozero")
     return fig

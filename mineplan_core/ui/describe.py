@@ -250,7 +250,12 @@ def plain_verdict(summary: dict) -> tuple[str, str]:
         return "error", f"The independent check found {plural(len(violations), 'conflict')}."
     if status in ("infeasible", "error"):
         return "error", "No workable plan was found: every train is cancelled."
-    best = "The best possible plan" if status == "optimal" else "The best plan found"
+    if status == "optimal":
+        best = "The best possible plan (proven)"
+    else:  # never just "the best plan": the best the solver found in the time it had
+        took = summary.get("total_s")
+        ok = isinstance(took, int | float) and math.isfinite(took)
+        best = f"The best plan found in {took:.0f} s" if ok else "The best plan found"
     return "success", f"{best}; checked independently: no conflicts."
 
 

@@ -292,3 +292,85 @@ def test_generated_bench_scenario_has_the_documented_ids():
     s = generate_scenario(trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1)
     assert {"X2-X3", "X2-X3-loop"} <= {x.id for x in s.links}
     assert parse_vary("siding:X2-X3=0,1,2", s).ends == ("X2", "X3")
+
+
+def test_every_variant_gets_the_same_budget_and_seeds():
+    """Each task carries the sweep's time limit and the same seeds, the base's first."""
+    base = paper_case(3)
+    params = parse_varies(["siding:B-G=0,1,2", "node:G.loading_min=5,8"], base)
+    tasks, _ = build_tasks(base, params, 7, None, (0, 1, 2))
+    assert {(t.time_limit_s, t.seeds) for t in tasks} == {(7, (0, 1, 2))}
+
+
+def test_several_seeds_keep_the_cheapest_plan_and_report_the_spread():
+    """Three seeds per variant: the row is the seed with the lowest objective, says which
+    seed that was, and the spread of the KPIs over the seeds; the plan is valid."""
+    base = paper_case(3)
+    result = run_sweep(
+        base, parse_varies(["siding:B-G=0,1"], base), workers=1, time_limit_s=5, seeds=3
+    )
+    assert result.settings["seeds"] == [0, 1, 2]
+    table = result.table()
+    assert (table["seeds"] == 3).all()
+    for column in ("objective", "loads_total", "total_wait_min"):
+        assert (table[f"{column}_lo"] <= table[column]).all()
+        assert (table[column] <= table[f"{column}_hi"]).all()
+    assert (table["objective"] == table["objective_lo"]).all()
+    for o in result.outcomes:
+        assert o.row["seed"] in (0, 1, 2)
+        assert o.scenario.solver.seed == o.row["seed"]
+        assert o.summary["validation"]["ok"]
+
+
+def test_seeds_below_one_are_refused():
+    base = sample()
+    with pytest.raises(ValueError, match="seeds: must be at least 1"):
+        run_sweep(base, parse_varies(["node:G.loading_min=5"], base), seeds=0)
+
+
+def test_the_curve_marks_unproven_points_and_draws_the_seed_spread():
+    """A point stopped at its time limit is an open marker with its gap in the hover
+    text, the subtitle counts such points with their gaps; _lo/_hi columns are a band."""
+    base = sample()
+    params = parse_varies(["node:G.loading_min=5,6,7"], base)
+    table = pd.DataFrame(
+        {
+            "variant": [1, 2, 3],
+            "node:G.loading_min": [5.0, 6.0, 7.0],
+            "status": ["optimal", "time_limit", "time_limit"],
+            "reason": ["", "", ""],
+            "objective": [100.0, 150.0, 160.0],
+            "gap": [0.0, 0.25, 0.31],
+            "seeds": [3, 3, 3],
+            "objective_lo": [100.0, 140.0, 150.0],
+            "objective_hi": [100.0, 170.0, 175.0],
+        }
+    )
+    fig = curve_figure(table, params, "objective")
+    [band] = [t for t in fig.data if t.meta == "spread"]
+    assert list(band.y) == [100.0, 170.0, 175.0, 150.0, 140.0, 100.0]
+    assert "3 seeds" in band.name
+    [line] = [t for t in fig.data if t.mode == "lines+markers"]
+    assert list(line.marker.symbol) == ["circle", "circle-open", "circle-open"]
+    assert list(line.text) == ["proven optimal", "gap 25.0 %", "gap 31.0 %"]
+    assert "2 of 3 points not proven optimal (gaps 25–31 %)" in fig.layout.title.subtitle.text
+    plain = curve_figure(table.drop(columns=["objective_lo", "objective_hi"]), params, "objective")
+    assert not [t for t in plain.data if t.meta == "spread"]
+
+
+def test_cli_seeds_solves_each_variant_with_every_seed(tmp_path):
+    """`--seeds 2`: results.csv keeps its columns and adds the seed kept, the seed count
+    and each spread column; `--seeds 0` is one line naming the option, exit 2."""
+    out = tmp_path / "sweep"
+    proc = _cli(
+        "sweep", str(SAMPLE), "--vary", "node:G.loading_min=5,8", "--out", str(out),
+        "--time-limit", "5", "--workers", "1", "--seeds", "2",
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    table = pd.read_csv(out / "results.csv")
+    assert list(table.columns[:4]) == ["variant", "node:G.loading_min", "status", "reason"]
+    assert {"seed", "seeds", "bound", "objective_lo", "objective_hi"} <= set(table)
+    assert (table["seeds"] == 2).all() and table["seed"].isin([0, 1]).all()
+    bad = _cli("sweep", str(SAMPLE), "--vary", "node:G.loading_min=5", "--out", str(out / "x"),
+               "--seeds", "0")  # fmt: skip
+    assert bad.returncode == 2 and "--seeds" in bad.stderr and "Traceback" not in bad.stderr
