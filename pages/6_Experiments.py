@@ -68,12 +68,20 @@ def new_experiment() -> None:
     spec2 = ""
     if second != NONE:
         spec2 = c[1].text_input("as", choices[second], key=f"exp_s2_{base.name}_{second}")
-    c = st.columns([1, 1, 2, 1], vertical_alignment="bottom")
+    c = st.columns([1, 1, 1, 2, 1], vertical_alignment="bottom")
     cores = os.cpu_count() or 1
     workers = c[0].number_input("Worker processes", 1, max(cores, 1) * 2, min(2, cores))
     limit = c[1].number_input("Time limit per variant (s)", 0.5, 3600.0, 10.0, step=5.0)
-    name = c[2].text_input("Experiment name", f"{first} — {base.name}")
-    if not c[3].button("Run", type="primary", icon=":material/play_arrow:", width="stretch"):
+    seeds = c[2].number_input(
+        "Seeds per variant",
+        1,
+        10,
+        1,
+        help="Every variant is solved with the same time limit and the same seeds; with "
+        "more than one, the curve draws the spread over the seeds as a band.",
+    )
+    name = c[3].text_input("Experiment name", f"{first} — {base.name}")
+    if not c[4].button("Run", type="primary", icon=":material/play_arrow:", width="stretch"):
         return
     try:
         params = parse_varies([s for s in (spec1, spec2) if s], base)
@@ -86,7 +94,12 @@ def new_experiment() -> None:
         bar.progress(done / total, text=f"{done}/{total} variants · last: {outcome.status}")
 
     result = run_sweep(
-        base, params, workers=int(workers), time_limit_s=float(limit), on_result=progress
+        base,
+        params,
+        workers=int(workers),
+        time_limit_s=float(limit),
+        seeds=int(seeds),
+        on_result=progress,
     )
     ss["exp_open"] = save_sweep(store, result, name=name)  # base: found or saved anew
     bar.progress(1.0, text=f"done in {result.wall_s:.1f} s on {result.engine}; saved")

@@ -70,7 +70,10 @@ def failed(task: VariantTask, status: str, reason: str, **extra) -> VariantOutco
 
 
 #: the KPI columns whose spread over several seeds a row reports (`*_lo`, `*_hi`)
-SPREAD = ("objective", "loads_total", "total_wait_min", "departure_delay_min", "mean_cycle_min")
+SPREAD = (
+    "objective", "loads_total", "trains_completed", "trains_cancelled", "total_wait_min",
+    "departure_delay_min", "trains_departed_late", "mean_cycle_min",
+)  # fmt: skip
 
 
 def run_variant(task: VariantTask) -> VariantOutcome:

@@ -41,6 +41,15 @@ def show_experiment(ss: MutableMapping, store, exp_id: int) -> None:
         f"Base: {exp.base.name} v{exp.base.version} · {len(table)} variants · "
         f"{exp.settings.get('engine', '')} · {exp.settings.get('wall_s', 0):.1f} s"
     )
+    seeds = exp.settings.get("seeds") or []
+    limit = exp.settings.get("time_limit_s")
+    if limit is not None:  # equal effort: what makes the variants comparable
+        said = (
+            f"seeds {seeds[0]}–{seeds[-1]}, the cheapest kept"
+            if len(seeds) > 1
+            else (f"seed {seeds[0]}" if seeds else "the scenario's seed")
+        )
+        st.caption(f"Every variant solved with the same effort: {limit:g} s per solve, {said}.")
     kpis = kpi_columns(table)
     if not kpis:
         st.warning("No variant produced a plan; see the reasons below.")

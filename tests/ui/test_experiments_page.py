@@ -124,3 +124,25 @@ def test_delete_asks_for_confirmation_first(app):
     by_label(app.button, "Yes, delete").click().run()
     assert not app.exception, app.exception
     assert default_store().list_scenarios() == []
+
+
+def test_a_sweep_with_two_seeds_says_its_equal_effort_and_draws_the_spread(app):
+    """Seeds per variant 2: the caption says every variant had the same time limit and
+    seeds, the curve has a spread band, and its points say how proven they are."""
+    import json
+
+    by_label(app.selectbox, "Base scenario").set_value("Paper case 3").run()
+    by_label(app.selectbox, "Vary").set_value("Passing sidings B–G").run()
+    by_label(app.text_input, "as").set_value("siding:B-G=0,1").run()
+    by_label(app.number_input, "Worker processes").set_value(1)
+    by_label(app.number_input, "Time limit per variant (s)").set_value(5.0)
+    by_label(app.number_input, "Seeds per variant").set_value(2)
+    by_label(app.button, "Run").click().run()
+    assert not app.exception, app.exception
+    captions = "\n".join(c.value for c in app.caption)
+    assert "same effort: 5 s per solve, seeds 0–1, the cheapest kept" in captions
+    [curve] = [
+        json.loads(c.proto.spec) for c in app.get("plotly_chart") if c.key.startswith("curve_")
+    ]
+    assert [t for t in curve["data"] if t.get("meta") == "spread"]
+    assert "proven optimal" in json.dumps(curve["layout"]["title"])
