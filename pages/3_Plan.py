@@ -15,10 +15,10 @@ from mineplan_core.ui.editors import show_problems, show_problems_elsewhere
 from mineplan_core.ui.plan_parts import downloads, show_solve, train_table
 from mineplan_core.ui.plan_view import (
     ALL_TRAINS,
-    PER_ROW,
     TIMETABLE_COLUMNS,
     finding_lines,
     metric_rows,
+    per_row,
     plan_label,
     plan_notes,
     timetable_for,
@@ -87,7 +87,7 @@ else:
 
     kpis = plan_kpis(sc, schedule, trains)
     for row in metric_rows(kpis, summary, present):
-        for col, (label, value, hint) in zip(st.columns(PER_ROW), row, strict=False):
+        for col, (label, value, hint) in zip(st.columns(per_row(present)), row, strict=False):
             col.metric(label, value, help=hint)
 
     left, right = st.columns([3, 2])
@@ -104,12 +104,22 @@ else:
     routes = route_options(sc)
     route = None
     st.subheader("Time-distance diagram")
+    pick, axis = st.columns([1, 2], vertical_alignment="bottom")
+    whole = bool(ss.get("whole_shift", False))
+    if not present:  # a slide keeps the choice made before
+        whole = axis.toggle(
+            "Time axis: the whole shift",
+            value=whole,
+            key="_whole_shift",
+            help="Off: the diagrams end just after the plan's last activity; on: they run "
+            "to the end of the shift (the horizon).",
+        )
+        ss["whole_shift"] = whole
     if len(routes) > 1:
         key = f"route_{plan['id']}"
         if present:  # no controls on a slide: the route chosen before, if any
             route = routes.get(ss.get(f"chosen_{key}"), None)
         else:
-            pick, _ = st.columns([1, 2])
             choice = pick.selectbox(
                 "Route",
                 list(routes),
@@ -119,7 +129,7 @@ else:
             ss[f"chosen_{key}"] = choice
             route = routes[choice]
     viol = tuple(tuple(sorted(v.items())) for v in violations)
-    args = dict(violations=viol, shift_start=shift, presentation=present)
+    args = dict(violations=viol, shift_start=shift, presentation=present, whole_shift=whole)
     td = plan_figure("time_distance", plan["scenario_json"], schedule, route=route, **args)
     st.plotly_chart(sized(td, height), key="time_distance", config=CHART)
     st.caption(
@@ -142,7 +152,9 @@ else:
         )
 
     st.subheader("Occupation by resource")
-    gantt = plan_figure("gantt", plan["scenario_json"], schedule, shift_start=shift)
+    gantt = plan_figure(
+        "gantt", plan["scenario_json"], schedule, shift_start=shift, whole_shift=whole
+    )
     st.plotly_chart(
         sized(gantt, max(360, height - 120), presentation=present), key="gantt", config=CHART
     )

@@ -15,7 +15,7 @@ import plotly.graph_objects as go
 
 from ..model.scenario import Scenario
 from ..results.kpis import fmt_time
-from .style import POSSESSION_COLOR, apply_layout, to_x, train_colors
+from .style import POSSESSION_COLOR, apply_layout, time_end, to_x, train_colors
 
 PATTERN = {"run": "", "wait": ".", "load": "x"}
 KIND_LABEL = {"loadout": "load-out", "station": "station", "main": "main"}
@@ -47,9 +47,13 @@ def _lanes(schedule: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
 
 
 def gantt_figure(
-    scenario: Scenario, schedule: pd.DataFrame, shift_start: datetime | None = None
+    scenario: Scenario,
+    schedule: pd.DataFrame,
+    shift_start: datetime | None = None,
+    whole_shift: bool = False,
 ) -> go.Figure:
-    """Per-resource occupation over time (x: minutes, or clock time with shift_start)."""
+    """Per-resource occupation over time (x: minutes, or clock time with shift_start),
+    to just after the plan's last activity or, `whole_shift`, the horizon's end."""
     order = resource_order(scenario)
     order += [r for r in dict.fromkeys(schedule["resource"]) if r not in order]
     ids = list(dict.fromkeys([t.id for t in scenario.trains] + list(schedule["train"])))
@@ -76,7 +80,7 @@ def gantt_figure(
             meta="axis",
         )
     )
-    _axes(fig, scenario, schedule, order, shift_start)
+    _axes(fig, scenario, schedule, order, shift_start, whole_shift)
     return fig
 
 
@@ -163,6 +167,7 @@ def _axes(
     schedule: pd.DataFrame,
     order: list[str],
     shift_start: datetime | None,
+    whole_shift: bool = False,
 ) -> None:
     """Title, the resources as categories (named with their kind) and the time axis."""
     kinds = {n.id: n.kind for n in scenario.nodes} | {lk.id: lk.kind for lk in scenario.links}
@@ -177,7 +182,7 @@ def _axes(
         ticktext=[f"{r} · {KIND_LABEL.get(kinds.get(r), '')}" for r in order],
         showgrid=True,
     )
-    end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
+    end = time_end(scenario, schedule, whole_shift)
     fig.update_xaxes(
         title="Time" if shift_start else "Time from horizon start (min)",
         type="date" if shift_start else "linear",

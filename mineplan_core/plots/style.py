@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from datetime import datetime, timedelta
 
@@ -108,6 +109,37 @@ def apply_layout(fig: go.Figure, title: str, presentation: bool = False) -> go.F
     fig.update_xaxes(showline=True, linecolor="#888", mirror=True, gridcolor="#eceef1")
     fig.update_yaxes(showline=True, linecolor="#888", mirror=True, gridcolor="#eceef1")
     return fig
+
+
+#: a vertical legend entry's height per pixel of its font (measured in Chromium: 30
+#: trains in 17-px type take about 900 px)
+LEGEND_ENTRY_PER_FONT_PX = 1.7
+
+
+def legend_height(fig: go.Figure) -> int:
+    """The figure height (px) its vertical legend needs to show every entry without a
+    scroll bar (30 trains on a slide hid T21-T30 below the fold)."""
+    n = sum(1 for t in fig.data if t.showlegend is not False)
+    if n == 0 or fig.layout.showlegend is False:
+        return 0
+    size = fig.layout.legend.font.size or fig.layout.font.size or 12
+    gap = fig.layout.legend.tracegroupgap or 0
+    margin = fig.layout.margin
+    return math.ceil(
+        n * (LEGEND_ENTRY_PER_FONT_PX * size + gap) + (margin.t or 80) + (margin.b or 80) + 20
+    )
+
+
+def time_end(scenario, schedule, whole_shift: bool = False) -> float:
+    """Where a plan chart's time axis ends, in minutes: just after the plan's last
+    activity (a 30-train plan home by 12:55 is not drawn to the end of its 12-h shift),
+    or, `whole_shift`, at the end of the horizon (or the plan, if it runs past it)."""
+    ends = [float(x) for x in schedule["end_min"].tolist()] if len(schedule) else []
+    last = max(ends, default=float(scenario.horizon_min))
+    if whole_shift:
+        return max(float(scenario.horizon_min), last)
+    # a little room after the last arrival (two time steps, at least 2 % of the span)
+    return last + max(2 * scenario.time_step_min, 0.02 * last)
 
 
 def to_x(minutes: float | None, shift_start: datetime | None):

@@ -33,6 +33,7 @@ from .style import (
     VIOLATION_COLOR,
     apply_layout,
     scale,
+    time_end,
     to_x,
     train_colors,
 )
@@ -253,9 +254,12 @@ def time_distance_figure(
     shift_start: datetime | None = None,
     route: list[str] | None = None,
     presentation: bool = False,
+    whole_shift: bool = False,
 ) -> go.Figure:
     """String-line chart: one polyline per train over time (x) and km (y); tracks
-    beside the main line in panels of their own (see the module docstring)."""
+    beside the main line in panels of their own (see the module docstring). The time
+    axis ends just after the plan's last activity, or with `whole_shift` at the end of
+    the horizon (`style.time_end`)."""
     k = scale(presentation)
     pos = km_positions(scenario, route)
     lanes = {
@@ -280,7 +284,7 @@ def time_distance_figure(
             fig.add_trace(trace, **_panel(lane))
     for lane, trace in _violation_traces(scenario, pos, lines, lanes, violations, shift_start, k):
         fig.add_trace(trace, **_panel(lane))
-    _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation)
+    _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation, whole_shift)
     return fig
 
 
@@ -396,7 +400,9 @@ def _violation_traces(
     return out
 
 
-def _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation) -> None:
+def _axes(
+    fig, scenario, schedule, pos, lanes, shift_start, presentation, whole_shift=False
+) -> None:
     """Title, the km axis of each panel with its places, the lanes' track names and
     the time axis (marked where the horizon ends when the plan runs past it)."""
     apply_layout(fig, f"{scenario.name} — time-distance chart", presentation)
@@ -405,8 +411,8 @@ def _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation) -> Non
     pad = 0.04 * ((pos[order[-1]] - pos[order[0]]) if order else 1.0) or 0.4
     _km_axes(fig, scenario, pos, lanes, order, pad)
     _lane_names(fig, scenario, pos, lanes, k)
-    end = max([scenario.horizon_min, *schedule["end_min"].tolist()])
-    if end > scenario.horizon_min:
+    end = time_end(scenario, schedule, whole_shift)
+    if end > scenario.horizon_min:  # the plan runs past the horizon: mark where it ends
         _horizon_mark(fig, to_x(scenario.horizon_min, shift_start))
     step = scenario.time_step_min
     fig.update_xaxes(

@@ -255,7 +255,8 @@ def plain_verdict(summary: dict) -> tuple[str, str]:
     else:  # never just "the best plan": the best the solver found in the time it had
         took = summary.get("total_s")
         ok = isinstance(took, int | float) and math.isfinite(took)
-        best = f"The best plan found in {took:.0f} s" if ok else "The best plan found"
+        when = "under a second" if ok and took < 1 else f"{took:.0f} s" if ok else ""
+        best = f"The best plan found in {when}" if ok else "The best plan found"
     return "success", f"{best}; checked independently: no conflicts."
 
 

@@ -38,6 +38,9 @@ TIMETABLE_COLUMNS = {
 }
 #: metrics in one row of the page
 PER_ROW = 7
+#: on a slide the numbers are bigger (presentation CSS): fewer per row, so that a value
+#: such as "1,468 min" is never cut off
+PER_ROW_PRESENTED = 4
 #: at most this many scenario changes are named above a plan
 MAX_CHANGES = 8
 ALL_TRAINS = "All trains"
@@ -78,13 +81,19 @@ def plan_notes(
     return notes
 
 
+def per_row(present: bool) -> int:
+    """How many metrics a row holds (fewer on a slide)."""
+    return PER_ROW_PRESENTED if present else PER_ROW
+
+
 def metric_rows(kpis: dict, summary: dict, present: bool) -> list[list[tuple[str, str, str]]]:
-    """(label, value, hint) metrics in rows of `PER_ROW`: the operation, then the solver's
-    account (not on a manager's slide)."""
+    """(label, value, hint) metrics in rows of `per_row(present)`: the operation, then the
+    solver's account (not on a manager's slide)."""
     operation, solver = plan_metrics(kpis, summary)
+    n = per_row(present)
     rows = []
     for group in (operation,) if present else (operation, solver):
-        rows += [group[i : i + PER_ROW] for i in range(0, len(group), PER_ROW)]
+        rows += [group[i : i + n] for i in range(0, len(group), n)]
     return rows
 
 

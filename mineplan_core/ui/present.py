@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import plotly.graph_objects as go
 
+from ..plots.style import legend_height
+
 #: always on: tighter top padding, tabular numbers in metrics, clear section rules
 BASE_CSS = """
 <style>
@@ -45,10 +47,10 @@ def figure_height(presentation: bool, kind: str = "plan") -> int:
 
 
 def sized(fig: go.Figure, height: int, presentation: bool = False) -> go.Figure:
-    """A copy of `fig` at `height` px; presentation mode also scales fonts and markers of
-    figures that have no presentation switch of their own (map, Gantt)."""
+    """A copy of `fig` at `height` px, or taller if its legend needs it to show every
+    entry; presentation mode also scales fonts and markers of figures that have no
+    presentation switch of their own (map, Gantt)."""
     out = go.Figure(fig)
-    out.update_layout(height=height)
     if presentation:
         k = 1.35
         base = out.layout.font.size or 13
@@ -61,6 +63,7 @@ def sized(fig: go.Figure, height: int, presentation: bool = False) -> go.Figure:
             font = getattr(trace, "textfont", None)
             if font is not None and font.size:
                 trace.textfont.size = round(font.size * k)
+    out.update_layout(height=max(height, legend_height(out)))
     return out
 
 

@@ -148,9 +148,18 @@ def stop() -> None:
 
 
 def exit_presentation() -> None:
-    """Back to the working view (the sidebar and its toggle come back)."""
-    st.session_state["presentation"] = False
-    st.session_state.pop("_presentation", None)
+    """Back to the working view (the sidebar and its toggle come back).
+
+    The toggle comes back under a new key: the browser still holds the old toggle's
+    "on" and would send it with the next page change, turning presentation on again."""
+    ss = st.session_state
+    ss.pop(_toggle_key(ss), None)
+    ss["presentation"] = False
+    ss["_presentation_rev"] = ss.get("_presentation_rev", 0) + 1
+
+
+def _toggle_key(ss) -> str:
+    return f"_presentation_{ss.get('_presentation_rev', 0)}"
 
 
 @st.fragment(run_every=2)
@@ -210,9 +219,9 @@ def sidebar() -> None:
         st.toggle(
             "Presentation mode",
             value=ss["presentation"],
-            key="_presentation",
+            key=_toggle_key(ss),
             on_change=_copy,
-            args=("_presentation", "presentation"),
+            args=(_toggle_key(ss), "presentation"),
             help="Hides the editing controls and enlarges figures and fonts for slides.",
         )
         if ss["plans"]:

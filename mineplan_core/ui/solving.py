@@ -154,8 +154,10 @@ def plan_figure(
     shift_start: datetime | None = None,
     route: tuple[str, ...] | None = None,
     presentation: bool = False,
+    whole_shift: bool = False,
 ) -> go.Figure:
-    """A plan figure, cached: kind is time_distance, time_space, gantt or map."""
+    """A plan figure, cached: kind is time_distance, time_space, gantt or map; the time
+    axis of the first and the third fits the plan, or `whole_shift` the horizon."""
     scenario = parse_scenario(scenario_json)
     if kind == "time_distance":
         return time_distance_figure(
@@ -165,13 +167,14 @@ def plan_figure(
             shift_start=shift_start,
             route=list(route) if route else None,
             presentation=presentation,
+            whole_shift=whole_shift,
         )
     if kind == "time_space":
         return time_space_figure(
             scenario, schedule, presentation=presentation, shift_start=shift_start
         )
     if kind == "gantt":
-        return gantt_figure(scenario, schedule, shift_start=shift_start)
+        return gantt_figure(scenario, schedule, shift_start=shift_start, whole_shift=whole_shift)
     if kind == "map":
         return network_map_figure(scenario)
     raise ValueError(f"unknown figure kind {kind!r}")

@@ -81,7 +81,13 @@ class Quality:
             return "no workable plan"
         if self.proven:
             return "the best possible plan"
-        took = f" in {self.seconds:.0f} s" if self.seconds is not None else ""
+        took = (
+            ""
+            if self.seconds is None
+            else " in under a second"
+            if self.seconds < 1
+            else f" in {self.seconds:.0f} s"
+        )
         return f"the best plan found{took}, not proven the best possible"
 
 

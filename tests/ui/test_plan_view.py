@@ -87,15 +87,16 @@ def test_notes_name_what_changed_since_the_plan_before_and_a_later_edit(two_plan
 
 
 def test_metric_rows_leave_the_solver_out_on_a_slide(two_plans):
-    """Working: the operation's seven numbers, then the solver's; on a slide only the first."""
+    """Working: the operation's seven numbers, then the solver's; on a slide only the
+    operation's, four to a row (bigger numbers; seven to a row cut "1,468 min" off)."""
     plan = two_plans[0]
     kpis = {"trains_completed": 2, "trains_cancelled": 0, "trains_en_route": 1,
             "loads_total": 2, "total_wait_min": 4.0, "mean_cycle_min": 30.0}  # fmt: skip
     working = metric_rows(kpis, plan["summary"], present=False)
     slide = metric_rows(kpis, plan["summary"], present=True)
-    assert len(slide) == 1 and len(slide[0]) == PER_ROW
+    assert [len(r) for r in slide] == [4, PER_ROW - 4]
     assert slide[0][0] == ("Trains completed", "2", None)
-    assert working[0] == slide[0] and "Objective" in [m[0] for m in working[1]]
+    assert working[0] == slide[0] + slide[1] and "Objective" in [m[0] for m in working[1]]
 
 
 def test_findings_and_timetable_and_bars():
