@@ -1,5 +1,7 @@
 """Live: replay a shift with a clock, re-planning every cycle; inject delays, close links, pin."""
 
+from datetime import timedelta
+
 import streamlit as st
 
 from mineplan_core.model.generate import generate_scenario
@@ -15,10 +17,20 @@ from mineplan_core.results.kpis import fmt_time
 from mineplan_core.results.writers import json_text
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural
-from mineplan_core.ui.live import authorities_view, cycles_view, why_table
+from mineplan_core.ui.live import (
+    authorities_view,
+    closure_note,
+    cycles_view,
+    minutes_into_shift,
+    pin_words,
+    why_table,
+)
 from mineplan_core.ui.present import figure_height, sized
 
 ss = shell.start(need="run_live")  # dispatchers (and admins) only
+LIVE_DEFAULTS = dict(
+    source="Generated shift", trains=8, hours=6.0, seed=1, cycle=5.0, lookahead=120.0, budget=5.0
+)
 present = ss["presentation"]
 shift = state.shift_start(ss)
 
@@ -43,29 +55,46 @@ def new_session() -> None:
         cycle_min=f["cycle"], lookahead_min=f["lookahead"], budget_s=f["budget"]
     )
     ss["live"] = ReplaySession(scenario, settings)
+    ss["live_closures"] = []  # the closure notes of this shift
 
 
-with st.form("live_settings", border=True):
-    c = st.columns([1.6, 0.8, 0.8, 0.8, 0.9, 0.9, 0.9])
-    source = c[0].radio(
-        "Shift", ["Generated shift", "Current scenario"], horizontal=True, key="live_source"
-    )
-    trains = c[1].number_input("Trains", 1, 30, 8, key="live_trains")
-    hours = c[2].number_input("Hours", 1.0, 24.0, 6.0, step=1.0, key="live_hours")
-    seed = c[3].number_input("Seed", 0, 999, 1, key="live_seed")
-    cycle = c[4].number_input("Cycle (min)", 1.0, 60.0, 5.0, step=1.0, key="live_cycle")
-    lookahead = c[5].number_input("Lookahead (min)", 10.0, 600.0, 120.0, step=10.0)
-    budget = c[6].number_input("Budget (s)", 0.5, 60.0, 5.0, step=0.5, key="live_budget")
-    if st.form_submit_button("Start the shift", type="primary"):
-        ss["live_form"] = dict(
-            source=source, trains=int(trains), hours=hours, seed=int(seed), cycle=cycle,
-            lookahead=lookahead, budget=budget,
+# the form starts from the shift on screen (Streamlit forgets a widget's value when the
+# user visits another page, and the form showed 8 trains / 6 h beside a 30-train run)
+was = {**LIVE_DEFAULTS, **ss.get("live_form", {})}
+if not present:  # a slide shows the shift, not its settings
+    with st.form("live_settings", border=True):
+        c = st.columns([1.6, 0.8, 0.8, 0.8, 0.9, 0.9, 0.9])
+        sources = ["Generated shift", "Current scenario"]
+        source = c[0].radio(
+            "Shift", sources, index=sources.index(was["source"]), horizontal=True,
+            key="live_source",
         )  # fmt: skip
-        new_session()
+        trains = c[1].number_input("Trains", 1, 30, was["trains"], key="live_trains")
+        hours = c[2].number_input("Hours", 1.0, 24.0, was["hours"], step=1.0, key="live_hours")
+        seed = c[3].number_input("Seed", 0, 999, was["seed"], key="live_seed")
+        cycle = c[4].number_input(
+            "Cycle (min)", 1.0, 60.0, was["cycle"], step=1.0, key="live_cycle"
+        )
+        lookahead = c[5].number_input("Lookahead (min)", 10.0, 600.0, was["lookahead"], step=10.0)
+        budget = c[6].number_input(
+            "Budget (s)", 0.5, 60.0, was["budget"], step=0.5, key="live_budget"
+        )
+        submitted = st.form_submit_button("Start the shift", type="primary")
+else:
+    submitted = False
+if submitted:
+    ss["live_form"] = dict(
+        source=source, trains=int(trains), hours=float(hours), seed=int(seed),
+        cycle=float(cycle), lookahead=float(lookahead), budget=float(budget),
+    )  # fmt: skip
+    new_session()
 
 session: ReplaySession | None = ss.get("live")
 if session is None:
-    st.info("Choose a shift and press **Start the shift**.")
+    if present:
+        st.info("No shift is running: leave presentation mode to start one.")
+    else:
+        st.info("Choose a shift and press **Start the shift**.")
     shell.stop()
 session.wait()  # a click mid-cycle reruns the page at once: the cycle ends first
 
@@ -97,6 +126,19 @@ if stopped:
 kpi_slot, chart_slot, cycles_slot = st.empty(), st.empty(), st.empty()
 
 
+def closures_drawn() -> list[tuple[str, float, float]]:
+    """The links closed on this page, as they happened (a closure waits for the trains
+    authorised over it), and as asked for while they have not started yet."""
+    happened = list(session.sim.closures)
+    ends = {(link, b) for link, _, b in happened}
+    asked = [
+        (n.link, n.from_min, n.until_min)
+        for n in ss.get("live_closures", [])
+        if (n.link, n.until_min) not in ends
+    ]
+    return happened + asked
+
+
 def draw() -> None:
     """The clock, the KPIs and the two charts of the session as it is now."""
     now_min = session.now * g
@@ -113,7 +155,7 @@ def draw() -> None:
         k[4].metric("Last solve", f"{last.solve_s:.2f} s" if last else "–")
     fig = live_figure(
         scenario, executed, session.published, now_min, shift_start=shift, presentation=present,
-        ahead_min=session.settings.lookahead_min,
+        ahead_min=session.settings.lookahead_min, closures=closures_drawn(),
     )  # fmt: skip
     chart_slot.plotly_chart(
         sized(fig, figure_height(present)), key=f"live_td_{len(session.records)}",
@@ -163,9 +205,14 @@ if not session.done:
         link = d[4].selectbox("Link", [x.id for x in scenario.links], key="live_close_link")
         closed = d[5].number_input("Minutes", 5.0, 480.0, 30.0, step=5.0, key="live_close_min")
         if d[6].button("Close the link"):
+            note = closure_note(session.sim.executed(), link, now_min, closed)
             session.close_link(link, closed)
-            st.toast(f"{link} closed from {fmt_time(now_min, shift)} for {closed:g} min")
+            ss["live_closures"] = [*ss.get("live_closures", []), note]
+            st.rerun()  # the chart draws the closure
         st.caption("The next cycle learns of it and re-plans.")
+    for note in ss.get("live_closures", []):
+        if note.until_min > now_min:
+            st.warning(note.sentence(shift), icon=":material/block:")
 
 planned = session.published
 if not session.done:
@@ -187,16 +234,20 @@ if not session.done:
         t_pin = p[3].selectbox("Train", [t.id for t in scenario.trains], key="live_pin_train")
         n_pin = p[4].selectbox("Leaves", [n.id for n in scenario.nodes if n.kind != "junction"])
         end = float(scenario.horizon_min)
-        m_pin = p[5].number_input(  # a default past the shift's end would be refused
-            "At minute", 0.0, end, min(now_min + 10, end), step=1.0, key="live_pin_min",
-            help=f"Minutes from the shift start ({fmt_time(0, shift)}); the shift ends at "
-            f"minute {end:g}.",
+        default = shift + timedelta(minutes=min(now_min + 10, end))
+        clock = p[5].time_input(
+            "At", default.time(), step=60, key=f"live_pin_at_{session.now}",
+            help=f"A clock time in the shift ({fmt_time(0, shift)} to {fmt_time(end, shift)}).",
         )  # fmt: skip
+        m_pin = minutes_into_shift(clock, shift)
         if p[6].button("Pin departure"):
-            session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
+            if m_pin > end:
+                st.error(f"At: {clock:%H:%M} is after the shift's end ({fmt_time(end, shift)}).")
+            else:
+                session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
         for i, pin in enumerate(list(session.pins)):
             cols = st.columns([5, 1])
-            cols[0].write(f"`{pin}`")
+            cols[0].text(pin_words(pin, shift))
             if cols[1].button("Remove", key=f"live_unpin_{i}"):
                 session.pins.remove(pin)
                 st.rerun()

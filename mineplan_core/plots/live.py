@@ -7,13 +7,14 @@ what has happened drawn solid, the published plan from now on dashed, and a
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from datetime import datetime
 
 import pandas as pd
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from ..model.scenario import Scenario
+from ..model.scenario import Possession, Scenario
 from . import time_distance_figure
 from .style import NOW_COLOR, apply_layout, scale, to_x
 
@@ -37,12 +38,18 @@ def live_figure(
     shift_start: datetime | None = None,
     presentation: bool = False,
     ahead_min: float = 120.0,
+    closures: Sequence[tuple[str, float, float]] = (),
 ) -> go.Figure:
     """Executed movements solid, the published plan dashed, and a line at `now_min`.
 
     Every train of the plan is in the legend (a train that has not moved yet by its
     dashed line), and the time axis runs from the shift start to the plan's end, at
-    least `ahead_min` past now (before the first cycle: the first `ahead_min`)."""
+    least `ahead_min` past now (before the first cycle: the first `ahead_min`).
+    `closures` (link, from, until in minutes: the links the dispatcher closed) are
+    drawn as the scenario's possessions are, hatched on the track they close."""
+    if closures:
+        extra = [Possession(link=li, start_min=a, end_min=b) for li, a, b in closures]
+        scenario = scenario.model_copy(update={"possessions": [*scenario.possessions, *extra]})
     done, _ = split_at(executed, now_min)
     fig = time_distance_figure(scenario, done, shift_start=shift_start, presentation=presentation)
     listed = {t.name for t in fig.data if t.meta == "train"}

@@ -1,4 +1,5 @@
-"""The Live page's tables as a dispatcher reads them: clock times, plain column names.
+"""The Live page's tables and notes as a dispatcher reads them: clock times, plain
+column names, pins and closures in words.
 
 The files a replay writes (`cycles.csv`, movement authorities) keep their contract
 columns; these are only the tables on screen.
@@ -6,7 +7,8 @@ columns; these are only the tables on screen.
 
 from __future__ import annotations
 
-from datetime import datetime
+from dataclasses import dataclass
+from datetime import datetime, time, timedelta
 from types import MappingProxyType
 
 import pandas as pd
@@ -74,3 +76,62 @@ def authorities_view(table: pd.DataFrame, shift_start: datetime | None = None) -
             "Must leave by": _clock(table["latest_exit_min"], shift_start),
         }
     )
+
+
+@dataclass(frozen=True)
+class ClosureNote:
+    """A link the dispatcher closed, and the trains already authorised over it (who
+    keep their authority: the closure starts once they have cleared the link)."""
+
+    link: str
+    from_min: float
+    until_min: float
+    #: (train, minute it enters the link, or entered it if already on it), in order
+    kept: tuple[tuple[str, float], ...]
+
+    def sentence(self, shift_start: datetime | None = None) -> str:
+        head = (
+            f"{self.link} closed from {fmt_time(self.from_min, shift_start)} until "
+            f"{fmt_time(self.until_min, shift_start)}"
+        )
+        if not self.kept:
+            return f"{head}; no train is authorised over it."
+        trains = ", ".join(
+            f"{t} at {fmt_time(m, shift_start)}" + (" (on it now)" if m < self.from_min else "")
+            for t, m in self.kept
+        )
+        return (
+            f"{head}. Trains already authorised keep their authority: {trains} — the "
+            "closure starts once they have cleared the link."
+        )
+
+
+def closure_note(executed: pd.DataFrame, link: str, now_min: float, minutes: float) -> ClosureNote:
+    """Who keeps an authority over `link` closed now for `minutes`: the trains whose
+    committed movements (`ShiftSimulator.executed`) use it before the closure ends."""
+    on = executed[
+        (executed["resource"] == link)
+        & (executed["end_min"] > now_min)
+        & (executed["start_min"] < now_min + minutes)
+    ].sort_values("start_min")
+    first = on.groupby("train", sort=False)["start_min"].min()
+    kept = tuple((str(t), float(m)) for t, m in first.items())
+    return ClosureNote(link, now_min, now_min + minutes, kept)
+
+
+def pin_words(pin, shift_start: datetime | None = None) -> str:
+    """A pin in words with its clock time: 'T01 and T02 meet on X2-X3 at 06:40',
+    'T03 leaves G at 07:10' (not `PinMeet(...)` in minutes)."""
+    at = fmt_time(pin.at_min, shift_start)
+    if hasattr(pin, "train_a"):
+        return f"{pin.train_a} and {pin.train_b} meet on {pin.link} at {at}"
+    return f"{pin.train} leaves {pin.node} at {at}"
+
+
+def minutes_into_shift(clock: time, shift_start: datetime) -> float:
+    """A clock time as minutes from the shift start (a time before the start is the
+    next day's: a night shift runs past midnight)."""
+    at = datetime.combine(shift_start.date(), clock)
+    if at < shift_start:
+        at += timedelta(days=1)
+    return (at - shift_start).total_seconds() / 60
