@@ -2,9 +2,10 @@
 
 import streamlit as st
 
-from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.generate import departure_span, generate_scenario
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.plots import network_map_figure
+from mineplan_core.results.kpis import fmt_time
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, scenario_size, train_lines
 from mineplan_core.ui.present import figure_height, sized
@@ -38,12 +39,17 @@ def load_generated() -> None:
             int(ss["gen_loadouts"]),
             int(ss["gen_seed"]),
             name=f"Generated: {plural(n, 'train')}, {hours:g} h, {step:g}-min steps",
+            spread=bool(ss.get("gen_spread", True)),
         )
     except (ValueError, ScenarioError) as exc:
         ss["flash_error"] = f"Cannot generate that scenario: {exc}"
     else:
         state.load(ss, s, "Generated")
-        ss["flash"] = f"Loaded {s.name}."
+        first, last = departure_span(s)
+        shift = state.shift_start(ss)
+        ss["flash"] = (
+            f"Loaded {s.name}: departures from {fmt_time(first, shift)} to {fmt_time(last, shift)}."
+        )
 
 
 def load_upload() -> None:
@@ -78,6 +84,13 @@ if not present and shell.can("edit"):  # viewers read the current scenario only
         c[3].number_input("Passing loops", 0, 12, 3, key="gen_loops")
         c[4].number_input("Load-outs", 1, 8, 2, key="gen_loadouts")
         c[5].number_input("Seed", 0, 10_000, 0, key="gen_seed")
+        st.checkbox(
+            "Spread the departures over the whole shift",
+            value=True,
+            key="gen_spread",
+            help="Off: a departure at most every 15 min over the first half of the shift "
+            "(a busy start); on: spaced so that the last train still finishes its trip.",
+        )
         st.form_submit_button("Generate", type="primary", on_click=load_generated)
     with uploaded:
         st.file_uploader(

@@ -46,8 +46,15 @@ def generate_scenario(
     interval_min: float | None = None,
     name: str | None = None,
     congestion: float | None = None,
+    spread: bool = False,
 ) -> Scenario:
-    """A scenario of `trains` trains, each running `cycles` depot -> load-out -> depot cycles."""
+    """A scenario of `trains` trains, each running `cycles` depot -> load-out -> depot cycles.
+
+    Departures come every `interval_min`; by default at most every 15 min over the
+    first half of the horizon (a 30-train 12-h shift departs in its first 6 h). With
+    `spread` (and no `interval_min` or `congestion`) they are spaced over the whole
+    shift instead, the last one early enough to finish its cycles before the end
+    (`departure_span` says which it is)."""
     if trains < 1 or loadouts < 1 or loops < 0 or hours <= 0 or step_min <= 0 or cycles < 1:
         raise ValueError(
             "generate needs trains >= 1, loadouts >= 1, loops >= 0, cycles >= 1, "
@@ -110,6 +117,11 @@ def generate_scenario(
     spacing = interval_min if interval_min is not None else min(horizon * 0.5 / trains, 15.0)
     if congestion is not None and interval_min is None:
         spacing = _longest_block(section_min, loop_sections) / congestion
+    elif spread and interval_min is None and trains > 1:
+        # the longest cycle runs the whole line both ways, the spur, the slowest loading,
+        # with a quarter more for meets: the last train leaves that long before the end
+        trip = cycles * 1.25 * (2 * float(section_min.sum()) + 2 * 3.0 + 10.0)
+        spacing = max(spacing, max(horizon - trip, 0.0) / (trains - 1))
     train_list = []
     for t in range(trains):
         depot = "A" if t % 2 == 0 else "Z"
@@ -133,3 +145,9 @@ def generate_scenario(
         "possessions": [],
     }
     return parse_scenario(data)
+
+
+def departure_span(scenario: Scenario) -> tuple[float, float]:
+    """(first, last) departure minute of a scenario's trains, to say when they leave."""
+    departs = [t.depart_min for t in scenario.trains]
+    return min(departs), max(departs)
