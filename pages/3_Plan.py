@@ -2,6 +2,7 @@
 
 import streamlit as st
 
+from mineplan_core.online.publish.explain import why_waits
 from mineplan_core.results.kpis import plan_kpis, timetable
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import (
@@ -12,6 +13,7 @@ from mineplan_core.ui.describe import (
     verdict,
 )
 from mineplan_core.ui.editors import show_problems, show_problems_elsewhere
+from mineplan_core.ui.live import why_table
 from mineplan_core.ui.plan_parts import downloads, show_solve, train_table
 from mineplan_core.ui.plan_view import (
     ALL_TRAINS,
@@ -98,6 +100,18 @@ else:
         if violations:
             st.markdown("**Validator findings** (red crosses in the diagram):")
             st.markdown("\n".join(finding_lines(violations, shift)))
+
+    st.subheader("Why trains wait")
+    waits = why_table(why_waits(sc, schedule), shift)
+    if waits.empty:
+        st.write("No train waits anywhere in this plan.")
+    else:
+        st.dataframe(waits, hide_index=True, width="stretch")
+        st.caption(
+            "Every wait in the plan with what it waits for: a train coming the other way, "
+            "the train ahead, another train loading, no room at the next stop, a closed link "
+            "— or nothing but the plan's choice (it could leave earlier at the same cost)."
+        )
 
     # --- the diagrams -------------------------------------------------------------
     height = figure_height(present)
