@@ -13,7 +13,14 @@ from mineplan_core.store import StaleScenario, StoreSchemaError, default_store
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import plural, vary_words
 from mineplan_core.ui.experiment_view import send_buttons, show_experiment, show_plan_figure
-from mineplan_core.ui.library import manage, open_scenario, remember, save_session_plan, store_ref
+from mineplan_core.ui.library import (
+    manage,
+    open_scenario,
+    remember,
+    save_session_plan,
+    scenario_lines,
+    store_ref,
+)
 
 ss = shell.start()
 try:
@@ -149,12 +156,13 @@ def library() -> None:
     scenarios = store.list_scenarios()
     st.markdown("**Saved scenarios**")
     if scenarios:
+        lines = scenario_lines(scenarios)
         manage(
             ss,
             "s",
             scenarios,
             label="Scenario",
-            describe=lambda s: f"{s.name} · v{s.version} · {s.n_plans} plans",
+            describe=lambda s: lines[s.id],
             what=lambda s: (
                 f"scenario '{s.name}' with its {plural(s.version, 'version')} and "
                 f"{plural(s.n_plans, 'plan')}"

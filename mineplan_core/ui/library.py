@@ -9,6 +9,7 @@ save makes that scenario's next version.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Mapping, MutableMapping, Sequence
 from dataclasses import asdict
 from typing import Protocol, TypeVar
@@ -17,9 +18,10 @@ import streamlit as st
 
 from ..model.scenario import parse_scenario
 from ..store import NotFound
-from ..store.records import ScenarioRef
+from ..store.records import ScenarioInfo, ScenarioRef
 from . import state
 from .auth import can
+from .describe import plural
 
 
 class Named(Protocol):
@@ -92,6 +94,20 @@ def manage(
     rename(f"{kind}{chosen}", info.name, lambda n: on_rename(chosen, n))
     confirm_delete(ss, f"{kind}{chosen}", what(info), lambda: on_delete(chosen))
     return chosen
+
+
+def scenario_lines(listed: Sequence[ScenarioInfo]) -> dict[int, str]:
+    """How each saved scenario is offered in the library's choice, by id: its name,
+    version and plans ('1 plan', '2 plans'); a name two scenarios share also gets when
+    each was last saved and its number, so that the two can be told apart."""
+    names = Counter(i.name for i in listed)
+    out = {}
+    for i in listed:
+        line = f"{i.name} · v{i.version} · {plural(i.n_plans, 'plan')}"
+        if names[i.name] > 1:
+            line += f" · saved {i.updated_at.astimezone():%Y-%m-%d %H:%M} · #{i.id}"
+        out[i.id] = line
+    return out
 
 
 def save_session_plan(store, plan: Mapping, ref: Mapping | None) -> ScenarioRef:

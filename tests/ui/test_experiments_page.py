@@ -146,3 +146,23 @@ def test_a_sweep_with_two_seeds_says_its_equal_effort_and_draws_the_spread(app):
     ]
     assert [t for t in curve["data"] if t.get("meta") == "spread"]
     assert "proven optimal" in json.dumps(curve["layout"]["title"])
+
+
+def test_the_library_tells_two_scenarios_of_one_name_apart_and_counts_plans_in_words(app):
+    """Two saved scenarios named alike are listed with when each was saved and its
+    number; one plan is '1 plan', never '1 plans'."""
+    from mineplan_core.solve import plan_scenario
+    from mineplan_core.store import default_store
+    from tests.helpers import paper_case
+
+    store = default_store()
+    a = store.save_scenario(paper_case(2), name="Night shift")
+    b = store.save_scenario(paper_case(3), name="Night shift")
+    store.save_plan(plan_scenario(paper_case(2)), version_id=a.version_id, name="first")
+    library(app)
+    options = by_label(app.selectbox, "Scenario").options
+    night = [o for o in options if o.startswith("Night shift")]
+    assert len(night) == 2 and len(set(night)) == 2
+    assert any("· 1 plan · saved " in o and o.endswith(f"#{a.id}") for o in night)
+    assert any("· 0 plans · saved " in o and o.endswith(f"#{b.id}") for o in night)
+    assert not any("1 plans" in o for o in options)
