@@ -54,3 +54,25 @@ def place_words(places, ends: dict[str, tuple[str, str]] | None = None) -> list[
         else:
             out.append(p.node or p.id)
     return out
+
+
+def thin_labels(
+    points: Sequence[tuple[float, float]],
+    must: Sequence[bool],
+    dx: float,
+    dy: float,
+) -> list[bool]:
+    """Which labelled points (x, y) keep their label, so that labels do not pile up
+    (trains leaving a load-out one after another): every `must` point keeps its label;
+    the others, in x order, only when no label kept so far is within `dx` along x and
+    `dy` along y of them."""
+    keep = list(must)
+    kept = [p for p, m in zip(points, must, strict=True) if m]
+    for i in sorted(range(len(points)), key=lambda i: points[i][0]):
+        if must[i]:
+            continue
+        x, y = points[i]
+        if all(abs(x - kx) >= dx or abs(y - ky) >= dy for kx, ky in kept):
+            keep[i] = True
+            kept.append((x, y))
+    return keep

@@ -27,7 +27,7 @@ from plotly.subplots import make_subplots
 
 from ..model.scenario import Scenario
 from ..results.kpis import fmt_time, run_time_min
-from .labels import spread_labels
+from .labels import spread_labels, thin_labels
 from .style import (
     POSSESSION_COLOR,
     VIOLATION_COLOR,
@@ -274,12 +274,17 @@ def time_distance_figure(
     for lane, trace in _possession_traces(scenario, pos, lanes, shift_start, k):
         fig.add_trace(trace, **_panel(lane))
     lines: dict[str, dict[int, _Line]] = {}
+    drawings: dict[str, _TrainLines] = {}
     for tid in ids:
         rows = schedule[schedule["train"] == tid].sort_values(["start_min", "leg", "seq"])
         if rows.empty:
             continue
-        drawn = _train_lines(scenario, tid, rows, pos, lanes, n_panels, shift_start)
-        lines[tid] = drawn.main
+        drawings[tid] = _train_lines(scenario, tid, rows, pos, lanes, n_panels, shift_start)
+        lines[tid] = drawings[tid].main
+    span_km = (max(pos.values()) - min(pos.values())) if pos else 1.0
+    span_min = time_end(scenario, schedule, whole_shift)
+    _thin_train_labels(drawings, LABEL_GAP * span_min, LABEL_GAP * span_km)
+    for tid, drawn in drawings.items():
         for lane, trace in _train_traces(tid, drawn, colors[tid], shift_start, k):
             fig.add_trace(trace, **_panel(lane))
     for lane, trace in _violation_traces(scenario, pos, lines, lanes, violations, shift_start, k):
@@ -337,6 +342,34 @@ def _train_lines(scenario, tid, rows, pos, lanes, n_panels, shift_start) -> _Tra
             bar = drawn.loads if row.activity == "load" else drawn.waits[0]
             bar.segment(t0, t1, pos.get(a), text)
     return drawn
+
+
+#: a train's label is left off a leg that starts closer than this share of the time axis
+#: and of the km axis to a label kept already (each train keeps its first one)
+LABEL_GAP = 0.025
+
+
+def _thin_train_labels(drawings: dict[str, _TrainLines], dx: float, dy: float) -> None:
+    """Leave off the labels that would pile up (trains leaving a load-out one after
+    another), panel by panel; each train keeps the label of its first leg."""
+    lanes = {lane for d in drawings.values() for lane in d.main}
+    for lane in sorted(lanes):
+        where = []  # (line, index of the label on it, is the train's first label)
+        for d in drawings.values():
+            line = d.main.get(lane)
+            if line is None:
+                continue
+            firsts = lane == 0 or not any(d.main[0].label)
+            for i, text in enumerate(line.label):
+                if text and line.y[i] is not None:
+                    where.append((line, i, firsts))
+                    firsts = False
+        keep = thin_labels(
+            [(ln.t[i], ln.y[i]) for ln, i, _ in where], [f for _, _, f in where], dx, dy
+        )
+        for (line, i, _), kept in zip(where, keep, strict=True):
+            if not kept:
+                line.label[i] = ""
 
 
 def _train_traces(

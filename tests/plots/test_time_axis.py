@@ -54,3 +54,31 @@ def test_a_thirty_train_legend_gets_the_height_it_needs(thirty):
     few = generate_scenario(trains=3, hours=3, step_min=2, loops=1, loadouts=1, seed=1)
     small = plan_scenario(few, method="heuristic", time_limit_s=10).schedule
     assert sized(time_distance_figure(few, small), 560).layout.height == 560
+
+
+def test_train_labels_do_not_pile_up_at_the_load_outs(thirty):
+    """30 trains: no two labels on the main panel closer than the label gap in both time
+    and km, apart from each train's first (at its depot); every train keeps a label."""
+    from mineplan_core.plots.timedistance import LABEL_GAP
+
+    s, schedule = thirty
+    fig = time_distance_figure(s, schedule)
+    main = [t for t in fig.data if t.meta == "train"]
+    labels = [
+        (t.name, x, y, i)
+        for t in main
+        for i, (x, y, text) in enumerate(zip(t.x, t.y, t.text, strict=True))
+        if text
+    ]
+    assert {name for name, *_ in labels} == {t.name for t in main}  # each keeps one
+    firsts = {name: min(x for n, x, *_ in labels if n == name) for name, *_ in labels}
+    later = [(x, y) for name, x, y, _ in labels if x != firsts[name]]
+    dx = LABEL_GAP * float(fig.layout.xaxis.range[1])
+    ys = [y for t in main for y in t.y if y is not None]
+    dy = LABEL_GAP * (max(ys) - min(ys))
+    every = [(x, y) for _, x, y, _ in labels]
+    for x, y in later:
+        near = [(a, b) for a, b in every if abs(a - x) < dx and abs(b - y) < dy]
+        assert near == [(x, y)], (x, y, near)
+    n_labels = sum(1 for t in main for text in t.text if text)
+    assert n_labels < 2 * 30  # legs at the load-outs lost their piled-up labels
