@@ -99,7 +99,7 @@ else:
             name,
             r["B_text"],
             delta="same as A" if same else _tidy(r["change"]),
-            delta_description=None if same else "vs A, within noise" if noise else "vs plan A",
+            delta_description=None if same else "within noise" if noise else "vs plan A",
             delta_color="off" if same or noise else ("inverse" if inverse else "normal"),
             delta_arrow="off" if same else "auto",
         )
@@ -118,7 +118,12 @@ else:
         if present:
             st.table(styled, hide_index=True)
         else:
-            st.dataframe(styled, hide_index=True, height=38 + 35 * len(shown))
+            st.dataframe(
+                styled,
+                hide_index=True,
+                height=38 + 35 * len(shown),
+                column_config={"Change B − A": st.column_config.TextColumn(width="large")},
+            )
     with right:
         for p in (a, b):
             level, text = (plain_verdict if present else verdict)(p["summary"])

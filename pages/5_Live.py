@@ -231,6 +231,7 @@ if not session.done:
             session.pins.append(
                 PinMeet(train_a=r.train_a, train_b=r.train_b, link=r.place, at_min=at)
             )
+            st.rerun()  # the expander's count includes it
         t_pin = p[3].selectbox("Train", [t.id for t in scenario.trains], key="live_pin_train")
         n_pin = p[4].selectbox("Leaves", [n.id for n in scenario.nodes if n.kind != "junction"])
         end = float(scenario.horizon_min)
@@ -245,6 +246,7 @@ if not session.done:
                 st.error(f"At: {clock:%H:%M} is after the shift's end ({fmt_time(end, shift)}).")
             else:
                 session.pins.append(PinDeparture(train=t_pin, node=n_pin, at_min=m_pin))
+                st.rerun()
         for i, pin in enumerate(list(session.pins)):
             cols = st.columns([5, 1])
             cols[0].text(pin_words(pin, shift))
