@@ -60,8 +60,24 @@ def _plan_doc(plan: dict) -> dict:
     return to_json_safe(out)
 
 
-def snapshot(ss: MutableMapping) -> dict:
-    """The session's work as a JSON-safe document (plans converted once, by id)."""
+def _head(ss: MutableMapping) -> dict:
+    """The document without its plans: the scenario as edited and the settings."""
+    shift = ss.get("shift_start") or state.DEFAULT_SHIFT
+    return to_json_safe(
+        {
+            "format": FORMAT,
+            "source": ss.get("source", ""),
+            "scenario": json.loads(ss["scenario"].to_json()),
+            "meta": ss["meta"],
+            "tables": {name: table_to_json(df) for name, df in ss["tables"].items()},
+            "plan_seq": ss.get("plan_seq", 0),
+            "shift_start": shift.strftime("%H:%M"),
+        }
+    )
+
+
+def _plans(ss: MutableMapping) -> list[dict]:
+    """The session's plans as JSON, each converted once (a plan never changes)."""
     cache = ss.setdefault(CACHE, {})
     plans = []
     for plan in ss.get("plans", []):
@@ -70,17 +86,18 @@ def snapshot(ss: MutableMapping) -> dict:
         plans.append(cache[plan["id"]])
     for gone in set(cache) - {p["id"] for p in ss.get("plans", [])}:
         del cache[gone]
-    shift = ss.get("shift_start") or state.DEFAULT_SHIFT
-    return {
-        "format": FORMAT,
-        "source": ss.get("source", ""),
-        "scenario": json.loads(ss["scenario"].to_json()),
-        "meta": to_json_safe(ss["meta"]),
-        "tables": {name: table_to_json(df) for name, df in ss["tables"].items()},
-        "plans": plans,
-        "plan_seq": ss.get("plan_seq", 0),
-        "shift_start": shift.strftime("%H:%M"),
-    }
+    return plans
+
+
+def _change_key(head: dict, ss: MutableMapping) -> str:
+    """What `keep` compares: the head's digest and the plans' ids (a plan's id names
+    its content), so that an unchanged page run costs one small digest."""
+    return workspace_digest({"head": head, "plans": [p["id"] for p in ss.get("plans", [])]})
+
+
+def snapshot(ss: MutableMapping) -> dict:
+    """The session's work as a JSON-safe document."""
+    return {**_head(ss), "plans": _plans(ss)}
 
 
 def keep(ss: MutableMapping, store: WorkspaceStore, user_id: str) -> datetime | None:
@@ -88,11 +105,11 @@ def keep(ss: MutableMapping, store: WorkspaceStore, user_id: str) -> datetime | 
     it was last saved (None: never, or keeping work is off)."""
     if not enabled() or "scenario" not in ss:
         return ss.get(SAVED_AT)
-    doc = to_json_safe(snapshot(ss))  # as the store keeps it, so digests compare
-    digest = workspace_digest(doc)
-    if digest != ss.get(DIGEST):
-        saved = store.save_workspace(user_id, doc)
-        ss[DIGEST], ss[SAVED_AT] = saved.digest, saved.saved_at
+    head = _head(ss)
+    key = _change_key(head, ss)
+    if key != ss.get(DIGEST):
+        saved = store.save_workspace(user_id, {**head, "plans": _plans(ss)})
+        ss[DIGEST], ss[SAVED_AT] = key, saved.saved_at
     return ss.get(SAVED_AT)
 
 
@@ -138,7 +155,7 @@ def restore(ss: MutableMapping, store: WorkspaceStore, user_id: str) -> Restored
             ss.pop(key, None)
         ss["_work_unreadable"] = f"Your kept work could not be restored ({exc})."
         return None
-    ss[DIGEST], ss[SAVED_AT] = saved.digest, saved.saved_at
+    ss[DIGEST], ss[SAVED_AT] = _change_key(_head(ss), ss), saved.saved_at
     found = Restored(saved.saved_at.astimezone(), len(ss["plans"]), ss["source"])
     ss[RESTORED] = found
     return found
