@@ -76,3 +76,19 @@ def test_nothing_is_kept_when_turned_off(monkeypatch, tmp_path):
     load_case(at, 3)
     assert default_store().load_workspace(at.session_state["user"].id) is None
     assert new_session().session_state["source"].startswith("Bundled: Sample")
+
+
+def test_served_users_each_get_their_own_work_back(keeping, monkeypatch):
+    """Served with sign-in: a planner's edit comes back to her in a new session, and a
+    second planner opens on the bundled sample, not on her work."""
+    monkeypatch.setenv("MINEPLAN_SERVE", "1")
+    from tests.ui.test_roles_app import app, signed_in
+
+    ana = app(signed_in("planner", email="ana@mine.test"))
+    load_case(ana, 3)
+    assert default_store().load_workspace("ana@mine.test") is not None
+    again = app(signed_in("planner", email="ana@mine.test"))
+    assert again.session_state["scenario"].name.startswith("Paper test case 3")
+    assert "Restored your work from" in texts(again.sidebar.info)
+    ben = app(signed_in("planner", email="ben@mine.test"))
+    assert ben.session_state["source"].startswith("Bundled: Sample")
