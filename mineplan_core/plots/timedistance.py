@@ -283,7 +283,8 @@ def time_distance_figure(
         lines[tid] = drawings[tid].main
     span_km = (max(pos.values()) - min(pos.values())) if pos else 1.0
     span_min = time_end(scenario, schedule, whole_shift)
-    _thin_train_labels(drawings, LABEL_GAP * span_min, LABEL_GAP * span_km)
+    # bigger type on a slide: the labels need more room
+    _thin_train_labels(drawings, LABEL_GAP * k * span_min, LABEL_GAP * k * span_km)
     for tid, drawn in drawings.items():
         for lane, trace in _train_traces(tid, drawn, colors[tid], shift_start, k):
             fig.add_trace(trace, **_panel(lane))
