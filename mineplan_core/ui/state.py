@@ -11,6 +11,9 @@ Keys (all per session, nothing at module level):
   `editor_base`);
 - `plans`: solved plans of this session, oldest first (at most `MAX_PLANS`);
 - `shift_start` (`datetime.time`) and `presentation` belong to the sidebar widgets.
+
+`workspace.py` keeps the scenario, tables, plans and shift start in the store per
+user and brings them back in the user's next session (a reload, a server restart).
 """
 
 from __future__ import annotations
