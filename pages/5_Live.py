@@ -211,8 +211,9 @@ if not session.done:
             st.rerun()  # the chart draws the closure
         st.caption("The next cycle learns of it and re-plans.")
     for note in ss.get("live_closures", []):
-        if note.until_min > now_min:
-            st.warning(note.sentence(shift), icon=":material/block:")
+        if note.until_min > now_min:  # as text: link and train ids are the user's strings
+            with st.container(border=True):
+                st.text(f"⛔ {note.sentence(shift)}")
 
 planned = session.published
 if not session.done:

@@ -44,8 +44,10 @@ class Restored:
     source: str
 
     def sentence(self) -> str:
+        # no `source` here: the sidebar shows this as Markdown, and a file name is the
+        # user's own text
         plans = f", {plural(self.n_plans, 'plan')}" if self.n_plans else ""
-        return f"Restored your work from {self.saved_at:%H:%M}{plans} ({self.source})."
+        return f"Restored your work from {self.saved_at:%H:%M}{plans}."
 
 
 def enabled() -> bool:
@@ -153,7 +155,11 @@ def restore(ss: MutableMapping, store: WorkspaceStore, user_id: str) -> Restored
     except Exception as exc:  # noqa: BLE001 - any unreadable document: start afresh
         for key in ("scenario", "plans", "plan_seq"):
             ss.pop(key, None)
-        ss["_work_unreadable"] = f"Your kept work could not be restored ({exc})."
+        # the class only: the message may quote the user's own names (shown as Markdown)
+        ss["_work_unreadable"] = (
+            f"Your kept work could not be restored ({type(exc).__name__}): you start on "
+            "the bundled sample."
+        )
         return None
     ss[DIGEST], ss[SAVED_AT] = _change_key(_head(ss), ss), saved.saved_at
     found = Restored(saved.saved_at.astimezone(), len(ss["plans"]), ss["source"])

@@ -62,7 +62,7 @@ def test_close_the_link_on_the_page_says_who_keeps_authority_and_draws_it():
     at.selectbox(key="live_close_link").set_value(link)
     _button(at, "Close the link").click().run()
     assert not at.exception, [e.message for e in at.exception]
-    [warning] = [w.value for w in at.warning if f"{link} closed from" in w.value]
+    [warning] = [t.value for t in at.text if f"{link} closed from" in t.value]
     assert "Trains already authorised keep their authority" in warning and train in warning
     charts = {c.key.rsplit("_", 1)[0]: json.loads(c.proto.spec) for c in at.get("plotly_chart")}
     closed = [t for t in charts["live_td"]["data"] if t.get("meta") == "possession"]
