@@ -2,6 +2,7 @@
 
 import streamlit as st
 
+from mineplan_core.online.publish.explain import why_waits
 from mineplan_core.results.kpis import plan_kpis, timetable
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.describe import (
@@ -12,13 +13,14 @@ from mineplan_core.ui.describe import (
     verdict,
 )
 from mineplan_core.ui.editors import show_problems, show_problems_elsewhere
+from mineplan_core.ui.live import why_table
 from mineplan_core.ui.plan_parts import downloads, show_solve, train_table
 from mineplan_core.ui.plan_view import (
     ALL_TRAINS,
-    PER_ROW,
     TIMETABLE_COLUMNS,
     finding_lines,
     metric_rows,
+    per_row,
     plan_label,
     plan_notes,
     timetable_for,
@@ -88,7 +90,7 @@ else:
 
     kpis = plan_kpis(sc, schedule, trains)
     for row in metric_rows(kpis, summary, present):
-        for col, (label, value, hint) in zip(st.columns(PER_ROW), row, strict=False):
+        for col, (label, value, hint) in zip(st.columns(per_row(present)), row, strict=False):
             col.metric(label, value, help=hint)
 
     left, right = st.columns([3, 2])
@@ -100,17 +102,39 @@ else:
             st.markdown("**Validator findings** (red crosses in the diagram):")
             st.markdown("\n".join(finding_lines(violations, shift)))
 
+    st.subheader("Why trains wait")
+    waits = why_table(why_waits(sc, schedule), shift)
+    if waits.empty:
+        st.write("No train waits anywhere in this plan.")
+    else:
+        st.dataframe(waits, hide_index=True, width="stretch")
+        st.caption(
+            "Every wait in the plan with what it waits for: a train coming the other way, "
+            "the train ahead, another train loading, no room at the next stop, a closed link "
+            "— or nothing but the plan's choice (it could leave earlier at the same cost)."
+        )
+
     # --- the diagrams -------------------------------------------------------------
     height = figure_height(present)
     routes = route_options(sc)
     route = None
     st.subheader("Time-distance diagram")
+    pick, axis = st.columns([1, 2], vertical_alignment="bottom")
+    whole = bool(ss.get("whole_shift", False))
+    if not present:  # a slide keeps the choice made before
+        whole = axis.toggle(
+            "Time axis: the whole shift",
+            value=whole,
+            key="_whole_shift",
+            help="Off: the diagrams end just after the plan's last activity; on: they run "
+            "to the end of the shift (the horizon).",
+        )
+        ss["whole_shift"] = whole
     if len(routes) > 1:
         key = f"route_{plan['id']}"
         if present:  # no controls on a slide: the route chosen before, if any
             route = routes.get(ss.get(f"chosen_{key}"), None)
         else:
-            pick, _ = st.columns([1, 2])
             choice = pick.selectbox(
                 "Route",
                 list(routes),
@@ -120,7 +144,7 @@ else:
             ss[f"chosen_{key}"] = choice
             route = routes[choice]
     viol = tuple(tuple(sorted(v.items())) for v in violations)
-    args = dict(violations=viol, shift_start=shift, presentation=present)
+    args = dict(violations=viol, shift_start=shift, presentation=present, whole_shift=whole)
     td = plan_figure("time_distance", plan["scenario_json"], schedule, route=route, **args)
     st.plotly_chart(sized(td, height), key="time_distance", config=CHART)
     st.caption(
@@ -143,7 +167,9 @@ else:
         )
 
     st.subheader("Occupation by resource")
-    gantt = plan_figure("gantt", plan["scenario_json"], schedule, shift_start=shift)
+    gantt = plan_figure(
+        "gantt", plan["scenario_json"], schedule, shift_start=shift, whole_shift=whole
+    )
     st.plotly_chart(
         sized(gantt, max(360, height - 120), presentation=present), key="gantt", config=CHART
     )

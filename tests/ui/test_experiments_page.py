@@ -126,3 +126,45 @@ def test_delete_asks_for_confirmation_first(app):
     by_label(app.button, "Yes, delete").click().run()
     assert not app.exception, app.exception
     assert default_store().list_scenarios() == []
+
+
+def test_a_sweep_with_two_seeds_says_its_equal_effort_and_draws_the_spread(app):
+    """Seeds per variant 2: the caption says every variant had the same time limit and
+    seeds, the curve has a spread band, and its points say how proven they are."""
+    import json
+
+    by_label(app.selectbox, "Base scenario").set_value("Paper case 3").run()
+    by_label(app.selectbox, "Vary").set_value("Passing sidings B–G").run()
+    by_label(app.text_input, "as").set_value("siding:B-G=0,1").run()
+    by_label(app.number_input, "Worker processes").set_value(1)
+    by_label(app.number_input, "Time limit per variant (s)").set_value(5.0)
+    by_label(app.number_input, "Seeds per variant").set_value(2)
+    by_label(app.button, "Run").click().run()
+    assert not app.exception, app.exception
+    captions = "\n".join(c.value for c in app.caption)
+    assert "same effort: 5 s per solve, seeds 0–1, the cheapest kept" in captions
+    [curve] = [
+        json.loads(c.proto.spec) for c in app.get("plotly_chart") if c.key.startswith("curve_")
+    ]
+    assert [t for t in curve["data"] if t.get("meta") == "spread"]
+    assert "proven optimal" in json.dumps(curve["layout"]["title"])
+
+
+def test_the_library_tells_two_scenarios_of_one_name_apart_and_counts_plans_in_words(app):
+    """Two saved scenarios named alike are listed with when each was saved and its
+    number; one plan is '1 plan', never '1 plans'."""
+    from mineplan_core.solve import plan_scenario
+    from mineplan_core.store import default_store
+    from tests.helpers import paper_case
+
+    store = default_store()
+    a = store.save_scenario(paper_case(2), name="Night shift")
+    b = store.save_scenario(paper_case(3), name="Night shift")
+    store.save_plan(plan_scenario(paper_case(2)), version_id=a.version_id, name="first")
+    library(app)
+    options = by_label(app.selectbox, "Scenario").options
+    night = [o for o in options if o.startswith("Night shift")]
+    assert len(night) == 2 and len(set(night)) == 2
+    assert any("· 1 plan · saved " in o and o.endswith(f"#{a.id}") for o in night)
+    assert any("· 0 plans · saved " in o and o.endswith(f"#{b.id}") for o in night)
+    assert not any("1 plans" in o for o in options)
