@@ -121,9 +121,11 @@ class _MipBeside:
     def join(self, inc: Incumbent) -> None:
         if self.ctx.proven(inc.objective):
             # the search's plan is proven optimal: nothing the MIP finds can be better.
-            # Its HiGHS is told to stop but may take seconds to notice (its root node is
-            # not interruptible), so it is left to end on its own instead of waited for.
+            # Its HiGHS is told to stop and is waited for all the same: a HiGHS still
+            # running in a thread when the interpreter exits aborts the process
+            # ("terminate called without an active exception", exit 134).
             self.model.cancel()
+            self.thread.join()
             self.ctx.records.append(StageRecord("second core: stopped, the plan is proven",
                                                 round(time.perf_counter() - self.ctx.t_start, 3),
                                                 inc.objective))  # fmt: skip
