@@ -202,9 +202,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _solve(args) -> int:
-    from .results.writers import write_outputs
+    from .results.writers import check_output_folder, write_outputs
     from .solve import plan_scenario
 
+    check_output_folder(args.out, "solve")  # before any work: never over a user's folder
     scenario = load_scenario(args.scenario)
     from .solve.params import KEEP
 

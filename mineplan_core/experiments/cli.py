@@ -53,8 +53,10 @@ def _progress(outcome: VariantOutcome, done: int, total: int) -> None:
 
 def sweep_command(args: argparse.Namespace) -> int:
     from ..model.scenario import load_scenario
+    from ..results.writers import check_output_folder
     from .sweep import run_sweep, write_sweep
 
+    check_output_folder(args.out, "sweep")  # before any work: never over a user's folder
     base = load_scenario(args.scenario)
     try:
         params = parse_varies(args.vary, base)

@@ -147,7 +147,7 @@ def write_sweep(result: SweepResult, out_dir: str | Path) -> Path:
     """
     from ..results.writers import atomic_folder, write_csv, write_plan_files
 
-    with atomic_folder(out_dir) as out:
+    with atomic_folder(out_dir, "sweep") as out:
         write_csv(result.table(), out / "results.csv")
         for o in result.outcomes:
             folder = out / "variants" / f"{o.index:03d}"

@@ -48,13 +48,14 @@ def register(subparsers) -> None:
 def handle(args: argparse.Namespace) -> int:
     """Run the replay; 0 if the executed shift validates clean, 1 if not."""
     from ..model.scenario import load_scenario
-    from ..results.writers import atomic_folder
+    from ..results.writers import atomic_folder, check_output_folder
     from .publish.outputs import write_cycle, write_replay
     from .replan.cycle import OnlineSettings
     from .replan.maintenance import load_jobs
     from .replay import ReplaySession
     from .simulate.events import load_events
 
+    check_output_folder(args.out, "replay")  # before any work: never over a user's folder
     scenario = load_scenario(args.scenario)
     events = load_events(args.disturbances, scenario) if args.disturbances else []
     jobs = load_jobs(args.maintenance, scenario) if args.maintenance else []
@@ -82,7 +83,7 @@ def handle(args: argparse.Namespace) -> int:
     # the files are made in a fresh folder that replaces --out only when the replay is
     # complete: a crash leaves the previous run (or nothing), never a mix of two
     out = Path(args.out)
-    with atomic_folder(out) as tmp:
+    with atomic_folder(out, "replay") as tmp:
         session.on_cycle = lambda rec: write_cycle(session, rec, tmp)  # the loop logs each
         while not session.done:
             session.step()

@@ -2,23 +2,18 @@
 whole output folders (the solve's three files are a contract; the replay folder's
 files are assembled by `online/publish/outputs.py` and written with these).
 
-A folder that other tools read must never hold half a run or a mix of two runs.
-`atomic_folder` builds the files in a fresh temporary folder beside the target
-and only then swaps it into place, so after a crash the target holds the last
-complete run (or nothing new), and a second run into it leaves no stale files
-of the first. Figures are rendered to PNG/HTML by `plots/export.py`.
+A folder that other tools read must never hold half a run or a mix of two runs:
+`atomic_folder` (`outfolder.py`) builds the files in a fresh temporary folder and
+swaps it into place, and only over a previous output of the same command.
+Figures are rendered to PNG/HTML by `plots/export.py`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import io
 import json
 import math
 import re
-import shutil
-import tempfile
-from collections.abc import Iterator
 from datetime import datetime
 from numbers import Real
 from pathlib import Path
@@ -31,6 +26,10 @@ from openpyxl.utils import get_column_letter
 from ..model.scenario import Scenario
 from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from .kpis import plan_kpis, timetable
+from .outfolder import MARKER_NAME, OutputFolderError, atomic_folder, check_output_folder
+
+# re-exported: callers write their folders through this module
+__all__ = ["MARKER_NAME", "OutputFolderError", "atomic_folder", "check_output_folder"]
 
 HEADER_FILL = PatternFill("solid", fgColor="DDE3EA")
 ALL_TRAINS = "All trains"
@@ -161,33 +160,6 @@ def timetable_excel_bytes(
     return buf.getvalue()
 
 
-@contextlib.contextmanager
-def atomic_folder(out_dir: str | Path) -> Iterator[Path]:
-    """Yield an empty temporary folder; on success it replaces `out_dir` whole.
-
-    On an exception the temporary folder is removed and `out_dir` is untouched.
-    The swap is two renames on one file system (the old folder is moved aside,
-    then removed), so readers see either the old run or the new one.
-    """
-    out = Path(out_dir).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(f"--out: {out} exists and is not a folder")
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-", dir=out.parent))
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    old = None
-    if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-        out.rename(old / out.name)
-    tmp.rename(out)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
-
-
 def write_plan_files(result, folder: Path) -> None:
     """A `PlanResult` as schedule.csv, trains.csv and summary.json in `folder`."""
     write_csv(result.schedule, folder / "schedule.csv", SCHEDULE_COLUMNS)
@@ -197,7 +169,7 @@ def write_plan_files(result, folder: Path) -> None:
 
 def write_outputs(result, out_dir: str | Path) -> Path:
     """Write a `PlanResult` as DIR/schedule.csv, DIR/trains.csv and DIR/summary.json,
-    replacing whatever DIR held (atomically)."""
-    with atomic_folder(out_dir) as tmp:
+    replacing DIR's previous solve output (atomically; see `outfolder.py`)."""
+    with atomic_folder(out_dir, "solve") as tmp:
         write_plan_files(result, tmp)
     return Path(out_dir)

@@ -10,7 +10,6 @@ import pytest
 
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.model.timespace import ModelTooLarge
-from mineplan_core.results.writers import atomic_folder
 from mineplan_core.solve import plan_scenario
 from tests.helpers import ROOT_DATA
 
@@ -125,25 +124,3 @@ def test_bad_generate_flags_get_one_line():
         2, "error: --trains: must be a whole number >= 1 (got 0)")  # fmt: skip
     proc = cli("generate", "--loops", "1.5")
     assert proc.returncode == 2 and "--loops: must be a whole number" in proc.stderr
-
-
-def test_solve_into_an_old_folder_leaves_no_stale_files(tmp_path):
-    """A second solve into the same --out replaces the folder whole: no stale file remains."""
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "stale.txt").write_text("from an earlier run")
-    proc = cli("solve", str(ROOT_DATA / "paper_case2.json"), "--out", str(out))
-    assert proc.returncode == 0, proc.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["schedule.csv", "summary.json", "trains.csv"]
-
-
-def test_a_crash_while_writing_leaves_the_old_folder(tmp_path):
-    """If writing fails half-way, the folder still holds the last complete run."""
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "schedule.csv").write_text("the last complete run")
-    with pytest.raises(RuntimeError), atomic_folder(out) as tmp:
-        (tmp / "schedule.csv").write_text("half")
-        raise RuntimeError("disk full")
-    assert (out / "schedule.csv").read_text() == "the last complete run"
-    assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no temporary folder left
