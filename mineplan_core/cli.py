@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
+from . import interrupt
 from .cliargs import COUNT, MINUTES, NON_NEGATIVE, SECONDS, WHOLE, OneLineParser, number
 from .experiments import cli as experiments_cli
 from .model.scenario import ScenarioError, load_scenario
@@ -20,7 +21,8 @@ from .online import cli as online_cli
 from .store import cli as store_cli
 
 #: exit codes (README): 0 a valid plan written, 1 validate found violations,
-#: 2 bad input, 3 no plan that passes validation could be made
+#: 2 bad input, 3 no plan that passes validation could be made; 130 / 143 ended by
+#: SIGINT / SIGTERM (`interrupt.py`)
 EXIT_OK, EXIT_VIOLATIONS, EXIT_BAD_INPUT, EXIT_NO_VALID_PLAN = 0, 1, 2, 3
 
 
@@ -196,6 +198,14 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f"error: invalid scenario: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except interrupt.Interrupted as exc:
+        out = getattr(args, "out", None)
+        kept = f"; {out} left as it was" if out else ""
+        print(f"error: interrupted ({exc}): nothing written{kept}", file=sys.stderr)
+        return interrupt.exit_code()
+    except KeyboardInterrupt:  # Ctrl-C in a command without its own handling
+        print("error: interrupted (SIGINT)", file=sys.stderr)
+        return interrupt.EXIT_SIGINT
     except (OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -211,14 +221,20 @@ def _solve(args) -> int:
 
     band = KEEP if args.band is None else args.band
     progress = None if args.quiet else ProgressLines(sys.stderr)
+    interrupt.clear()
+    interrupt.install()  # Ctrl-C: the best validated plan so far (see _interrupted)
     with progress.heartbeat() if progress else contextlib.nullcontext():
-        result = plan_scenario(
-            scenario,
-            time_limit_s=args.time_limit,
-            method=args.method,
-            band_min=band,
-            on_progress=progress,
+        result = interrupt.run_interruptible(
+            lambda: plan_scenario(
+                scenario,
+                time_limit_s=args.time_limit,
+                method=args.method,
+                band_min=band,
+                on_progress=progress,
+            )
         )
+    if result.summary.get("interrupted"):
+        return _interrupted(result, args.out)
     out = write_outputs(result, args.out)
     print(result.summary_text())
     print(f"wrote {out / 'schedule.csv'}, {out / 'trains.csv'}, {out / 'summary.json'}")
@@ -234,6 +250,31 @@ def _solve(args) -> int:
         print("error: no plan that passes validation could be made", file=sys.stderr)
         return EXIT_NO_VALID_PLAN
     return EXIT_OK
+
+
+def _interrupted(result, out_dir: str) -> int:
+    """A solve ended by Ctrl-C: its plan is written only if it is worth more than the
+    output the user already has, i.e. it passed validation and runs a train (the
+    all-cancelled plan of last resort is not); otherwise --out is left as it was."""
+    from .results.writers import write_outputs
+
+    trains = result.trains
+    runs = len(trains) == 0 or bool((trains["status"] != "cancelled").any())
+    if result.validation.ok and runs:
+        out = write_outputs(result, out_dir)
+        print(result.summary_text())
+        print(f"wrote {out / 'schedule.csv'}, {out / 'trains.csv'}, {out / 'summary.json'}")
+        print(
+            "interrupted: wrote the best validated plan found so far "
+            '("interrupted": true in summary.json)',
+            file=sys.stderr,
+        )
+    else:
+        print(
+            f"interrupted before a plan worth writing was found: {out_dir} left as it was",
+            file=sys.stderr,
+        )
+    return interrupt.exit_code()
 
 
 def _validate(args) -> int:

@@ -9,8 +9,10 @@ out (recorded with their reason in results.csv), 2 bad arguments or base scenari
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 
+from .. import interrupt
 from ..cliargs import COUNT, SECONDS
 from .params import VaryError, parse_varies
 from .runner import VariantOutcome
@@ -57,6 +59,9 @@ def sweep_command(args: argparse.Namespace) -> int:
     from .sweep import run_sweep, write_sweep
 
     check_output_folder(args.out, "sweep")  # before any work: never over a user's folder
+    interrupt.clear()
+    # Ctrl-C / SIGTERM: the workers are ended and nothing is written (exit 130 / 143)
+    interrupt.install((signal.SIGINT, signal.SIGTERM))
     base = load_scenario(args.scenario)
     try:
         params = parse_varies(args.vary, base)

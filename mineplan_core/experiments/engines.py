@@ -12,10 +12,13 @@ import concurrent.futures as cf
 import contextlib
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 import types
 from collections.abc import Callable, Iterable
+
+from .. import interrupt
 
 DASK_ENV = "MINEPLAN_DASK_SCHEDULER"
 
@@ -41,10 +44,15 @@ def _plain_main():
 
 
 def _quiet_worker() -> None:
-    """Local workers: solver banners on stdout would corrupt the CLI's stdout."""
+    """Local workers: solver banners on stdout would corrupt the CLI's stdout; Ctrl-C
+    at a terminal reaches the whole process group, but the sweep decides (it kills its
+    workers), and a worker never outlives the forkserver that forked it (which ends
+    with the sweep), so none keeps running, or holds the caller's pipes, after it."""
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.close(devnull)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    interrupt.die_with_parent(os.getppid())
 
 
 class LocalEngine:
@@ -59,7 +67,9 @@ class LocalEngine:
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
         ctx = multiprocessing.get_context(method)
         if method == "forkserver":  # import the solver stack once, fork it per worker
-            ctx.set_forkserver_preload(["mineplan_core.experiments.runner", "mineplan_core.solve"])
+            # orphans first: the forkserver ends with this process (see orphans.py)
+            preload = ["mineplan_core.experiments.orphans", "mineplan_core.experiments.runner"]
+            ctx.set_forkserver_preload([*preload, "mineplan_core.solve"])
         return cf.ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_quiet_worker)
 
     def describe(self) -> str:
@@ -108,6 +118,16 @@ class LocalEngine:
         else:
             self._pool.shutdown(wait=True, cancel_futures=True)
 
+    def kill(self) -> None:
+        """End every worker now (the sweep was interrupted) and wait until they are gone."""
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._kill()
+        for proc in processes:
+            proc.join(5)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+
 
 class DaskEngine:
     """A `distributed.Client` connected to the scheduler at `address`."""
@@ -146,6 +166,11 @@ class DaskEngine:
                 self.client.restart_workers(busy, timeout=60, raise_for_error=False)
 
     def close(self) -> None:
+        self.client.close()
+
+    def kill(self) -> None:
+        """The sweep was interrupted: the client goes, and with it the scheduler's
+        reason to run the variants (the processes are the cluster's own)."""
         self.client.close()
 
 

@@ -21,6 +21,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 
+from .. import interrupt
 from ..model.scenario import Scenario, ScenarioError, parse_scenario, save_scenario
 from .engines import make_engine
 from .params import Parameter, scenario_dict
@@ -106,8 +107,10 @@ def run_sweep(
         for o in _drive(engine, runner, tasks, hard):
             outcomes.append(o)
             report(o, len(outcomes), total)
-    finally:
-        engine.close()
+    except BaseException:  # interrupted (or broken): no worker may outlive the sweep
+        engine.kill()
+        raise
+    engine.close()
     outcomes.sort(key=lambda o: o.index)
     settings["engine"] = described
     return SweepResult(base, params, outcomes, described, time.perf_counter() - t0, settings)
@@ -117,6 +120,7 @@ def _drive(engine, runner, tasks: list[VariantTask], hard: float):
     """Yield outcomes as variants finish, keeping the engine's slots busy."""
     queue, running = deque(tasks), {}
     while queue or running:
+        interrupt.check()  # Ctrl-C / SIGTERM: stop here (the caller kills the workers)
         while queue and len(running) < engine.slots():
             task = queue.popleft()
             running[engine.submit(runner, task)] = (task, time.monotonic())

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 from pathlib import Path
 
+from .. import interrupt
 from ..cliargs import MINUTES, NON_NEGATIVE, SECONDS, WHOLE
 
 log = logging.getLogger(__name__)
@@ -83,9 +85,12 @@ def handle(args: argparse.Namespace) -> int:
     # the files are made in a fresh folder that replaces --out only when the replay is
     # complete: a crash leaves the previous run (or nothing), never a mix of two
     out = Path(args.out)
+    interrupt.clear()
+    interrupt.install((signal.SIGINT,))  # Ctrl-C: the cycle's solve stops, nothing written
     with atomic_folder(out, "replay") as tmp:
         session.on_cycle = lambda rec: write_cycle(session, rec, tmp)  # the loop logs each
         while not session.done:
+            interrupt.check()
             session.step()
         write_replay(session, tmp)
     summary = session.summary()

@@ -11,9 +11,11 @@ dashboard, a notebook, a script without a main guard) is run again.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -22,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupt
 from ..model.routes import Plan, Route
 from ..model.scenario import parse_scenario
 from .params import Method, SolveParams
@@ -50,6 +53,10 @@ def routes_from(rows: list[dict]) -> Plan:
                   r["end_arc"]) for r in rows]  # fmt: skip
 
 
+#: the parent's process id, for the child to end with it
+PARENT_ENV = "MINEPLAN_PARENT_PID"
+
+
 class Elsewhere:
     """The child process: started with the job, read back with `result`."""
 
@@ -65,8 +72,11 @@ class Elsewhere:
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "mineplan_core.solve.elsewhere", str(job), str(self.out)],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            env={**os.environ, "PYTHONPATH": path},
+            env={**os.environ, "PYTHONPATH": path, PARENT_ENV: str(os.getpid())},
         )  # fmt: skip
+        # a user's interrupt ends the child at once: its plan would come too late
+        self.cancel = contextlib.ExitStack()
+        self.cancel.enter_context(interrupt.cancelling(self.proc.kill))
 
     def result(self, timeout: float) -> Plan | None:
         """The child's plan, or None if it failed or did not finish in time."""
@@ -75,6 +85,8 @@ class Elsewhere:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
+        finally:
+            self.cancel.close()
         try:
             if self.proc.returncode != 0 or not self.out.exists():
                 return None
@@ -85,6 +97,11 @@ class Elsewhere:
 
 def main() -> int:
     from .pipeline import plan_scenario
+
+    # the parent decides: Ctrl-C at a terminal reaches this process too, and the parent
+    # kills it; and it never outlives the parent, however that one ends
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    interrupt.die_with_parent(int(os.environ.get(PARENT_ENV, os.getppid())))
 
     job_path, out_path = sys.argv[1:3]
     job = json.loads(Path(job_path).read_text())

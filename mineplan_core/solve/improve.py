@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import interrupt
 from ..model.formulation import Formulation
 from .backends import SolveResult, relative_gap
 from .backends.highs import HighsOptions, RaceRun, race_highs, solve_lp, solve_mip
@@ -91,6 +92,8 @@ class _Run:
     lp: SolveResult | None = None
 
     def left(self) -> float:
+        if interrupt.requested():  # the user's Ctrl-C: no time left for any stage
+            return 0.0
         return self.deadline - time.perf_counter()
 
     def until(self, share: float) -> float:

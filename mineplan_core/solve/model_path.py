@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from .. import interrupt
 from ..model.formulation import Formulation, build_formulation
 from ..model.scenario import Scenario
 from ..model.timespace import CANCEL, SKIP, TimeSpace, build_timespace
@@ -31,7 +32,9 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
     band = params.band_min
     say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
     ts, form = _build(scenario, band, adjust)
-    while band is not None and band < scenario.horizon_min and _greedy_cancels(form):
+    # every loop checks the deadline; a band is > 0 (the scenario refuses 0), so it grows
+    while (band is not None and band < scenario.horizon_min and _left(deadline) > 0
+           and _greedy_cancels(form)):  # fmt: skip
         # the band is too tight for this shift: a train cannot be planned inside it
         band *= 2
         say("build", f"a train does not fit its delay band: widening it to {band:g} min",
@@ -41,7 +44,7 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
         warm_start = warm_start(form)
     result, used, timings = _run(form, params, deadline, warm_start, say)
     wider = band is not None and band < scenario.horizon_min
-    if wider and time.perf_counter() < deadline - 1:
+    if wider and _left(deadline) > 1:
         plan = extract_plan(ts, result.x)
         if _needs_wider_band(ts, plan, result.x):
             # a cancelled train, or one held to its band's edge: widen the band once and
@@ -54,6 +57,10 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
                 ts, form, result = ts2, form2, res2
                 used = f"{used2}, band widened to {2 * band:g} min"
     return ts, form, result, used, timings
+
+
+def _left(deadline: float) -> float:
+    return 0.0 if interrupt.requested() else deadline - time.perf_counter()
 
 
 def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):

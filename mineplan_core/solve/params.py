@@ -165,6 +165,9 @@ class SolveSummary:
     stages: list[StageRecord] = field(default_factory=list)
     #: (seconds since the start, objective) each time the plan improved
     improvements: list[tuple[float, float]] = field(default_factory=list)
+    #: a user's interrupt (Ctrl-C) ended the solve early: the plan is the best found so
+    #: far, its status never "time_limit" (README, "Exit codes")
+    interrupted: bool = False
 
     def to_dict(self) -> dict:
         d = dataclasses.asdict(self)

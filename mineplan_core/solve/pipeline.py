@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import interrupt
 from ..model.expansion import expand
 from ..model.formulation import Formulation
 from ..model.routes import CandidateLookup, Route, plan_cost
@@ -164,6 +165,7 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         rejected_plan=rejected,
         stages=ctx.records,
         improvements=inc.improvements,
+        interrupted=interrupt.requested(),
         **ctx.timings,
     )
     summary.total_s = time.perf_counter() - t_start
@@ -207,6 +209,8 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         SolveStatus.FEASIBLE)  # fmt: skip
     if not report.ok:
         status = SolveStatus.INVALID
+    if interrupt.requested() and status == SolveStatus.TIME_LIMIT:
+        status = SolveStatus.FEASIBLE  # HiGHS stopped by the user, not by its limit
     # parallel to the search path's summary above: the same record, filled from a MIP result
     summary = SolveSummary(
         scenario=scenario.name,
@@ -228,6 +232,7 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         validate_s=validate_s,
         plan_end_min=scenario.plan_end_min,
         rejected_plan=rejected,
+        interrupted=interrupt.requested(),
         **timings,
     )
     summary.first_plan_s = timings.get("heuristic_s", 0.0)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import interrupt
 from ..model.expansion import Expansion
 from ..model.formulation import Formulation, build_formulation
 from ..model.routes import CandidateLookup, Plan, plan_cost, routes_from_vector
@@ -60,6 +61,8 @@ class Context:
         return relative_gap(objective, self.beside_bound) <= self.params.mip_rel_gap + 1e-9
 
     def left(self, deadline: float) -> float:
+        if interrupt.requested():  # the user's Ctrl-C: no time left for any stage
+            return 0.0
         return deadline - time.perf_counter()
 
     def done(self, deadline: float) -> bool:

@@ -17,6 +17,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from .. import interrupt
 from ..model.formulation import Formulation
 from .backends.highs import HighsOptions, solve_mip
 
@@ -77,7 +78,7 @@ def _improve(
     for _ in range(max_passes):
         gained = False
         for piece in pieces:
-            left = deadline - time.perf_counter()
+            left = 0.0 if interrupt.requested() else deadline - time.perf_counter()
             if left < 0.2 or (should_stop is not None and should_stop()):
                 return best, improved
             free = free_of(piece)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, replace
 import highspy
 import numpy as np
 
+from ... import interrupt
 from ...model.formulation import Formulation
 from . import Progress, SolveResult, relative_gap
 
@@ -85,7 +86,7 @@ def solve_lp(form: Formulation, opts: HighsOptions = HighsOptions()) -> SolveRes
     h.passModel(_model(form, integer=False))
     handoff = time.perf_counter() - t0
     t1 = time.perf_counter()
-    h.run()
+    _run(h)
     solve_s = time.perf_counter() - t1
     status, x = _outcome(h)
     solution = h.getSolution()
@@ -175,10 +176,9 @@ def _run_mip(
         h.cbMipImprovingSolution.subscribe(_improved)
     handoff = time.perf_counter() - t0
     if on_start is not None:  # a racer may cancel this run from another thread
-        h.HandleUserInterrupt = True
         on_start(h)
     t1 = time.perf_counter()
-    h.run()
+    _run(h)
     solve_s = time.perf_counter() - t1
     status, x = _outcome(h)
     # the objective of the point actually returned, not the solver's own report
@@ -196,6 +196,13 @@ def _run_mip(
     return SolveResult(status, x, objective, bound, gap, solve_s, handoff, "highs")
 
 
+def _run(h: highspy.Highs) -> None:
+    """`h.run()`, stopped early by a user's interrupt (Ctrl-C) as by a racer's cancel:
+    HiGHS then returns its best point so far, like at its time limit."""
+    with interrupt.cancelling(h.cancelSolve):
+        h.run()
+
+
 def _lost_warm_start(h: highspy.Highs, objective: float) -> bool:
     """True when HiGHS reports an objective the point it returned does not have.
 
@@ -210,6 +217,7 @@ def _lost_warm_start(h: highspy.Highs, objective: float) -> bool:
 def _highs(opts: HighsOptions) -> highspy.Highs:
     """A quiet `Highs` with the run's options set."""
     h = highspy.Highs()
+    h.HandleUserInterrupt = True  # cancelSolve() works: racers and a user's interrupt
     h.setOptionValue("output_flag", False)
     h.setOptionValue("time_limit", float(max(opts.time_limit_s, 0.01)))
     h.setOptionValue("mip_rel_gap", float(opts.mip_rel_gap))
