@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TextIO
 
 from . import interrupt
-from .cliargs import COUNT, MINUTES, NON_NEGATIVE, SECONDS, WHOLE, OneLineParser, number
+from .cliargs import COUNT, MINUTES, SECONDS, WHOLE, OneLineParser, number
 from .experiments import cli as experiments_cli
 from .model.scenario import ScenarioError, load_scenario
 from .online import cli as online_cli
@@ -40,7 +40,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, help="output folder")
     s.add_argument("--time-limit", type=SECONDS, default=None, help="seconds (default: scenario)")
     s.add_argument("--method", choices=["auto", "mip", "lp_guided", "heuristic"], default=None)
-    s.add_argument("--band", type=NON_NEGATIVE, default=None, help="delay band in minutes")
+    s.add_argument("--band", type=number(above=0), default=None, help="delay band in minutes (> 0)")
     s.add_argument(
         "--quiet", action="store_true", help="no progress on stderr (stdout is unchanged)"
     )

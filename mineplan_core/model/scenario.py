@@ -146,10 +146,11 @@ class SolverSettings(_Frozen):
     )
     delay_band_min: float | None = Field(
         default=60,
-        ge=0,
+        gt=0,
         description="Methods mip and lp_guided: no leg is held more than this many minutes "
-        "past its earliest possible time at any place (widened automatically when a train "
-        "would not fit); null keeps exact reachability pruning only.",
+        "past its earliest possible time at any place (doubled automatically while a train "
+        "would not fit, so it must be > 0); null means no band (exact reachability pruning "
+        "only).",
     )
     trust_region_min: float = Field(
         default=15,

@@ -30,6 +30,8 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
                    adjust, say):  # fmt: skip
     """(timespace, formulation, result, method name, timings) on the model of record."""
     band = params.band_min
+    if band is not None and band <= 0:  # doubling 0 never widens it (README, "delay band")
+        raise ValueError(f"delay band: must be > 0 minutes, or None for no band (got {band:g})")
     say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
     ts, form = _build(scenario, band, adjust)
     # every loop checks the deadline; a band is > 0 (the scenario refuses 0), so it grows

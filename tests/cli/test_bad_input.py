@@ -103,10 +103,11 @@ def test_huge_finite_run_time_does_not_overflow():
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--band", "-5"], "error: --band: must be a number >= 0 (got -5)"),
+        (["--band", "-5"], "error: --band: must be a number > 0 (got -5)"),
         (["--time-limit", "0"], "error: --time-limit: must be a number > 0 (got 0)"),
         (["--time-limit", "nan"], "error: --time-limit: must be a number > 0 (got nan)"),
-        (["--band", "abc"], "error: --band: must be a number >= 0 (got 'abc')"),
+        (["--band", "abc"], "error: --band: must be a number > 0 (got 'abc')"),
+        (["--band", "0"], "error: --band: must be a number > 0 (got 0)"),  # 0 doubled is 0
     ],
 )
 def test_bad_solve_flags_get_one_line(tmp_path, flags, message):
@@ -124,3 +125,26 @@ def test_bad_generate_flags_get_one_line():
         2, "error: --trains: must be a whole number >= 1 (got 0)")  # fmt: skip
     proc = cli("generate", "--loops", "1.5")
     assert proc.returncode == 2 and "--loops: must be a whole number" in proc.stderr
+
+
+def test_a_delay_band_of_0_is_refused_not_widened_forever(tmp_path):
+    """Band 0 used to loop for ever ("widening it to 0 min"): the scenario refuses it,
+    naming the field; null is the way to say "no band"."""
+    data = case()
+    data.setdefault("solver", {})["delay_band_min"] = 0
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(data))
+    proc = cli("solve", str(path), "--out", str(tmp_path / "o"), "--method", "mip")
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "error: invalid scenario: solver.delay_band_min: Input should be greater than 0"
+    ]
+    data["solver"]["delay_band_min"] = None
+    path.write_text(json.dumps(data))
+    proc = cli("solve", str(path), "--out", str(tmp_path / "o"), "--method", "mip")
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_the_library_refuses_a_band_of_0_too():
+    with pytest.raises(ValueError, match="delay band: must be > 0"):
+        plan_scenario(parse_scenario(case()), method="mip", band_min=0, time_limit_s=5)
