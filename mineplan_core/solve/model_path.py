@@ -73,7 +73,11 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
     if params.solver != "highs":
         from .backends.pyomo import solve_pyomo
 
-        say("mip", f"solving with {params.solver} through Pyomo", np.nan, np.nan, np.nan)
+        used = f"mip ({params.solver})"
+        if params.method == Method.AUTO:  # the search and its stages run on highspy only
+            used += ": method auto runs the search on solver highs only, so the whole MIP"
+        say("mip", f"solving with {params.solver} through Pyomo ({used})", np.nan, np.nan,
+            np.nan)  # fmt: skip
         res = solve_pyomo(
             form,
             solver=params.solver,
@@ -82,7 +86,7 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say):
             warm_start=warm,
         )
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
-        return _or_cancel_all(form, res), f"mip ({params.solver})", timings
+        return _or_cancel_all(form, res), used, timings
     if method == "mip":
         from .backends.highs import HighsOptions, solve_mip
 

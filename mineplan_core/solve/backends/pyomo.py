@@ -79,7 +79,10 @@ def solve_pyomo(
     mip_rel_gap: float = 0.0,
     warm_start: np.ndarray | None = None,
 ) -> SolveResult:
-    """Build the Pyomo model and solve it with `solver`; warm start where supported."""
+    """Build the Pyomo model and solve it with `solver`; warm start where supported.
+
+    `time_limit_s` counts from the call: building the Pyomo model (slow, row by row)
+    is part of it, so the solver gets what is left."""
     name, opt = _factory(solver)
     if opt is None:
         raise ValueError(f"solver {solver!r} is not installed (available: {available_solvers()})")
@@ -89,10 +92,15 @@ def solve_pyomo(
         for i, v in enumerate(warm_start):
             m.x[i].value = float(round(v))
     handoff = time.perf_counter() - t0
-    _set_limits(opt, name, time_limit_s, mip_rel_gap)
+    left = max(0.1, time_limit_s - handoff)
+    _set_limits(opt, name, left, mip_rel_gap)
     t1 = time.perf_counter()
-    kwargs = {"load_solutions": False}
-    if warm_start is not None and name != "appsi_highs":
+    kwargs: dict = {"load_solutions": False}
+    if name == "appsi_highs":
+        # Pyomo's legacy solve() rebuilds the appsi config from its own keywords, so a
+        # time limit set on opt.config beforehand is reset to none: pass it here
+        kwargs["timelimit"] = left
+    if warm_start is not None:
         kwargs["warmstart"] = True
     try:
         res = opt.solve(m, **kwargs)
