@@ -24,6 +24,8 @@ from .store import cli as store_cli
 #: 2 bad input, 3 no plan that passes validation could be made; 130 / 143 ended by
 #: SIGINT / SIGTERM (`interrupt.py`)
 EXIT_OK, EXIT_VIOLATIONS, EXIT_BAD_INPUT, EXIT_NO_VALID_PLAN = 0, 1, 2, 3
+#: the store ($MINEPLAN_DB) cannot be opened, read or written (store/faults.py)
+EXIT_STORE = 4
 
 
 def _prog() -> str:
@@ -209,6 +211,18 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception as exc:
+        if not _store_fault(exc):
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_STORE
+
+
+def _store_fault(exc: Exception) -> bool:
+    """Is `exc` a StoreError? Looked up only if the store was imported (a command that
+    never opened it cannot have a fault of it), so no command pays for importing it."""
+    faults = sys.modules.get("mineplan_core.store.faults")
+    return faults is not None and isinstance(exc, faults.StoreError)
 
 
 def _solve(args) -> int:

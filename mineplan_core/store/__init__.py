@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from .audit import AUDIT_COLUMNS, audit_csv
 from .db import resolve_url
+from .faults import StoreError
 from .people import PeopleStore, PublicationInfo, RoleAssignment
 from .records import (
     ExperimentInfo,
@@ -65,6 +66,7 @@ __all__ = [
     "ScenarioRef",
     "StaleScenario",
     "Store",
+    "StoreError",
     "StoreSchemaError",
     "StoredScenario",
     "audit_csv",

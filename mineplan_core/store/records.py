@@ -10,6 +10,7 @@ import pandas as pd
 
 from ..model.scenario import Scenario
 from ..results.writers import json_text
+from .faults import StoreError
 
 
 class StaleScenario(Exception):
@@ -28,7 +29,7 @@ class StaleScenario(Exception):
         )
 
 
-class StoreSchemaError(RuntimeError):
+class StoreSchemaError(StoreError):
     """The database holds MinePlan tables of another schema version than this code's."""
 
 

@@ -23,6 +23,7 @@ from ..model.scenario import Scenario, parse_scenario
 from .access import User
 from .audit import Audited, row_data
 from .db import WRITE, make_engine, resolve_url
+from .faults import StoreError, check_sqlite_path, shown, store_faults
 from .models import (
     SCHEMA_VERSION,
     UPGRADES,
@@ -70,12 +71,18 @@ class StoreBase(Audited):
 
     def __init__(self, db: str | None = None):
         self.url = resolve_url(db)
-        self.engine = make_engine(self.url)
+        check_sqlite_path(self.url)
+        with store_faults(self.url):
+            self.engine = make_engine(self.url)
         try:
-            try:
-                self._create()
-            except DBAPIError:  # another process created the tables at the same moment
-                self._create()
+            with store_faults(self.url):
+                try:
+                    self._create()
+                except (StoreError, DBAPIError) as exc:
+                    cause = exc.__cause__ if isinstance(exc, StoreError) else exc
+                    if not isinstance(cause, DBAPIError):
+                        raise
+                    self._create()  # another process created the tables at the same moment
         except Exception:
             self.engine.dispose()
             raise
@@ -93,7 +100,7 @@ class StoreBase(Audited):
             ):
                 have = found.value if found is not None else "unversioned (pre-release)"
                 raise StoreSchemaError(
-                    f"the store at {self.url} has schema {have}, this MinePlan needs "
+                    f"store {shown(self.url)}: it has schema {have}, this MinePlan needs "
                     f"{SCHEMA_VERSION}: migrate it, or point MINEPLAN_DB at a new file"
                 )
         Base.metadata.create_all(self.engine)
@@ -111,8 +118,9 @@ class StoreBase(Audited):
     def _tx(self, write: bool = False) -> Iterator[Session]:
         """One transaction: committed on success, rolled back on any error."""
         bind = self.engine.execution_options(**{WRITE: True}) if write else self.engine
-        with Session(bind, expire_on_commit=False) as session, session.begin():
-            yield session
+        with store_faults(self.url), Session(bind, expire_on_commit=False) as session:
+            with session.begin():
+                yield session
 
     # ---- scenarios -------------------------------------------------------------
 
