@@ -118,9 +118,12 @@ class StoreBase(Audited):
     def _tx(self, write: bool = False) -> Iterator[Session]:
         """One transaction: committed on success, rolled back on any error."""
         bind = self.engine.execution_options(**{WRITE: True}) if write else self.engine
-        with store_faults(self.url), Session(bind, expire_on_commit=False) as session:
-            with session.begin():
-                yield session
+        with (
+            store_faults(self.url),
+            Session(bind, expire_on_commit=False) as session,
+            session.begin(),
+        ):
+            yield session
 
     # ---- scenarios -------------------------------------------------------------
 
