@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TextIO
 
 from . import interrupt
-from .cliargs import COUNT, MINUTES, SECONDS, WHOLE, OneLineParser, number
+from .cliargs import COUNT, MINUTES, SECONDS, SEED, OneLineParser, number
 from .experiments import cli as experiments_cli
 from .model.scenario import ScenarioError, load_scenario
 from .online import cli as online_cli
@@ -67,7 +67,7 @@ def _parser() -> argparse.ArgumentParser:
         help="departures this many times faster than the single track clears them "
         "(uneven sections, fast and slow load-outs); --interval overrides the spacing",
     )
-    g.add_argument("--seed", type=WHOLE, default=0)
+    g.add_argument("--seed", type=SEED, default=0)
     _register_optional(sub)
     return p
 

@@ -55,3 +55,5 @@ MINUTES = number(above=0)
 NON_NEGATIVE = number(at_least=0)
 COUNT = number(at_least=1, integer=True)
 WHOLE = number(integer=True)
+#: a random seed: numpy's generators take whole numbers >= 0 only
+SEED = number(at_least=0, integer=True)

@@ -23,6 +23,7 @@ from pydantic import (
     Field,
     TypeAdapter,
     ValidationError,
+    ValidationInfo,
     model_validator,
 )
 
@@ -31,18 +32,48 @@ LinkKind = Literal["main", "siding", "crossover"]
 NonNegative = Annotated[float, Field(ge=0)]
 
 
-def _clean_id(value: str) -> str:
+#: what a spreadsheet reads as the start of a formula (OWASP, CSV injection)
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _clean_id(value: str, info: ValidationInfo | None) -> str:
     """One rule for every id and every reference to one, in every file MinePlan reads.
 
     Ids are compared exactly (the schedule CSV, the store, the movement authorities
     all carry them), so an id with edge spaces or a line break would name a
     different thing in a file that trims it: such ids are refused, not trimmed.
+    An id is normalised to Unicode NFC, so one name typed in two forms (`Züg` with
+    a precomposed or a combining umlaut) is one id; invisible format characters
+    (zero-width spaces and joiners, bidirectional overrides: category Cf) would make
+    two ids look alike, and an id that starts like a formula would run as one in a
+    spreadsheet: both are refused. MinePlan's own scenarios (`internal` in the
+    validation context: the online cycle's portals are `@T1`) may start with "@",
+    which is also why no user's id can clash with them.
     """
     if value != value.strip():
         raise ValueError("must not start or end with spaces")
     if any(unicodedata.category(ch) == "Cc" for ch in value):
         raise ValueError("must not contain control characters such as a line break")
-    return value
+    invisible = [ch for ch in value if unicodedata.category(ch) == "Cf"]
+    if invisible:
+        raise ValueError(
+            f"must not contain invisible format characters (U+{ord(invisible[0]):04X} "
+            f"{unicodedata.name(invisible[0], 'format character')})"
+        )
+    internal = info is not None and bool((info.context or {}).get("internal"))
+    if value.startswith(FORMULA_START) and not (internal and value.startswith("@")):
+        raise ValueError(
+            f"must not start with {value[0]!r}: a spreadsheet would read it as a formula"
+        )
+    return unicodedata.normalize("NFC", value)
+
+
+def clean_id(value: str, field: str) -> str:
+    """`value` as an id (see `_clean_id`), or ValueError naming `field`."""
+    try:
+        return _clean_id(value, None)
+    except ValueError as exc:
+        raise ValueError(f"{field}: {exc}") from None
 
 
 #: an id of a node, link or train, or a reference to one
@@ -171,7 +202,9 @@ class SolverSettings(_Frozen):
         description="Use the second core: LP beside the heuristics, a raced MIP portfolio. "
         "Sweeps running one variant per core turn it off.",
     )
-    seed: int = 0
+    seed: int = Field(
+        default=0, ge=0, description="Random seed of the search and HiGHS (a whole number >= 0)."
+    )
 
 
 class Scenario(_Frozen):
@@ -341,8 +374,11 @@ def problems_of(error: ValidationError) -> list[str]:
     return out
 
 
-def parse_scenario(data: dict | str) -> Scenario:
-    """Validate a scenario from a dict or a JSON string; raise `ScenarioError`."""
+def parse_scenario(data: dict | str, *, internal: bool = False) -> Scenario:
+    """Validate a scenario from a dict or a JSON string; raise `ScenarioError`.
+
+    `internal`: a scenario MinePlan made itself (an online cycle's), whose portal ids
+    start with "@" (see `_clean_id`)."""
     if isinstance(data, str):
         try:
             data = json.loads(data)
@@ -353,7 +389,7 @@ def parse_scenario(data: dict | str) -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(["file: a scenario must be a JSON object"])
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate(data, context={"internal": internal})
     except ValidationError as exc:
         problems = problems_of(exc)
         # field errors stop pydantic before the cross-checks: run those on what parsed

@@ -8,7 +8,7 @@ import signal
 from pathlib import Path
 
 from .. import interrupt
-from ..cliargs import MINUTES, NON_NEGATIVE, SECONDS, WHOLE
+from ..cliargs import MINUTES, NON_NEGATIVE, SECONDS, SEED
 
 log = logging.getLogger(__name__)
 
@@ -28,7 +28,7 @@ def register(subparsers) -> None:
     p.add_argument("--cycle", type=MINUTES, default=5.0, help="minutes between cycles")
     p.add_argument("--lookahead", type=MINUTES, default=120.0, help="minutes planned ahead")
     p.add_argument("--disturbances", default=None, help="JSON list of events")
-    p.add_argument("--seed", type=WHOLE, default=0, help="seed of random disturbances")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of random disturbances")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--freeze", type=NON_NEGATIVE, default=None,
                    help="minutes committed (one cycle)")  # fmt: skip

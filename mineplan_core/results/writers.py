@@ -23,7 +23,7 @@ from openpyxl import Workbook
 from openpyxl.styles import Font, PatternFill
 from openpyxl.utils import get_column_letter
 
-from ..model.scenario import Scenario
+from ..model.scenario import FORMULA_START, Scenario
 from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from .kpis import plan_kpis, timetable
 from .outfolder import MARKER_NAME, OutputFolderError, atomic_folder, check_output_folder
@@ -35,10 +35,49 @@ HEADER_FILL = PatternFill("solid", fgColor="DDE3EA")
 ALL_TRAINS = "All trains"
 
 
+#: decimals every written number keeps: the step's precision for any step given with at
+#: most this many decimals (times are whole steps), and no binary noise (8.399999999999999)
+DECIMALS = 9
+
+
+def neutral(value):
+    """A text that a spreadsheet would run as a formula, made plain text with a leading
+    apostrophe (OWASP's rule); every other value unchanged. Numbers are not text: a
+    negative number stays a number. The one place every workbook and human-facing CSV
+    cell passes through (ids cannot start so: the scenario refuses them)."""
+    if isinstance(value, str) and value.startswith(FORMULA_START):
+        return "'" + value
+    return value
+
+
+def _number(value):
+    """A float rounded to `DECIMALS`; anything else unchanged."""
+    if isinstance(value, float) and math.isfinite(value):
+        return round(value, DECIMALS)
+    return value
+
+
+def safe_table(table: pd.DataFrame) -> pd.DataFrame:
+    """`table` as it may be written: text cells neutralised, floats rounded."""
+    out = table.copy()
+    for column in out.columns:
+        col = out[column]
+        if pd.api.types.is_float_dtype(col):
+            out[column] = col.round(DECIMALS)
+        elif col.dtype == object or pd.api.types.is_string_dtype(col):
+            out[column] = col.map(lambda v: _number(neutral(v)))
+    return out
+
+
+def csv_bytes(table: pd.DataFrame) -> bytes:
+    """A table as UTF-8 CSV without the index, every cell safe (`safe_table`)."""
+    return safe_table(table).to_csv(index=False).encode("utf-8")
+
+
 def _clean(value):
-    """JSON has no inf/nan: write them as null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
+    """JSON has no inf/nan: write them as null; floats rounded to `DECIMALS`."""
+    if isinstance(value, float):
+        return round(value, DECIMALS) if math.isfinite(value) else None
     if isinstance(value, dict):
         return {k: _clean(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -57,13 +96,14 @@ def write_json(value, path: Path) -> None:
 
 
 def write_csv(table: pd.DataFrame, path: Path, columns: list[str] | None = None) -> None:
-    """The table (only `columns`, in that order, if given) as CSV without the index."""
-    (table if columns is None else table[columns]).to_csv(path, index=False)
+    """The table (only `columns`, in that order, if given) as CSV without the index,
+    every cell safe (`safe_table`)."""
+    path.write_bytes(csv_bytes(table if columns is None else table[columns]))
 
 
 def schedule_csv_bytes(schedule: pd.DataFrame) -> bytes:
     """The schedule table as UTF-8 CSV, without the index (a download)."""
-    return schedule.to_csv(index=False).encode("utf-8")
+    return csv_bytes(schedule)
 
 
 def _sheet_title(name: str, taken: set[str]) -> str:
@@ -83,7 +123,14 @@ def _write_table(ws, header: list[str], rows: list[list], start_row: int = 1) ->
         cell.font, cell.fill = Font(bold=True), HEADER_FILL
     for i, row in enumerate(rows, start=start_row + 1):
         for j, v in enumerate(row, start=1):
-            ws.cell(row=i, column=j, value=None if pd.isna(v) else v)
+            _put(ws, i, j, v)
+
+
+def _put(ws, row: int, column: int, value):
+    """One cell of a workbook, safe: openpyxl stores a text starting with "=" as a formula."""
+    if not isinstance(value, str | list | dict) and pd.isna(value):
+        value = None
+    return ws.cell(row=row, column=column, value=_number(neutral(value)))
 
 
 def _autosize(ws) -> None:
@@ -111,8 +158,7 @@ def timetable_excel_bytes(
     ws = wb.active
     ws.title = "Summary"
     taken = {"summary", ALL_TRAINS.lower()}
-    ws["A1"] = scenario.name
-    ws["A1"].font = Font(bold=True, size=14)
+    _put(ws, 1, 1, scenario.name).font = Font(bold=True, size=14)
     kpis = plan_kpis(scenario, schedule, trains)
     pairs: list[list] = []
     for source in (summary, kpis):
@@ -138,8 +184,7 @@ def timetable_excel_bytes(
     cols = ["leg", "seq", "activity", "resource", "from_node", "to_node", "start", "end"]
     cols += ["duration_min", "start_min", "end_min"]
     everyone = wb.create_sheet(ALL_TRAINS)
-    everyone["A1"] = f"{scenario.name} — every train, by time"
-    everyone["A1"].font = Font(bold=True, size=13)
+    _put(everyone, 1, 1, f"{scenario.name} — every train, by time").font = Font(bold=True, size=13)
     by_time = table.sort_values(["start_min", "train", "leg", "seq"], kind="stable")
     _write_table(everyone, ["train", *cols], by_time[["train", *cols]].values.tolist(), 3)
     everyone.freeze_panes = "B4"
@@ -149,8 +194,9 @@ def timetable_excel_bytes(
     status = dict(zip(trains["train"], trains["status"], strict=True))
     for tid in ids:
         sheet = wb.create_sheet(_sheet_title(str(tid), taken))
-        sheet["A1"] = f"Train {tid} — {status.get(tid, 'not in plan')}"
-        sheet["A1"].font = Font(bold=True, size=13)
+        _put(sheet, 1, 1, f"Train {tid} — {status.get(tid, 'not in plan')}").font = Font(
+            bold=True, size=13
+        )
         mine = table[table["train"] == tid]
         _write_table(sheet, cols, mine[cols].values.tolist(), start_row=3)
         sheet.freeze_panes = "A4"

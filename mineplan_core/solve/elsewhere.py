@@ -105,7 +105,7 @@ def main() -> int:
 
     job_path, out_path = sys.argv[1:3]
     job = json.loads(Path(job_path).read_text())
-    scenario = parse_scenario(job["scenario"])
+    scenario = parse_scenario(job["scenario"], internal=True)  # ours: a cycle's, say
     params = params_from(job["params"])
     left = max(0.1, job["until"] - time.time())
     result = plan_scenario(scenario, params=params.replace(time_limit_s=left))

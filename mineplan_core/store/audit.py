@@ -23,6 +23,7 @@ import pandas as pd
 from sqlalchemy import func, or_, select
 from sqlalchemy.orm import Session
 
+from ..results.writers import csv_bytes
 from .access import User, default_user, require
 from .models import AuditRow, TombstoneRow
 from .records import NotFound, to_json_safe
@@ -164,4 +165,4 @@ def audit_csv(table: pd.DataFrame) -> bytes:
     if not out.empty:
         out["at"] = out["at"].map(lambda t: t.isoformat())
         out["detail"] = out["detail"].map(lambda d: json.dumps(d, sort_keys=True))
-    return out.to_csv(index=False).encode("utf-8")
+    return csv_bytes(out)  # names and notes neutralised: no cell runs as a formula

@@ -14,6 +14,7 @@ from datetime import datetime
 import pandas as pd
 from sqlalchemy import delete, select
 
+from ..model.scenario import clean_id
 from .access import AccessDenied, Role, User
 from .audit import plain
 from .models import PublicationRow, RoleRow, now
@@ -74,6 +75,7 @@ class PeopleStore(StoreBase):
         uid = user_id.strip().lower()
         if not uid:
             raise ValueError("a user id (e-mail) cannot be empty")
+        uid = clean_id(uid, "user id")  # never a formula in the audit CSV, one NFC form
         if uid == actor.id.lower() and actor.source == "oidc":
             raise AccessDenied(
                 f"{actor.label} may not change their own role: ask another admin, or use "

@@ -148,7 +148,7 @@ def test_a_good_maintenance_file_is_read_with_its_defaults():
         (["--gap", "-0.1"], "error: --gap: must be a number >= 0 (got -0.1)"),
         (["--freeze", "-1"], "error: --freeze: must be a number >= 0 (got -1)"),
         (["--cycle", "inf"], "error: --cycle: must be a number > 0 (got inf)"),
-        (["--seed", "1.5"], "error: --seed: must be a whole number (got 1.5)"),
+        (["--seed", "1.5"], "error: --seed: must be a whole number >= 0 (got 1.5)"),
         (["--stability-shift", "-1"], "error: --stability-shift: must be a number >= 0 (got -1)"),
     ],
 )

@@ -92,3 +92,62 @@ def test_json_has_no_inf_or_nan_and_csv_keeps_the_columns_asked_for(tmp_path):
     write_csv(schedule, tmp_path / "s.csv", ["activity", "train"])
     back = pd.read_csv(tmp_path / "s.csv")
     assert list(back.columns) == ["activity", "train"] and len(back) == len(schedule)
+
+
+HOSTILE = '=HYPERLINK("http://attacker.example/x","click")'
+
+
+def test_excel_timetable_has_no_formula_cell_whatever_the_names():
+    """Issue 20: a scenario named like a formula (names are free text) and a note in the
+    summary that starts with "+" become plain text cells, never formulas."""
+    s, schedule, trains = plan()
+    s = s.model_copy(update={"name": HOSTILE})
+    summary = {"method": "+cmd|' /C calc'!A0", "objective": -12.5, "note": "@SUM(A1)"}
+    book = load_workbook(io.BytesIO(timetable_excel_bytes(s, schedule, trains, summary)))
+    texts = []
+    for ws in book.worksheets:
+        for row in ws.iter_rows():
+            for cell in row:
+                assert cell.data_type != "f", (ws.title, cell.coordinate, cell.value)
+                if isinstance(cell.value, str):
+                    texts.append(cell.value)
+    assert "'" + HOSTILE in texts and "'+cmd|' /C calc'!A0" in texts and "'@SUM(A1)" in texts
+    assert not [t for t in texts if t.startswith(("=", "+", "-", "@"))]
+    values = {ws.cell(r, 1).value: ws.cell(r, 2).value for ws in book.worksheets[:1]
+              for r in range(1, ws.max_row + 1)}  # fmt: skip
+    assert values["objective"] == -12.5  # a negative number stays a number
+
+
+def test_csv_cells_are_neutralised_but_numbers_stay_numbers(tmp_path):
+    table = pd.DataFrame({"variant": [1, 2], "reason": ["-5 trains late", "fine"],
+                          "objective": [-3.5, 2.0], "note": ["=1+1", "@x"]})  # fmt: skip
+    write_csv(table, tmp_path / "t.csv")
+    back = pd.read_csv(tmp_path / "t.csv")
+    assert back["reason"].tolist() == ["'-5 trains late", "fine"]
+    assert back["note"].tolist() == ["'=1+1", "'@x"]
+    assert back["objective"].tolist() == [-3.5, 2.0]  # numbers, not text
+    assert schedule_csv_bytes(table) == (tmp_path / "t.csv").read_bytes()
+
+
+def test_the_audit_csv_neutralises_names_and_notes(tmp_path):
+    from mineplan_core.store import Store, audit_csv
+    from tests.helpers import paper_case
+
+    store = Store(str(tmp_path / "audit.db"))
+    scenario = paper_case(2).model_copy(update={"name": HOSTILE})
+    store.save_scenario(scenario, note="-10 minutes at G")
+    text = audit_csv(store.audit_log()).decode("utf-8")
+    cells = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
+    every = [c for column in cells.columns for c in cells[column]]
+    assert every and not [c for c in every if c.startswith(("=", "+", "-", "@"))]
+    assert any(HOSTILE in c for c in every)
+    store.close()
+
+
+def test_times_are_written_without_binary_noise(tmp_path):
+    """A 0.7-min step: 12 steps are 8.399999999999999 in floating point; files say 8.4."""
+    schedule = pd.DataFrame({"train": ["T"], "start_min": [12 * 0.7], "end_min": [13 * 0.7]})
+    assert schedule["start_min"][0] != 8.4  # the noise is real
+    write_csv(schedule, tmp_path / "s.csv")
+    assert (tmp_path / "s.csv").read_text().splitlines()[1] == "T,8.4,9.1"
+    assert json.loads(json_text({"t": 12 * 0.7})) == {"t": 8.4}

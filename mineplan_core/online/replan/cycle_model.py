@@ -362,4 +362,4 @@ def build_cycle_model(
     data["horizon_min"] = n * g
     data["name"] = f"{shift.name} — cycle at {now * g:g} min"
     data["solver"] = {**data.get("solver", {}), **(solver or {})}
-    return CycleModel(parse_scenario(data), now, back, entries, g, beyond)
+    return CycleModel(parse_scenario(data, internal=True), now, back, entries, g, beyond)

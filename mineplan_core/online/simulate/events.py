@@ -27,7 +27,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ...model.scenario import Scenario, end_after_start
+from ...model.scenario import Id, Scenario, end_after_start
 from .inputs import MAX_MIN, InputFileError, parse_items, read_json_list
 
 #: minutes of a disturbance: finite, at most `MAX_MIN`
@@ -41,13 +41,13 @@ class _Event(BaseModel):
 
 class LateDeparture(_Event):
     type: Literal["late_departure"] = "late_departure"
-    train: str
+    train: Id
     minutes: float = Minutes
 
 
 class Hold(_Event):
     type: Literal["hold"] = "hold"
-    train: str
+    train: Id
     at_min: float = Minutes
     minutes: float = Minutes
 
@@ -55,14 +55,14 @@ class Hold(_Event):
 # the event models are parallel by design: each spells out its fields (the file format)
 class SlowLoading(_Event):
     type: Literal["slow_loading"] = "slow_loading"
-    node: str
+    node: Id
     at_min: float = Minutes
     extra_min: float = Minutes
 
 
 class CloseLink(_Event):
     type: Literal["close_link"] = "close_link"
-    link: str
+    link: Id
     start_min: float = Minutes
     end_min: float = Minutes
 
@@ -71,8 +71,8 @@ class CloseLink(_Event):
 
 class SlowRun(_Event):
     type: Literal["slow_run"] = "slow_run"
-    train: str
-    link: str
+    train: Id
+    link: Id
     extra_min: float = Minutes
     at_min: float = Field(default=0, ge=0, le=MAX_MIN)
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import math
+import unicodedata
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -97,10 +99,36 @@ def typed_rows(schedule: pd.DataFrame) -> tuple[list[Row], list[Violation]]:
     return rows, bad_times
 
 
+def _read_csv(path: str | Path, what: str, columns: list[str], **options) -> pd.DataFrame:
+    """A CSV file as a table; ValueError naming the file when it is not UTF-8 text,
+    empty, or not CSV. Text columns are normalised to NFC, as ids are (scenario.py)."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise ValueError(f"{what} {path}: cannot read it ({exc.strerror})") from exc
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"{what} {path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at position "
+            f"{exc.start}); save it as UTF-8"
+        ) from exc
+    if not text.strip():
+        raise ValueError(f"{what} {path}: the file is empty (expected the header "
+                         f"{','.join(columns)})")  # fmt: skip
+    try:
+        df = pd.read_csv(io.StringIO(unicodedata.normalize("NFC", text)), **options)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ValueError(f"{what} {path}: not a CSV table ({str(exc).strip()})") from exc
+    return df
+
+
 def read_schedule(schedule_csv: str | Path) -> pd.DataFrame:
     """Read a schedule CSV, keeping ids as text; ValueError if columns are missing."""
-    df = pd.read_csv(
+    df = _read_csv(
         schedule_csv,
+        "schedule",
+        SCHEDULE_COLUMNS,
         dtype={c: str for c in _STRING_COLUMNS},
         keep_default_na=False,
         skipinitialspace=True,
@@ -112,7 +140,8 @@ def read_schedule(schedule_csv: str | Path) -> pd.DataFrame:
 
 def read_trains(trains_csv: str | Path) -> pd.DataFrame:
     """Read a trains.csv (train, status, finish_min); ValueError if columns are missing."""
-    df = pd.read_csv(trains_csv, dtype={"train": str, "status": str}, keep_default_na=False)
+    df = _read_csv(trains_csv, "trains file", TRAINS_COLUMNS,
+                   dtype={"train": str, "status": str}, keep_default_na=False)  # fmt: skip
     df.columns = [str(c).strip() for c in df.columns]
     missing = [c for c in TRAINS_COLUMNS if c not in df.columns]
     if missing:
