@@ -52,11 +52,13 @@ test: system-deps $(EDITABLE)
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest
 
-# Property tests with many more examples than `make test` (about ten minutes on 2 cores);
+# Property tests with many more examples than `make test` (about ten minutes on 2 cores, plus
+# the command-line properties: one real command an example, seconds each);
 # FUZZ_EXAMPLES sets how many per property.
 FUZZ_EXAMPLES ?= 1000
 fuzz: system-deps $(EDITABLE)
-	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py
+	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest tests/pipeline/test_properties.py \
+	  tests/pipeline/test_cli_properties.py
 
 bench: $(EDITABLE)
 	$(PY) bench/run.py
