@@ -24,9 +24,9 @@ from hypothesis import strategies as st
 from tests.shapes import railways
 
 FUZZ = os.environ.get("HYPOTHESIS_PROFILE") == "fuzz"
-#: a few real commands in `make test`, the fuzz profile's count under `make fuzz`
+#: a few real commands in `make test`, a twentieth of the fuzz profile's count in `make fuzz`
 CLI = settings(
-    max_examples=settings().max_examples if FUZZ else 3,
+    max_examples=max(3, settings().max_examples // 20) if FUZZ else 3,  # 50 of 1000: ~10 min
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
     # no shrinking: every step is a real command (seconds); the failing example is shown
     phases=[Phase.explicit, Phase.reuse, Phase.generate],
