@@ -190,6 +190,13 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     _logging(args)
     try:
+        return _run(args)
+    finally:
+        interrupt.uninstall()
+
+
+def _run(args) -> int:
+    try:
         if hasattr(args, "func"):
             return args.func(args)
         if args.command == "solve":

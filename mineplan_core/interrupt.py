@@ -32,6 +32,8 @@ _requested = threading.Event()
 _signal: list[int] = []
 _cancels: set[Callable[[], None]] = set()
 _lock = threading.Lock()
+#: the handlers `install` replaced, for `uninstall`
+_previous: dict[int, object] = {}
 
 
 class Interrupted(Exception):
@@ -111,7 +113,17 @@ def install(signals: tuple[int, ...] = (signal.SIGINT,)) -> None:
         request(number)
 
     for number in signals:
+        _previous.setdefault(number, signal.getsignal(number))
         signal.signal(number, handle)
+
+
+def uninstall() -> None:
+    """Put back the handlers `install` replaced and forget any request (the command is
+    over; a caller running commands in-process, a test say, gets its Ctrl-C back)."""
+    for number, handler in _previous.items():
+        signal.signal(number, handler)
+    _previous.clear()
+    clear()
 
 
 def die_with_parent(parent_pid: int) -> None:
