@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 from pathlib import Path
 
-from ..cliargs import MINUTES, NON_NEGATIVE, SECONDS, WHOLE
+from .. import interrupt
+from ..cliargs import MINUTES, NON_NEGATIVE, SECONDS, SEED
 
 log = logging.getLogger(__name__)
 
@@ -33,7 +35,7 @@ def register(subparsers) -> None:
                    "(at least freeze + cycle + 2 x the longest hop + the longest loading; "
                    "said on stderr and in summary.json)")  # fmt: skip
     p.add_argument("--disturbances", default=None, help="JSON list of events")
-    p.add_argument("--seed", type=WHOLE, default=0, help="seed of random disturbances")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of random disturbances")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--freeze", type=NON_NEGATIVE, default=None,
                    help="minutes committed (one cycle)")  # fmt: skip
@@ -56,13 +58,14 @@ def register(subparsers) -> None:
 def handle(args: argparse.Namespace) -> int:
     """Run the replay; 0 if the executed shift validates clean, 1 if not."""
     from ..model.scenario import load_scenario
-    from ..results.writers import atomic_folder
+    from ..results.writers import atomic_folder, check_output_folder
     from .publish.outputs import write_cycle, write_replay
     from .replan.cycle import OnlineSettings
     from .replan.maintenance import load_jobs
     from .replay import ReplaySession
     from .simulate.events import load_events
 
+    check_output_folder(args.out, "replay")  # before any work: never over a user's folder
     scenario = load_scenario(args.scenario)
     events = load_events(args.disturbances, scenario) if args.disturbances else []
     jobs = load_jobs(args.maintenance, scenario) if args.maintenance else []
@@ -90,9 +93,12 @@ def handle(args: argparse.Namespace) -> int:
     # the files are made in a fresh folder that replaces --out only when the replay is
     # complete: a crash leaves the previous run (or nothing), never a mix of two
     out = Path(args.out)
-    with atomic_folder(out) as tmp:
+    interrupt.clear()
+    interrupt.install((signal.SIGINT,))  # Ctrl-C: the cycle's solve stops, nothing written
+    with atomic_folder(out, "replay") as tmp:
         session.on_cycle = lambda rec: write_cycle(session, rec, tmp)  # the loop logs each
         while not session.done:
+            interrupt.check()
             session.step()
         write_replay(session, tmp)
     summary = session.summary()

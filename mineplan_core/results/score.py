@@ -36,7 +36,7 @@ from .validate.rows import TOL, Row, statuses, typed_rows
 
 #: exit codes of `score` (README): 0 scored, 1 the schedule breaks a rule (as
 #: `validate`), 2 bad input, 4 a valid schedule the model cannot represent
-EXIT_MODEL_GAP = 4
+EXIT_MODEL_GAP = 5
 
 
 @dataclass(frozen=True)

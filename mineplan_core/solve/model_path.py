@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from .. import interrupt
 from ..model.formulation import Formulation, build_formulation
 from ..model.routes import CandidateLookup
 from ..model.scenario import Scenario
@@ -34,6 +35,8 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
                    adjust, say):  # fmt: skip
     """(timespace, formulation, result, method name, timings) on the model of record."""
     band = params.band_min
+    if band is not None and band <= 0:  # doubling 0 never widens it (README, "delay band")
+        raise ValueError(f"delay band: must be > 0 minutes, or None for no band (got {band:g})")
     say("build", "building the time-space network and the model", np.nan, np.nan, np.nan)
     ts, form = _build(scenario, band, adjust)
     # the first plan every method starts from must be a plan of the model (issue 17)
@@ -44,7 +47,9 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
             return True
         return first is not None and CandidateLookup(ts).vector(first) is None
 
-    while band is not None and band < scenario.horizon_min and too_tight():
+    # every loop checks the deadline; a band is > 0 (the scenario refuses 0), so it grows
+    while (band is not None and band < scenario.horizon_min and _left(deadline) > 0
+           and too_tight()):  # fmt: skip
         # the band is too tight for this shift: a train cannot be planned inside it
         band *= 2
         say("build", f"a train does not fit its delay band: widening it to {band:g} min",
@@ -57,7 +62,7 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
     routes_first = adjust is None
     result, used, timings = _run(form, params, deadline, warm_start, say, routes_first)
     wider = band is not None and band < scenario.horizon_min
-    if wider and time.perf_counter() < deadline - 1:
+    if wider and _left(deadline) > 1:
         plan = extract_plan(ts, result.x)
         if _needs_wider_band(ts, plan, result.x):
             # a cancelled train, or one held to its band's edge: widen the band once and
@@ -71,6 +76,10 @@ def solve_on_model(scenario: Scenario, params: SolveParams, deadline: float, war
                 ts, form, result = ts2, form2, res2
                 used = f"{used2}, band widened to {2 * band:g} min"
     return ts, form, result, used, timings
+
+
+def _left(deadline: float) -> float:
+    return 0.0 if interrupt.requested() else deadline - time.perf_counter()
 
 
 def _run(form: Formulation, params: SolveParams, deadline: float, warm, say,
@@ -90,7 +99,11 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say,
     if params.solver != "highs":
         from .backends.pyomo import solve_pyomo
 
-        say("mip", f"solving with {params.solver} through Pyomo", np.nan, np.nan, np.nan)
+        used = f"mip ({params.solver})"
+        if params.method == Method.AUTO:  # the search and its stages run on highspy only
+            used += ": method auto runs the search on solver highs only, so the whole MIP"
+        say("mip", f"solving with {params.solver} through Pyomo ({used})", np.nan, np.nan,
+            np.nan)  # fmt: skip
         res = solve_pyomo(
             form,
             solver=params.solver,

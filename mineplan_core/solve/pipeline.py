@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import interrupt
 from ..model.expansion import expand
 from ..model.formulation import Formulation
 from ..model.routes import CandidateLookup, Route, plan_cost, plan_parts, routes_from_vector
@@ -182,6 +183,7 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
         objective_parts=plan_parts(exp, routes).to_dict(),
         stages=ctx.records,
         improvements=inc.improvements,
+        interrupted=interrupt.requested(),
         **ctx.timings,
     )
     summary.total_s = time.perf_counter() - t_start
@@ -236,6 +238,8 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
             status = SolveStatus.FEASIBLE
     if not report.ok:
         status = SolveStatus.INVALID
+    if interrupt.requested() and status == SolveStatus.TIME_LIMIT:
+        status = SolveStatus.FEASIBLE  # HiGHS stopped by the user, not by its limit
     # parallel to the search path's summary above: the same record, filled from a MIP result
     summary = SolveSummary(
         scenario=scenario.name,
@@ -260,6 +264,7 @@ def _model_based(scenario, params, t_start, deadline, warm_start, adjust, say) -
         band_bound=band_bound,
         # the scenario's terms (an online caller's stability costs are not among them)
         objective_parts=plan_parts(ts.expansion, routes_from_vector(ts, result.x)).to_dict(),
+        interrupted=interrupt.requested(),
         **timings,
     )
     summary.first_plan_s = timings.get("heuristic_s", 0.0)

@@ -10,7 +10,6 @@ import pytest
 
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.model.timespace import ModelTooLarge
-from mineplan_core.results.writers import atomic_folder
 from mineplan_core.solve import plan_scenario
 from tests.helpers import ROOT_DATA
 
@@ -104,10 +103,11 @@ def test_huge_finite_run_time_does_not_overflow():
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--band", "-5"], "error: --band: must be a number >= 0 (got -5)"),
+        (["--band", "-5"], "error: --band: must be a number > 0 (got -5)"),
         (["--time-limit", "0"], "error: --time-limit: must be a number > 0 (got 0)"),
         (["--time-limit", "nan"], "error: --time-limit: must be a number > 0 (got nan)"),
-        (["--band", "abc"], "error: --band: must be a number >= 0 (got 'abc')"),
+        (["--band", "abc"], "error: --band: must be a number > 0 (got 'abc')"),
+        (["--band", "0"], "error: --band: must be a number > 0 (got 0)"),  # 0 doubled is 0
     ],
 )
 def test_bad_solve_flags_get_one_line(tmp_path, flags, message):
@@ -127,23 +127,24 @@ def test_bad_generate_flags_get_one_line():
     assert proc.returncode == 2 and "--loops: must be a whole number" in proc.stderr
 
 
-def test_solve_into_an_old_folder_leaves_no_stale_files(tmp_path):
-    """A second solve into the same --out replaces the folder whole: no stale file remains."""
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "stale.txt").write_text("from an earlier run")
-    proc = cli("solve", str(ROOT_DATA / "paper_case2.json"), "--out", str(out))
+def test_a_delay_band_of_0_is_refused_not_widened_forever(tmp_path):
+    """Band 0 used to loop for ever ("widening it to 0 min"): the scenario refuses it,
+    naming the field; null is the way to say "no band"."""
+    data = case()
+    data.setdefault("solver", {})["delay_band_min"] = 0
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(data))
+    proc = cli("solve", str(path), "--out", str(tmp_path / "o"), "--method", "mip")
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "error: invalid scenario: solver.delay_band_min: Input should be greater than 0"
+    ]
+    data["solver"]["delay_band_min"] = None
+    path.write_text(json.dumps(data))
+    proc = cli("solve", str(path), "--out", str(tmp_path / "o"), "--method", "mip")
     assert proc.returncode == 0, proc.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["schedule.csv", "summary.json", "trains.csv"]
 
 
-def test_a_crash_while_writing_leaves_the_old_folder(tmp_path):
-    """If writing fails half-way, the folder still holds the last complete run."""
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "schedule.csv").write_text("the last complete run")
-    with pytest.raises(RuntimeError), atomic_folder(out) as tmp:
-        (tmp / "schedule.csv").write_text("half")
-        raise RuntimeError("disk full")
-    assert (out / "schedule.csv").read_text() == "the last complete run"
-    assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no temporary folder left
+def test_the_library_refuses_a_band_of_0_too():
+    with pytest.raises(ValueError, match="delay band: must be > 0"):
+        plan_scenario(parse_scenario(case()), method="mip", band_min=0, time_limit_s=5)

@@ -55,7 +55,7 @@ def test_score_of_a_broken_schedule_exits_1_with_its_violations(tmp_path):
 
 def test_a_valid_schedule_the_model_cannot_represent_is_a_model_gap(tmp_path):
     """Times off the 5-min step grid (Mtest01 leaves 2.5 min late) are valid but not a
-    plan of the model: exit 4, naming the first row it cannot map and why."""
+    plan of the model: exit 5, naming the first row it cannot map and why."""
     rows = ["train,leg,seq,resource,from_node,to_node,start_min,end_min,activity",
             "Mtest01,1,1,A-B,A,B,2.5,7.5,run", "Mtest01,1,2,B-G,B,G,7.5,17.5,run"]  # fmt: skip
     (tmp_path / "s.csv").write_text("\n".join(rows) + "\n")
@@ -64,7 +64,7 @@ def test_a_valid_schedule_the_model_cannot_represent_is_a_model_gap(tmp_path):
     assert _cli("validate", scenario, str(tmp_path / "s.csv"), "--trains",
                 str(tmp_path / "t.csv")).returncode == 0  # fmt: skip
     proc = _cli("score", scenario, str(tmp_path / "s.csv"), "--trains", str(tmp_path / "t.csv"))
-    assert proc.returncode == 4, proc.stdout + proc.stderr
+    assert proc.returncode == 5, proc.stdout + proc.stderr
     assert "model gap: train Mtest01 leg 1 row 1" in proc.stdout
     assert "step grid" in proc.stdout
 
