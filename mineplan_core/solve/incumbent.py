@@ -40,6 +40,7 @@ class Incumbent:
         self.first_plan_s: float | None = None
         self.tables: PlanTables | None = None  # the plan's tables, as validated
         self.report: ValidationReport | None = None
+        self.last_rejected: tuple[str, float, ValidationReport] | None = None
 
     def offer(self, plan: Plan, method: str, cost: float | None = None) -> bool:
         """Take `plan` if it is cheaper and valid; True when it became the incumbent."""
@@ -50,6 +51,7 @@ class Incumbent:
         report = validate(self.exp.scenario, tables.schedule, tables.trains)
         if not report.ok:
             self.rejected += 1
+            self.last_rejected = (method, cost, report)  # named in the summary if it mattered
             return False
         # a copy: the search goes on changing its own list of routes in place
         self.plan, self.objective, self.method = list(plan), cost, method

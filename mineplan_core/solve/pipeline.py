@@ -132,15 +132,24 @@ def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanR
     run_stages(ctx, inc, stages_end)
     t_extract = time.perf_counter()
     routes = inc.plan
-    # the incumbent's tables and report are those of this very plan, made when it was
-    # accepted by the same validator: not made again past the deadline
-    plan = inc.tables if inc.tables is not None else plan_tables(exp, routes)
-    extract_s = time.perf_counter() - t_extract
-    t_val = time.perf_counter()
-    report = inc.report if inc.report is not None else validate(scenario, plan.schedule,
-                                                                 plan.trains)  # fmt: skip
     rejected = None
     method = inc.method
+    t_val = time.perf_counter()
+    if routes is None:  # every plan offered failed validation (a bug, if ever): fall back
+        extract_s = 0.0
+        rejected = _rejected(*inc.last_rejected) if inc.last_rejected else None
+        routes, method, plan, report = _route_fallback(exp)
+        inc.objective = plan_cost(exp, routes)
+        say("fallback", f"no plan offered passed validation; publishing {method}",
+            inc.objective, inc.bound, inc.gap)  # fmt: skip
+    else:
+        # the incumbent's tables and report are those of this very plan, made when it
+        # was accepted by the same validator: not made again past the deadline
+        plan = inc.tables if inc.tables is not None else plan_tables(exp, routes)
+        extract_s = time.perf_counter() - t_extract
+        t_val = time.perf_counter()
+        report = inc.report if inc.report is not None else validate(scenario, plan.schedule,
+                                                                     plan.trains)  # fmt: skip
     if not report.ok:  # never publish a plan the validator rejects
         rejected = _rejected(method, inc.objective, report)
         routes, method, plan, report = _route_fallback(exp)

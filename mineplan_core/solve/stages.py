@@ -69,12 +69,20 @@ class Context:
         return self.stop.is_set() or self.left(deadline) <= 0.0
 
 
+#: the least time the first plan is given, whatever the limit (README: the deadline)
+FIRST_PLAN_MIN_S = 0.4
+
+
 def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Prioritised planning in departure order: the first plan, and every train's cost
     alone (the uncoupled bound, and how much each train is delayed by the others)."""
     t0 = time.perf_counter()
     ctx.say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
-    inc.offer(prioritised_plan(ctx.exp, deadline=deadline), "heuristic (prioritised planning)")
+    # every method promises at least this plan (issue 17): under a limit shorter than
+    # FIRST_PLAN_MIN_S it still gets that long, so a tiny limit is not "everyone cancelled"
+    # on a line whose first plan takes a few hundredths of a second
+    until = max(deadline, ctx.t_start + FIRST_PLAN_MIN_S)
+    inc.offer(prioritised_plan(ctx.exp, deadline=until), "heuristic (prioritised planning)")
     empty = Occupancy(ctx.exp)
     if not ctx.done(deadline):  # past it, no time for a bound: the plan goes out now
         ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))

@@ -109,30 +109,52 @@ def test_zero_trains_is_an_empty_plan():
     assert result.summary["objective"] == 0
 
 
-@pytest.mark.parametrize(("method", "writer"), [("heuristic", "plan_tables"),
-                                                 ("auto", "plan_tables"),
-                                                 ("mip", "extract_plan")])  # fmt: skip
-def test_a_plan_that_fails_validation_is_never_published(monkeypatch, method, writer):
-    """When the chosen plan breaks a rule the answer is the best plan that validates, and
-    the summary names the rejected plan and what was wrong with it (both solve paths)."""
-    import mineplan_core.solve.pipeline as pipeline
-
-    real = getattr(pipeline, writer)
+def _corrupt_first(monkeypatch, module, name):
+    """The first timetable `module.name` makes has a row 100 min too long."""
+    real = getattr(module, name)
     calls = {"n": 0}
 
-    def corrupt_first(*args):  # the first timetable written is the strategy's answer
+    def corrupt_first(*args):
         plan = real(*args)
         calls["n"] += 1
         if calls["n"] == 1:
             plan.schedule.loc[plan.schedule.index[0], "end_min"] += 100.0
         return plan
 
-    monkeypatch.setattr(pipeline, writer, corrupt_first)
-    result = pipeline.plan_scenario(paper_case(4), method=method)
+    monkeypatch.setattr(module, name, corrupt_first)
+    return calls
+
+
+def test_a_plan_that_fails_validation_is_never_published_by_the_model_path(monkeypatch):
+    """When the MIP's plan breaks a rule the answer is the best plan that validates, and
+    the summary names the rejected plan and what was wrong with it."""
+    import mineplan_core.solve.pipeline as pipeline
+
+    _corrupt_first(monkeypatch, pipeline, "extract_plan")
+    result = pipeline.plan_scenario(paper_case(4), method="mip")
     assert result.validation.ok
     rejected = result.summary["rejected_plan"]
     assert rejected is not None and rejected["violations"]
     assert "fallback" in result.summary["method"]
+
+
+@pytest.mark.parametrize("method", ["heuristic", "auto"])
+def test_a_plan_that_fails_validation_is_never_published_by_the_search(monkeypatch, method):
+    """The search path publishes the tables its incumbent validated when it took the plan:
+    a timetable that breaks a rule is turned down there, and a plan that validates (checked
+    here again, independently) is published instead."""
+    import mineplan_core.solve.incumbent as incumbent
+
+    calls = _corrupt_first(monkeypatch, incumbent, "plan_tables")
+    s = paper_case(4)
+    result = plan_scenario(s, method=method)
+    assert calls["n"] >= 1  # the corrupted timetable was offered
+    assert validate(s, result.schedule, result.trains).ok
+    if result.summary["rejected_plan"] is not None:  # nothing else was offered: fallback
+        assert result.summary["rejected_plan"]["violations"]
+        assert "fallback" in result.summary["method"]
+    else:  # a later plan of the search was taken
+        assert "fallback" not in result.summary["method"]
 
 
 # ---- the validator as a second opinion: each corruption a named kind -------------------

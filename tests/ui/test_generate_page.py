@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from mineplan_core.model.generate import departure_span
+from tests.ui.apptest import shown
 
 
 def test_the_scenario_page_spreads_and_says_when_they_leave(at):
@@ -11,7 +12,7 @@ def test_the_scenario_page_spreads_and_says_when_they_leave(at):
     at.number_input(key="gen_hours").set_value(12.0)
     [submit] = [b for b in at.button if b.label == "Generate"]
     submit.click().run()
-    [flash] = [s.value for s in at.success]
+    [flash] = [shown(s.value) for s in at.success]  # the page escapes the message's text
     last = departure_span(at.session_state["scenario"])[1]
     assert last > 9 * 60
     assert "departures from 06:00 to " in flash and flash.endswith(".")
