@@ -9,7 +9,7 @@ from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_d
 from mineplan_core.ui.plan_view import plan_label
 from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of
-from mineplan_core.ui.text import md, plot_text
+from mineplan_core.ui.text import md
 from mineplan_core.ui.verdicts import CLOSE_WORDS, NOISE_WORDS, compare, hedge, plan_quality
 
 ss = shell.start()
@@ -133,7 +133,7 @@ else:
 
     st.subheader("Time-distance diagrams on the same axes")
     figs = []
-    for p in (a, b):
+    for which, p in (("A", a), ("B", b)):
         viol = (p["summary"].get("validation") or {}).get("violations") or []
         figs.append(
             plan_figure(
@@ -143,14 +143,13 @@ else:
                 violations=tuple(tuple(sorted(v.items())) for v in viol),
                 shift_start=shift,
                 presentation=present,
+                title=f"{which}: {p['label']}",
             )
         )
     # one above the other, each the page's width: side by side, half-width charts of a
     # real shift crowd their labels
     height = figure_height(present)
-    for fig, p, key in zip(same_axes(*figs), (a, b), ("compare_a", "compare_b"), strict=True):
-        which = "A" if key.endswith("a") else "B"
-        fig.update_layout(title_text=f"{which}: {plot_text(p['label'])}")
+    for fig, key in zip(same_axes(*figs), ("compare_a", "compare_b"), strict=True):
         st.plotly_chart(sized(fig, height), key=key, config={"displaylogo": False})
 
 shell.end()

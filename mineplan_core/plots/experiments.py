@@ -12,6 +12,7 @@ import plotly.graph_objects as go
 
 from ..experiments.params import Parameter
 from .style import QUALITATIVE, apply_layout
+from .text import plot_text, template_text
 
 KPI_LABELS = {
     "loads_total": "loads delivered in the shift",
@@ -120,7 +121,8 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
     figure's subtitle says how many there are and their gaps (`proof_note`). With
     several seeds per variant (`{kpi}_lo`, `{kpi}_hi` columns), the spread over the
     seeds is a band around the line. Failed or timed-out variants appear as grey
-    crosses on the x axis with their reason.
+    crosses on the x axis with their reason. The labels name the scenario's nodes and
+    links (a parameter's target, a load-out's loads): shown as text (`plots.text`).
     """
     x_param = params[0]
     fig = go.Figure()
@@ -134,7 +136,8 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
         if rows.empty or kpi not in rows:
             continue
         colour = QUALITATIVE[i % len(QUALITATIVE)]
-        name = kpi_label(kpi) if value is None else f"{param_label(params[1])} = {value:g}"
+        label = kpi_label(kpi) if value is None else f"{param_label(params[1])} = {value:g}"
+        name = plot_text(label)
         if {lo, hi} <= set(rows.columns) and rows[[lo, hi]].notna().all(axis=None):
             seeds = int(rows["seeds"].max()) if "seeds" in rows else 0
             fig.add_trace(
@@ -166,8 +169,9 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
                     symbol=["circle" if p else "circle-open" for p in proven],
                     line=dict(width=2, color=colour),
                 ),
-                hovertemplate=f"variant %{{customdata}}<br>{param_label(x_param)} = %{{x}}<br>"
-                f"{kpi_label(kpi)} = %{{y}}<br>%{{text}}<extra>{name}</extra>",
+                hovertemplate=f"variant %{{customdata}}<br>{template_text(param_label(x_param))}"
+                f" = %{{x}}<br>{template_text(kpi_label(kpi))} = %{{y}}<br>%{{text}}"
+                f"<extra>{template_text(label)}</extra>",
             )
         )
     bad = table[~ok]
@@ -179,15 +183,19 @@ def curve_figure(table: pd.DataFrame, params: list[Parameter], kpi: str = "loads
                 mode="markers",
                 name="failed / timed out",
                 customdata=bad["variant"],
-                text=bad["status"] + ": " + bad["reason"].fillna("").astype(str),
+                # a reason quotes the scenario's names
+                text=[
+                    plot_text(t)
+                    for t in bad["status"] + ": " + bad["reason"].fillna("").astype(str)
+                ],
                 marker=dict(symbol="x", size=11, color="#888"),
                 hovertemplate="variant %{customdata}<br>%{text}<extra></extra>",
             )
         )
-    apply_layout(fig, f"{kpi_label(kpi).capitalize()} vs {param_label(x_param)}")
+    apply_layout(fig, plot_text(f"{kpi_label(kpi).capitalize()} vs {param_label(x_param)}"))
     note = proof_note(table)
     if note:
         fig.update_layout(title_subtitle_text=note)
-    fig.update_xaxes(title=param_label(x_param), tickvals=list(x_param.values))
-    fig.update_yaxes(title=kpi_label(kpi), rangemode="tozero")
+    fig.update_xaxes(title=plot_text(param_label(x_param)), tickvals=list(x_param.values))
+    fig.update_yaxes(title=plot_text(kpi_label(kpi)), rangemode="tozero")
     return fig

@@ -16,6 +16,7 @@ import plotly.graph_objects as go
 from ..model.scenario import Scenario
 from ..results.kpis import fmt_time
 from .style import POSSESSION_COLOR, apply_layout, time_end, to_x, train_colors
+from .text import plot_text
 
 PATTERN = {"run": "", "wait": ".", "load": "x"}
 KIND_LABEL = {"loadout": "load-out", "station": "station", "main": "main"}
@@ -71,7 +72,7 @@ def gantt_figure(
             fig.add_trace(_train_bars(tid, rows, *where, colors[tid], shift_start))
     fig.add_trace(  # keeps idle resources on the axis
         go.Scatter(
-            y=order,
+            y=[plot_text(r) for r in order],
             x=[to_x(0, shift_start)] * len(order),
             mode="markers",
             marker=dict(opacity=0),
@@ -88,11 +89,13 @@ def _bars(rows: pd.DataFrame, y: str, shift_start: datetime | None, **style: Any
     """Horizontal bars on the rows named by column `y`, each from its `start_min` to its
     `end_min` in the x axis' units (ms for a date axis), hovering their `hovertext`."""
     start, end = rows["start_min"], rows["end_min"]
+    # the rows are the resources' names as the axis shows them (escaped, as every label)
+    shown = [plot_text(r) for r in rows[y]]
     if shift_start is None:
         base, length = list(start), list(end - start)
     else:
         base, length = [to_x(s, shift_start) for s in start], list((end - start) * 60_000)
-    return go.Bar(y=rows[y], base=base, x=length, orientation="h", hoverinfo="text", **style)
+    return go.Bar(y=shown, base=base, x=length, orientation="h", hoverinfo="text", **style)
 
 
 def _possession_bars(scenario: Scenario, shift_start: datetime | None) -> go.Bar:
@@ -112,7 +115,7 @@ def _possession_bars(scenario: Scenario, shift_start: datetime | None) -> go.Bar
         meta="possession",
         legendrank=2000,
         hovertext=[
-            f"Possession {r.link}<br>{fmt_time(r.start_min, shift_start)}–"
+            f"Possession {plot_text(r.link)}<br>{fmt_time(r.start_min, shift_start)}–"
             f"{fmt_time(r.end_min, shift_start)}"
             for r in poss.itertuples()
         ],
@@ -145,15 +148,15 @@ def _train_bars(
                 solidity=0.25,
             ),
         ),
-        text=[tid if a == "run" else f"{tid} {a}" for a in rows["activity"]],
+        text=[plot_text(tid) if a == "run" else f"{plot_text(tid)} {a}" for a in rows["activity"]],
         textposition="inside",
         insidetextanchor="middle",
         textfont=dict(color="white"),
-        name=tid,
-        legendgroup=tid,
+        name=plot_text(tid),
+        legendgroup=plot_text(tid),
         meta="train",
         hovertext=[
-            f"<b>{tid}</b> · {r.activity} on {r.resource}<br>"
+            f"<b>{plot_text(tid)}</b> · {r.activity} on {plot_text(r.resource)}<br>"
             f"{fmt_time(r.start_min, shift_start)}–{fmt_time(r.end_min, shift_start)}"
             f" ({r.end_min - r.start_min:g} min)"
             for r in rows.itertuples()
@@ -171,15 +174,16 @@ def _axes(
 ) -> None:
     """Title, the resources as categories (named with their kind) and the time axis."""
     kinds = {n.id: n.kind for n in scenario.nodes} | {lk.id: lk.kind for lk in scenario.links}
-    apply_layout(fig, f"{scenario.name} — resource occupation")
+    apply_layout(fig, f"{plot_text(scenario.name)} — resource occupation")
+    shown = [plot_text(r) for r in order]
     fig.update_layout(barmode="overlay", bargap=0.2)
     fig.update_yaxes(
         title="Resource",
         type="category",
         categoryorder="array",
-        categoryarray=order,
-        tickvals=order,
-        ticktext=[f"{r} · {KIND_LABEL.get(kinds.get(r), '')}" for r in order],
+        categoryarray=shown,
+        tickvals=shown,
+        ticktext=[f"{plot_text(r)} · {KIND_LABEL.get(kinds.get(r), '')}" for r in order],
         showgrid=True,
     )
     end = time_end(scenario, schedule, whole_shift)

@@ -17,6 +17,7 @@ from plotly.subplots import make_subplots
 from ..model.scenario import Possession, Scenario
 from . import time_distance_figure
 from .style import NOW_COLOR, apply_layout, scale, to_x
+from .text import plot_text
 
 
 def split_at(schedule: pd.DataFrame, now_min: float) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -91,7 +92,7 @@ def live_figure(
     ends += executed["end_min"].tolist()
     end = min(max(ends), max(scenario.horizon_min, *ends[1:], now_min))
     fig.update_xaxes(range=[to_x(0, shift_start), to_x(end, shift_start)])
-    fig.update_layout(title=f"{scenario.name} — live")
+    fig.update_layout(title=f"{plot_text(scenario.name)} — live")
     return fig
 
 

@@ -16,6 +16,7 @@ import plotly.graph_objects as go
 
 from ..model.scenario import Scenario
 from .style import INK, POSSESSION_COLOR, apply_layout
+from .text import plot_text
 
 LINK_STYLE = {
     "main": dict(color="#3c4652", width=4),
@@ -94,7 +95,7 @@ def network_map_figure(
     fig.add_trace(labels.trace())
     for trace in _node_traces(scenario, pos):
         fig.add_trace(trace)
-    apply_layout(fig, f"{scenario.name} — network", False)
+    apply_layout(fig, f"{plot_text(scenario.name)} — network", False)
     ys = [y for _, y in pos.values()]
     fig.update_xaxes(title="km", showgrid=True, zeroline=False, mirror=False)
     fig.update_yaxes(visible=False, range=[min(ys) - 0.9, max(ys) + 0.8])
@@ -154,11 +155,13 @@ def _link_drawing(
         labels.x.append(((xs[0] + xs[-1]) / 2 if nth == 0 else xs[mid]) + nudge)
         labels.y.append((ys[0] + ys[-1]) / 2 if nth == 0 else ys[mid])
         shut = " · closed" if link.id in closed else ""
-        labels.text.append(f"{link.id}<br>{link.run_min:g}{back} min{cap}{shut}")
+        name = plot_text(link.id)
+        labels.text.append(f"{name}<br>{link.run_min:g}{back} min{cap}{shut}")
         labels.position.append("top center" if p[1] == q[1] else "middle right")
         labels.hover.append(
-            f"<b>{link.id}</b> ({link.kind}{', CLOSED' if link.id in closed else ''})<br>"
-            f"{link.from_} → {link.to}: {link.run_min:g} min, back {link.back_min:g} min<br>"
+            f"<b>{name}</b> ({link.kind}{', CLOSED' if link.id in closed else ''})<br>"
+            f"{plot_text(link.from_)} → {plot_text(link.to)}: {link.run_min:g} min, "
+            f"back {link.back_min:g} min<br>"
             f"capacity {link.capacity}"
         )
     return groups, labels
@@ -224,11 +227,12 @@ def _label_side(scenario: Scenario, pos: dict, node: str) -> str:
 
 
 def _node_label(n) -> str:
+    name = plot_text(n.id)
     if n.kind == "station":
-        return f"<b>{n.id}</b><br>{n.tracks} track{'s' if n.tracks > 1 else ''}"
+        return f"<b>{name}</b><br>{n.tracks} track{'s' if n.tracks > 1 else ''}"
     if n.kind == "loadout":
-        return f"<b>{n.id}</b><br>load {n.loading_min:g} min · loop {n.loop_capacity}"
-    return n.id
+        return f"<b>{name}</b><br>load {n.loading_min:g} min · loop {n.loop_capacity}"
+    return name
 
 
 def _node_hover(n) -> str:
@@ -237,4 +241,4 @@ def _node_hover(n) -> str:
         "junction": "junction",
         "loadout": f"load-out, loading {n.loading_min:g} min, loop holds {n.loop_capacity}",
     }
-    return f"<b>{n.id}</b> · km {n.km:g}<br>{details[n.kind]}"
+    return f"<b>{plot_text(n.id)}</b> · km {n.km:g}<br>{details[n.kind]}"

@@ -37,6 +37,7 @@ from .style import (
     to_x,
     train_colors,
 )
+from .text import plot_text
 
 
 def km_positions(scenario: Scenario, route: list[str] | None = None) -> dict[str, float]:
@@ -152,7 +153,8 @@ def _possession_traces(scenario, pos, lanes, shift_start, k) -> list[tuple[int, 
         lo, hi = min(ya, yb), max(ya, yb)
         x0, x1 = to_x(p.start_min, shift_start), to_x(p.end_min, shift_start)
         text = (
-            f"Possession on {p.link}<br>{link.from_}–{link.to} closed "
+            f"Possession on {plot_text(p.link)}<br>"
+            f"{plot_text(link.from_)}–{plot_text(link.to)} closed "
             f"{fmt_time(p.start_min, shift_start)}–{fmt_time(p.end_min, shift_start)}"
         )
         out.append(
@@ -221,10 +223,11 @@ def _violation_trace(scenario, pos, lines, violations, shift_start, k) -> go.Sca
         y = _violation_place(scenario, pos, lines, v, (t0 + t1) / 2)
         xs.append(to_x((t0 + t1) / 2, shift_start))
         ys.append(y if y is not None else sum(span) / 2)
+        # the validator's findings name the scenario's trains and resources
         texts.append(
-            f"<b>{v.get('kind', 'violation')}</b> {v.get('train') or ''} "
-            f"{v.get('resource') or ''}<br>{fmt_time(t0, shift_start)}–"
-            f"{fmt_time(t1, shift_start)}<br>{v.get('message', '')}"
+            f"<b>{plot_text(v.get('kind', 'violation'))}</b> {plot_text(v.get('train') or '')} "
+            f"{plot_text(v.get('resource') or '')}<br>{fmt_time(t0, shift_start)}–"
+            f"{fmt_time(t1, shift_start)}<br>{plot_text(v.get('message', ''))}"
         )
     return go.Scatter(
         x=xs,
@@ -255,11 +258,13 @@ def time_distance_figure(
     route: list[str] | None = None,
     presentation: bool = False,
     whole_shift: bool = False,
+    title: str | None = None,
 ) -> go.Figure:
     """String-line chart: one polyline per train over time (x) and km (y); tracks
     beside the main line in panels of their own (see the module docstring). The time
     axis ends just after the plan's last activity, or with `whole_shift` at the end of
-    the horizon (`style.time_end`)."""
+    the horizon (`style.time_end`). `title` (a user's text, shown as text) replaces
+    "<scenario name> — time-distance chart"."""
     k = scale(presentation)
     pos = km_positions(scenario, route)
     lanes = {
@@ -290,7 +295,7 @@ def time_distance_figure(
             fig.add_trace(trace, **_panel(lane))
     for lane, trace in _violation_traces(scenario, pos, lines, lanes, violations, shift_start, k):
         fig.add_trace(trace, **_panel(lane))
-    _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation, whole_shift)
+    _axes(fig, scenario, schedule, pos, lanes, shift_start, presentation, whole_shift, title)
     return fig
 
 
@@ -326,13 +331,17 @@ def _train_lines(scenario, tid, rows, pos, lanes, n_panels, shift_start) -> _Tra
     for row in rows.itertuples():
         t0, t1 = float(row.start_min), float(row.end_min)
         a, z = _node(row.from_node), _node(row.to_node)
-        place = f"{a} → {z or '…'} on {row.resource}" if row.activity == "run" else a
+        place = (
+            f"{plot_text(a)} → {plot_text(z) if z else '…'} on {plot_text(row.resource)}"
+            if row.activity == "run"
+            else plot_text(a)
+        )
         text = (
-            f"<b>{tid}</b> · {row.activity}<br>{place}<br>"
+            f"<b>{plot_text(tid)}</b> · {row.activity}<br>{place}<br>"
             f"{fmt_time(t0, shift_start)}–{fmt_time(t1, shift_start)} ({t1 - t0:g} min)"
         )
         # each leg is labelled with the train's name where it starts running
-        label = tid if row.activity == "run" and row.leg not in legs_seen else ""
+        label = plot_text(tid) if row.activity == "run" and row.leg not in legs_seen else ""
         if row.activity == "run":
             legs_seen.add(row.leg)
             lane = lanes.get(row.resource, 0)
@@ -378,7 +387,8 @@ def _train_traces(
 ) -> list[tuple[int, go.Scatter]]:
     """(panel, trace) of one train: its line on each panel it uses, then its wait and
     loading bars."""
-    common = dict(legendgroup=tid, hoverinfo="text", line_shape="linear")
+    name = plot_text(tid)  # the legend reads HTML too
+    common = dict(legendgroup=name, hoverinfo="text", line_shape="linear")
     out = []
     for lane, line in drawn.main.items():
         if lane and not any(y is not None for y in line.y):
@@ -393,7 +403,7 @@ def _train_traces(
             textfont=dict(color=color, size=round(11 * k)),
             line=dict(color=color, width=3 * k),
             marker=dict(size=6 * k, color=color),
-            name=tid,
+            name=name,
             meta="train" if lane == 0 else "train_loop",
             showlegend=lane == 0,
             cliponaxis=False,
@@ -410,7 +420,7 @@ def _train_traces(
                 mode="lines",
                 line=dict(color=color, width=width * k),
                 opacity=opacity,
-                name=f"{tid} {kind}",
+                name=f"{name} {kind}",
                 showlegend=False,
                 meta=kind,
                 **common,
@@ -435,11 +445,12 @@ def _violation_traces(
 
 
 def _axes(
-    fig, scenario, schedule, pos, lanes, shift_start, presentation, whole_shift=False
+    fig, scenario, schedule, pos, lanes, shift_start, presentation, whole_shift=False, title=None
 ) -> None:
     """Title, the km axis of each panel with its places, the lanes' track names and
     the time axis (marked where the horizon ends when the plan runs past it)."""
-    apply_layout(fig, f"{scenario.name} — time-distance chart", presentation)
+    shown = plot_text(title) if title else f"{plot_text(scenario.name)} — time-distance chart"
+    apply_layout(fig, shown, presentation)
     k = scale(presentation)
     order = sorted(pos, key=pos.get)
     pad = 0.04 * ((pos[order[-1]] - pos[order[0]]) if order else 1.0) or 0.4
@@ -468,7 +479,7 @@ def _km_axes(fig, scenario, pos, lanes, order: list[str], pad: float) -> None:
     n_panels = 1 + max(lanes.values(), default=0)
 
     def ticks(nodes: list[str]) -> dict:
-        texts = [f"<b>{n}</b>{marks[kinds[n]]}" for n in nodes]
+        texts = [f"<b>{plot_text(n)}</b>{marks[kinds[n]]}" for n in nodes]
         return dict(tickvals=[pos[n] for n in nodes], ticktext=spread_labels(
             [pos[n] for n in nodes], texts))  # fmt: skip
 
@@ -507,7 +518,7 @@ def _lane_names(fig, scenario, pos, lanes, k: float) -> None:
             )  # fmt: skip
             fig.add_annotation(
                 x=0.005, xref=f"x{lane + 1} domain", y=mid, yref=f"y{lane + 1}",
-                text=f"{link.id} ({link.kind})", showarrow=False, xanchor="left",
+                text=f"{plot_text(link.id)} ({link.kind})", showarrow=False, xanchor="left",
                 yanchor="bottom", font=dict(size=11 * k, color="#6b7580"),
             )  # fmt: skip
 

@@ -22,6 +22,7 @@ from ..model.scenario import Scenario
 from ..results.kpis import fmt_time
 from .labels import place_words
 from .style import ARC_GREY, GRID_GREY, apply_layout, scale, train_colors
+from .text import plot_text
 
 
 def place_order(net: PlaceNetwork) -> list[int]:
@@ -116,7 +117,9 @@ def time_space_figure(
     """Grid of places x instants, all arcs in grey, each train's path in its colour."""
     k = scale(presentation)
     net = build_place_network(scenario)
-    words = place_words(net.places, {link.id: (link.from_, link.to) for link in scenario.links})
+    # the places' words name nodes and links (ours around them hold no markup)
+    ends = {link.id: (link.from_, link.to) for link in scenario.links}
+    words = [plot_text(w) for w in place_words(net.places, ends)]
     order = place_order(net)
     y_of = {p: row for row, p in enumerate(order)}
     dense = scenario.n_steps > 30  # thinner grid and fewer ticks on long horizons
@@ -137,14 +140,17 @@ def time_space_figure(
                 mode="lines+markers",
                 line=dict(color=colors[tid], width=4 * k),
                 marker=dict(size=(6 if dense else 9) * k, color=colors[tid]),
-                name=tid,
-                legendgroup=tid,
+                name=plot_text(tid),
+                legendgroup=plot_text(tid),
                 meta="train",
-                text=[f"<b>{tid}</b><br>{words[p]} at {fmt_time(t, shift_start)}" for t, p in pts],
+                text=[
+                    f"<b>{plot_text(tid)}</b><br>{words[p]} at {fmt_time(t, shift_start)}"
+                    for t, p in pts
+                ],
                 hoverinfo="text",
             )
         )
-    apply_layout(fig, f"{scenario.name} — time-space network", presentation)
+    apply_layout(fig, f"{plot_text(scenario.name)} — time-space network", presentation)
     _axes(fig, scenario, order, words, shift_start)
     return fig
 

@@ -25,7 +25,7 @@ from .describe import verdict
 from .library import open_scenario
 from .present import figure_height, sized
 from .solving import plan_figure
-from .text import md, plot_text
+from .text import md
 
 
 def show_experiment(ss: MutableMapping, store, exp_id: int) -> None:
@@ -120,7 +120,7 @@ def show_plan_figure(ss: MutableMapping, plan, title: str | None = None) -> None
         plan.schedule,
         violations=tuple(tuple(v.items()) for v in plan.validation.get("violations", [])),
         shift_start=state.shift_start(ss),
+        title=f"{title or plan.name} — time-distance chart",
     )
     fig = sized(fig, figure_height(ss["presentation"]))
-    fig.update_layout(title_text=f"{plot_text(title or plan.name)} — time-distance chart")
     st.plotly_chart(fig, key=f"td_{plan.id}")

@@ -155,9 +155,12 @@ def plan_figure(
     route: tuple[str, ...] | None = None,
     presentation: bool = False,
     whole_shift: bool = False,
+    title: str | None = None,
 ) -> go.Figure:
     """A plan figure, cached: kind is time_distance, time_space, gantt or map; the time
-    axis of the first and the third fits the plan, or `whole_shift` the horizon."""
+    axis of the first and the third fits the plan, or `whole_shift` the horizon. A
+    time-distance chart's `title` (a user's text: the figure shows it as text) replaces
+    its scenario's."""
     scenario = parse_scenario(scenario_json)
     if kind == "time_distance":
         return time_distance_figure(
@@ -168,6 +171,7 @@ def plan_figure(
             route=list(route) if route else None,
             presentation=presentation,
             whole_shift=whole_shift,
+            title=title,
         )
     if kind == "time_space":
         return time_space_figure(

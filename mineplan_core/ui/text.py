@@ -13,9 +13,14 @@ text as it is and need nothing.
 
 from __future__ import annotations
 
-import html
 import re
 import string
+
+# figures have one rule of their own (the builders escape what they put in); pages use it
+# for a figure's text they add themselves
+from ..plots.text import plot_text
+
+__all__ = ["JOINER", "md", "plot_text"]
 
 # CommonMark lets a backslash escape any ASCII punctuation character, and an escaped
 # character is always literal: no emphasis, link, image, code span, HTML, entity,
@@ -36,9 +41,3 @@ def md(value: object) -> str:
     """`value` as Markdown that renders exactly as its text, on one line."""
     escaped = _PUNCTUATION.sub(r"\\\1", _BREAKS.sub(" ", str(value)))
     return _AUTOLINK.sub(lambda m: (m[1] or m[2]) + JOINER, escaped)
-
-
-def plot_text(value: object) -> str:
-    """`value` for a Plotly title or label, which reads a few HTML tags (`<a href>`
-    among them) and entities: escaped, it shows as its text."""
-    return html.escape(str(value), quote=False)
