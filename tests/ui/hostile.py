@@ -24,7 +24,10 @@ NODES = {
     "G": "<img src=x onerror=alert(1)> G",
 }
 LINKS = {"A-B": f"A-B [l](http://{HOST}/l)", "B-G": "B-G `tick`", "B-G-loop": "$loop$ ![l]"}
-TRAINS = {"Mtest01": f"T1 ` ![t](http://{HOST}/t.png)", "Mtest02": f"T2 [t2](http://{HOST}/t2)"}
+TRAINS = {
+    "Mtest01": f'T1 ` ![t](http://{HOST}/t.png) <a href="http://{HOST}/t1">x</a>',
+    "Mtest02": f"T2 [t2](http://{HOST}/t2) <b>bold</b> &amp;",
+}
 #: what must never appear in text Streamlit renders as Markdown (escaped, each differs)
 FRAGMENTS = (f"http://{HOST}", "<img", "![", "[Re-login", "$x$", "`A`", "](")
 
@@ -101,6 +104,27 @@ def live_markup(texts: list[tuple[str, str]]) -> list[tuple[str, str]]:
     return [
         (where, text) for where, text in texts if _LIVE.search(text) or _UNESCAPED_LINK.search(text)
     ]
+
+
+#: HTML from a name that Plotly would render in a figure (a link, bold, an image tag),
+#: and a name escaped twice (a page's escaping on top of the figure builder's)
+_FIGURE_HTML = re.compile(r"<a\s|</a>|<img|<b>bold|&amp;lt;|&amp;amp;amp;", re.IGNORECASE)
+
+
+def figure_strings(spec: object) -> list[str]:
+    """Every string of a figure's JSON (data, layout, annotations, ticks)."""
+    if isinstance(spec, str):
+        return [spec]
+    if isinstance(spec, dict):
+        return [s for v in spec.values() for s in figure_strings(v)]
+    if isinstance(spec, list):
+        return [s for v in spec for s in figure_strings(v)]
+    return []
+
+
+def live_figure_html(spec: dict) -> list[str]:
+    """The strings of a figure that hold a name's HTML raw, or a name escaped twice."""
+    return [s for s in figure_strings(spec) if _FIGURE_HTML.search(s)]
 
 
 def escaped(name: str) -> str:

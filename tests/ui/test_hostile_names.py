@@ -3,13 +3,14 @@ on every page: no Markdown-rendered element holds them live (AppTest)."""
 
 from __future__ import annotations
 
+import html
 import json
 import re
 
 from streamlit.testing.v1 import AppTest
 
 from mineplan_core.ui.text import JOINER, md
-from tests.ui.apptest import APP, edit, go, shown, solve, upload
+from tests.ui.apptest import APP, charts, edit, go, shown, solve, upload
 from tests.ui.hostile import (
     NODES,
     PLAN_NAMES,
@@ -17,6 +18,7 @@ from tests.ui.hostile import (
     TRAINS,
     escaped,
     hostile_case,
+    live_figure_html,
     live_markup,
     rendered_texts,
 )
@@ -29,6 +31,9 @@ def check(at: AppTest, page: str, seen: dict) -> None:
     assert not at.exception, [e.message for e in at.exception]
     texts = rendered_texts(at)
     assert live_markup(texts) == [], page
+    # Plotly renders a subset of HTML in every text of a figure
+    for key, spec in charts(at).items():
+        assert live_figure_html(spec) == [], (page, key)
     seen[page] = "\n".join(t for _, t in texts)
 
 
@@ -79,6 +84,9 @@ def test_a_hostile_scenario_is_shown_as_text_on_every_page():
 
     go(at, "Compare")
     check(at, "Compare", seen)
+    # the plans' names in the charts' titles, escaped once (by the figure builder)
+    titles = [spec["layout"]["title"]["text"] for spec in charts(at).values()]
+    assert any(html.escape(PLAN_NAMES[1], quote=False) in t for t in titles), titles
     assert md("T2 `x` [y](z)") in seen["Compare"]  # "What changed" names the new id
 
     at.switch_page("pages/5_Live.py").run()
