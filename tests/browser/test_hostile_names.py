@@ -25,10 +25,28 @@ def reads(page: Page, text: str) -> None:
     )
 
 
+#: the links Plotly drew inside its charts' SVG, from a name's `<a href>` (Plotly sets
+#: `xlink:href`, which a CSS `a[href]` selector does not see); our figures draw none
+PLOTLY_LINKS = """() => Array.from(document.querySelectorAll('.js-plotly-plot a'))
+    .map(a => a.getAttributeNS('http://www.w3.org/1999/xlink', 'href')
+              || a.getAttribute('href') || '(no href)')"""
+
+
+def legend_reads(page: Page, text: str) -> None:
+    """Wait until a chart's legend shows `text` as written (its HTML as text)."""
+    page.wait_for_function(
+        """t => Array.from(document.querySelectorAll('.js-plotly-plot .legendtext'))
+                   .some(e => e.textContent === t)""",
+        arg=text,
+    )
+
+
 def no_live_markup(page: Page, where: str, shots) -> None:
-    """No link or image to the hostile host, no LaTeX rendered; a screenshot to look at."""
+    """No link or image to the hostile host (in the page or in a chart's SVG), no LaTeX
+    rendered; a screenshot to look at."""
     wait_idle(page)
     expect(page.locator(f'a[href*="{HOST}"]')).to_have_count(0)
+    assert page.evaluate(PLOTLY_LINKS) == [], where
     expect(page.locator(f'img[src*="{HOST}"]')).to_have_count(0)
     expect(page.locator(".katex")).to_have_count(0)
     expect(page.locator('img[src="x"]')).to_have_count(0)
@@ -56,6 +74,7 @@ def test_a_hostile_scenario_fetches_nothing_and_links_nowhere(page, app_url, tmp
         page.get_by_label("Plan name (optional)").fill(name)
         solve(page)
         reads(page, name)
+    legend_reads(page, TRAINS["Mtest01"])  # the train with an `<a href>` in its id
     no_live_markup(page, "plan", tmp_path)
     go(page, "Compare", "Compare plans")
     reads(page, PLAN_NAMES[0])
