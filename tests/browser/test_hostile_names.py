@@ -27,7 +27,7 @@ def reads(page: Page, text: str) -> None:
 
 #: the links Plotly drew inside its charts' SVG, from a name's `<a href>` (Plotly sets
 #: `xlink:href`, which a CSS `a[href]` selector does not see); our figures draw none
-PLOTLY_LINKS = """() => Array.from(document.querySelectorAll('.js-plotly-plot a'))
+PLOTLY_LINKS = """() => Array.from(document.querySelectorAll('.js-plotly-plot svg a'))
     .map(a => a.getAttributeNS('http://www.w3.org/1999/xlink', 'href')
               || a.getAttribute('href') || '(no href)')"""
 

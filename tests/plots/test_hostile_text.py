@@ -9,12 +9,9 @@ import json
 import re
 from dataclasses import asdict
 
-import pandas as pd
 import plotly.graph_objects as go
 import pytest
 
-from mineplan_core.experiments.params import Parameter
-from mineplan_core.model.scenario import parse_scenario
 from mineplan_core.plots import (
     gantt_figure,
     network_map_figure,
@@ -25,41 +22,11 @@ from mineplan_core.plots.experiments import curve_figure
 from mineplan_core.plots.live import live_figure
 from mineplan_core.results.validate import validate
 from mineplan_core.solve import plan_scenario
-from tests.helpers import ROOT_DATA
+from tests.plots.hostile import LINKS, NODES, SCENARIO_NAME, TRAINS, hostile_scenario, sweep_case
 
-HOST = "127.0.0.1:9"
-SCENARIO_NAME = f'<a href="http://{HOST}/s">S</a> <b>bold</b> &amp; <br> end'
-NODES = {
-    "A": f'A <a href="http://{HOST}/a">x</a>',
-    "B": "B <b>bold</b> &amp;",
-    "G": "G <br> %{meta}",
-}
-LINKS = {
-    "A-B": f'A-B <a href="http://{HOST}/l">l</a>',
-    "B-G": "B-G <b>bold</b>",
-    "B-G-loop": 'loop &amp; <br> <span style="color:red">r</span>',
-}
-TRAINS = {"Mtest01": f'<a href="http://{HOST}/p">T1</a>', "Mtest02": "T2 <b>bold</b> &amp; <br>"}
 HOSTILE = [SCENARIO_NAME, *NODES.values(), *LINKS.values(), *TRAINS.values()]
 #: a user's `&amp;` left raw (escaped it reads `&amp;amp;`)
 RAW_ENTITY = re.compile(r"&amp;(?!amp;)")
-
-
-def hostile_scenario():
-    """Paper case 2 (a main line and a passing loop) with hostile ids and a possession."""
-    data = json.loads((ROOT_DATA / "paper_case2.json").read_text())
-    data["name"] = SCENARIO_NAME
-    for node in data["nodes"]:
-        node["id"] = NODES[node["id"]]
-    for link in data["links"]:
-        link["id"] = LINKS[link["id"]]
-        link["from"], link["to"] = NODES[link["from"]], NODES[link["to"]]
-    for train in data["trains"]:
-        train["id"] = TRAINS[train["id"]]
-        train["depart_node"] = NODES[train["depart_node"]]
-        train["stops"] = [NODES[s] for s in train["stops"]]
-    data["possessions"] = [{"link": LINKS["A-B"], "start_min": 15, "end_min": 20}]
-    return parse_scenario(json.dumps(data))
 
 
 @pytest.fixture(scope="module")
@@ -156,24 +123,9 @@ def test_live_chart_shows_every_user_string_as_text(planned):
 def test_sweep_curve_shows_every_user_string_as_text():
     """Parameter and KPI names quote node and link ids: axis titles, legend, hovers and
     a failed variant's reason are escaped, and no id becomes a hovertemplate field."""
-    link, node = LINKS["B-G-loop"], NODES["G"]
-    params = [
-        Parameter(kind="link", target=link, field="capacity", values=(1, 2)),
-        Parameter(kind="node", target=NODES["B"], field="tracks", values=(1, 2)),
-    ]
-    table = pd.DataFrame(
-        {
-            "variant": [1, 2, 3, 4],
-            params[0].label: [1, 2, 1, 2],
-            params[1].label: [1, 1, 2, 2],
-            "status": ["optimal", "optimal", "time_limit", "failed"],
-            "gap": [0.0, 0.0, 0.2, None],
-            "reason": ["", "", "", f"unknown node {node!r}"],
-            f"loads_{node}": [1, 2, 2, 0],
-        }
-    )
-    fig = curve_figure(table, params, f"loads_{node}")
-    assert_shown_as_text(fig, link, node, NODES["B"])
+    table, params, kpi = sweep_case()
+    fig = curve_figure(table, params, kpi)
+    assert_shown_as_text(fig, LINKS["B-G-loop"], NODES["G"], NODES["B"])
     names = {t.name for t in fig.data}
     assert f"{html.escape(NODES['B'], quote=False)} tracks = 1" in names
     templates = [t.hovertemplate for t in fig.data if t.hovertemplate]
