@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -56,6 +57,25 @@ def tiny(name: str) -> Scenario:
 
 def paper_case(k: int) -> Scenario:
     return load_scenario(ROOT_DATA / f"paper_case{k}.json")
+
+
+def renamed_case2(name: str, nodes: dict, links: dict, trains: dict) -> dict:
+    """Paper case 2 (a main line and a passing loop) as a dict, with its scenario, node,
+    link and train ids renamed by the maps (every reference follows)."""
+    data = json.loads((ROOT_DATA / "paper_case2.json").read_text())
+    data["name"] = name
+    for node in data["nodes"]:
+        node["id"] = nodes[node["id"]]
+    for link in data["links"]:
+        link["id"] = links[link["id"]]
+        link["from"], link["to"] = nodes[link["from"]], nodes[link["to"]]
+    for train in data["trains"]:
+        train["id"] = trains[train["id"]]
+        train["depart_node"] = nodes[train["depart_node"]]
+        train["stops"] = [nodes[s] for s in train["stops"]]
+    for p in data.get("possessions", []):
+        p["link"] = links[p["link"]]
+    return data
 
 
 def runs(schedule, train: str):

@@ -10,7 +10,7 @@ import pandas as pd
 
 from mineplan_core.experiments.params import Parameter
 from mineplan_core.model.scenario import Scenario, parse_scenario
-from tests.helpers import ROOT_DATA
+from tests.helpers import renamed_case2
 
 #: the host a hostile name links to (nothing listens on port 9, the discard port)
 HOST = "127.0.0.1:9"
@@ -30,17 +30,7 @@ TRAINS = {"Mtest01": f'<a href="http://{HOST}/p">T1</a>', "Mtest02": "T2 <b>bold
 
 def hostile_scenario() -> Scenario:
     """Paper case 2 (a main line and a passing loop) with hostile ids and a possession."""
-    data = json.loads((ROOT_DATA / "paper_case2.json").read_text())
-    data["name"] = SCENARIO_NAME
-    for node in data["nodes"]:
-        node["id"] = NODES[node["id"]]
-    for link in data["links"]:
-        link["id"] = LINKS[link["id"]]
-        link["from"], link["to"] = NODES[link["from"]], NODES[link["to"]]
-    for train in data["trains"]:
-        train["id"] = TRAINS[train["id"]]
-        train["depart_node"] = NODES[train["depart_node"]]
-        train["stops"] = [NODES[s] for s in train["stops"]]
+    data = renamed_case2(SCENARIO_NAME, NODES, LINKS, TRAINS)
     data["possessions"] = [{"link": LINKS["A-B"], "start_min": 15, "end_min": 20}]
     return parse_scenario(json.dumps(data))
 

@@ -3,13 +3,12 @@ and what Streamlit would render as Markdown on a page (AppTest's element tree)."
 
 from __future__ import annotations
 
-import json
 import re
 
 from google.protobuf.message import Message
 
 from mineplan_core.ui.text import md
-from tests.helpers import ROOT_DATA
+from tests.helpers import renamed_case2
 
 #: the host a hostile name points at (nothing listens on port 9, the discard port)
 HOST = "127.0.0.1:9"
@@ -34,20 +33,7 @@ FRAGMENTS = (f"http://{HOST}", "<img", "![", "[Re-login", "$x$", "`A`", "](")
 
 def hostile_case() -> dict:
     """Paper case 2 with hostile names for the scenario, nodes, links and trains."""
-    data = json.loads((ROOT_DATA / "paper_case2.json").read_text())
-    data["name"] = SCENARIO_NAME
-    for node in data["nodes"]:
-        node["id"] = NODES[node["id"]]
-    for link in data["links"]:
-        link["id"] = LINKS[link["id"]]
-        link["from"], link["to"] = NODES[link["from"]], NODES[link["to"]]
-    for train in data["trains"]:
-        train["id"] = TRAINS[train["id"]]
-        train["depart_node"] = NODES[train["depart_node"]]
-        train["stops"] = [NODES[s] for s in train["stops"]]
-    for p in data.get("possessions", []):
-        p["link"] = LINKS[p["link"]]
-    return data
+    return renamed_case2(SCENARIO_NAME, NODES, LINKS, TRAINS)
 
 
 # proto fields Streamlit renders as Markdown (or, `Html.body`, as HTML): text bodies of
