@@ -23,6 +23,7 @@ from mineplan_core.ui.live import (
     cycles_view,
     minutes_into_shift,
     pin_words,
+    trains_headline,
     why_table,
 )
 from mineplan_core.ui.present import figure_height, sized
@@ -148,12 +149,14 @@ def draw() -> None:
     last = session.records[-1] if session.records else None
     loads = int(((executed["activity"] == "load") & (executed["end_min"] <= now_min)).sum())
     with kpi_slot.container():
-        k = st.columns(5)
+        k = st.columns(6)
         k[0].metric("Now", fmt_time(now_min, shift))
         k[1].metric("Cycles", len(session.records))
         k[2].metric("Loads done", loads)
         k[3].metric("Trains home", int((trains_table["status"] == "completed").sum()))
-        k[4].metric("Last solve", f"{last.solve_s:.2f} s" if last else "–")
+        never = session.never_departed()  # already due, not yet left
+        k[4].metric("Never departed", len(never), help="Trains already due that have not left.")
+        k[5].metric("Last solve", f"{last.solve_s:.2f} s" if last else "–")
     fig = live_figure(
         scenario, executed, session.published, now_min, shift_start=shift, presentation=present,
         ahead_min=session.settings.lookahead_min, closures=closures_drawn(),
@@ -188,11 +191,13 @@ if steps:  # the page follows every cycle; Stop (a rerun) ends the run between c
 now_min = session.now * g
 last = session.records[-1] if session.records else None
 if session.done:
-    report = session.summary()["executed_validation"]
+    summary = session.summary()
+    report = summary["executed_validation"]
     if report["ok"]:
         st.success("Shift over: the executed timetable is conflict-free.", icon=":material/check:")
     else:
         st.error(f"Shift over: {len(report['violations'])} conflicts in the executed timetable.")
+    st.text(trains_headline(summary, len(scenario.trains)))
 
 # ---- disturbances and pins (nothing left to disturb or pin once the shift is over) -------
 if not session.done:

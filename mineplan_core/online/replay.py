@@ -217,6 +217,16 @@ class ReplaySession:
     def cycles_table(self) -> pd.DataFrame:
         return pd.DataFrame([r.row() for r in self.records], columns=CYCLE_COLUMNS)
 
+    def never_departed(self, executed: pd.DataFrame | None = None,
+                       trains: pd.DataFrame | None = None) -> list[str]:  # fmt: skip
+        """The trains with no executed departure so far; mid-shift only those already
+        due (the others have not had their chance)."""
+        upto = self.horizon if self.done else self.now
+        executed = self.sim.executed(upto) if executed is None else executed
+        trains = self.sim.trains_table() if trains is None else trains
+        due = {t.id for t in self.scenario.trains if t.depart_min < upto * self.g}
+        return [t for t in never_departed(executed, trains) if self.done or t in due]
+
     def summary(self) -> dict:
         """The replay's KPIs and the validation of the executed shift."""
         # the shift so far (all of it once over): what happened up to now, judged
@@ -227,9 +237,7 @@ class ReplaySession:
         report = validate(self.sim.executed_scenario(upto), executed, trains,
                           runs_may_be_slow=True)  # fmt: skip
         times = [r.solve_s for r in self.records] or [0.0]
-        # mid-shift: only the trains already due (the others have not had their chance)
-        due = {t.id for t in self.scenario.trains if t.depart_min < upto * self.g}
-        never = [t for t in never_departed(executed, trains) if self.done or t in due]
+        never = self.never_departed(executed, trains)
         return {
             "scenario": self.scenario.name,
             "cycles": len(self.records),

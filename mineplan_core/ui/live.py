@@ -135,3 +135,14 @@ def minutes_into_shift(clock: time, shift_start: datetime) -> float:
     if at < shift_start:
         at += timedelta(days=1)
     return (at - shift_start).total_seconds() / 60
+
+
+def trains_headline(summary: dict, total: int) -> str:
+    """How the shift's trains ended, as plain text (ids are the user's: shown with
+    st.text or escaped): home, on their way, and the never-departed ones by name."""
+    counts = summary["trains"]
+    never = summary.get("trains_never_departed", [])
+    named = f": {', '.join(map(str, never))}" if never else ""
+    home, on_way = counts.get("completed", 0), counts.get("en_route", 0)
+    left = f"{len(never)} never departed{named}"
+    return f"{home} of {total} trains home, {on_way} on their way, {left}."

@@ -10,6 +10,8 @@ import pytest
 from playwright.sync_api import Page, expect
 
 from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.scenario import load_scenario
+from tests.helpers import DATA
 
 from .driver import (
     LONG_MS,
@@ -231,3 +233,29 @@ def test_thirty_train_charts_keep_the_legend_off_the_title_and_the_plot(page, tm
     )
     assert len(colours) == 30 and len(set(colours)) == 30, json.dumps(colours)
     no_traceback(page)
+
+
+def test_live_dispatches_every_train_where_trains_also_start_at_the_load_out(page, tmp_path):
+    """Issue 18: the Live page on the issue's 10-train line (4 h, 2-min steps; trains
+    from the depot every 13 min and trains that start at the load-out), undisturbed:
+    every train departs, and the headline says how the trains ended. Before, 8 of the
+    10 never left their origin."""
+    scenario = load_scenario(DATA / "line_4_loops_loadout_starts.json")
+    upload(page, tmp_path, scenario, "loadout_starts.json")
+    go(page, "Live")
+    page.get_by_text("Current scenario", exact=True).click()
+    for label, value in (("Cycle (min)", 10), ("Budget (s)", 2)):
+        field = page.get_by_label(label, exact=True)
+        field.fill(str(value))
+        field.press("Tab")
+    page.get_by_role("button", name="Start the shift").click()
+    expect(page.get_by_role("button", name="Run to the end")).to_be_enabled()
+    wait_idle(page)
+    page.get_by_role("button", name="Run to the end").click()
+    expect(page.get_by_text("Shift over:")).to_be_visible(timeout=SHIFT_MS)
+    wait_idle(page, SHIFT_MS)
+    no_traceback(page)
+    expect(
+        page.get_by_text(re.compile(r"of 10 trains home, \d+ on their way, 0 never"))
+    ).to_be_visible()
+    assert metric(page, "Never departed") == "0"
