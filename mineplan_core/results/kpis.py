@@ -21,18 +21,20 @@ def run_time_min(
 ) -> float:
     """Shortest time a train occupies `link_id` leaving from `from_node`, in the step model.
 
-    Runs are rounded up to whole time steps, and a siding takes at least two steps
-    (one per half around its siding node), exactly as the time-space network does.
+    Runs are rounded up to whole time steps, exactly as the time-space network does
+    (a siding's two halves around its siding node take a step each at least; a siding
+    run in one step has a direct one-step move).
     `to_middle`: only the first half, up to a siding's node (where a run cut off by
     the horizon stands).
     """
     link = scenario.link(link_id)
     forward = from_node in (None, link.from_)
     n = steps(link.run_min if forward else link.back_min, scenario.time_step_min)
-    if link.kind == "siding":
-        n = max(2, n)
-        if to_middle:
-            n = split_steps(n, 2)[0 if forward else 1]
+    # a whole siding run takes its own steps (one of them: model/network._add_siding has a
+    # direct arc for a one-step siding); its halves, up to where a run cut off by the
+    # horizon stands, take a step each at least
+    if link.kind == "siding" and to_middle:
+        n = split_steps(max(2, n), 2)[0 if forward else 1]
     return n * scenario.time_step_min
 
 

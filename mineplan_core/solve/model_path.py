@@ -112,7 +112,7 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say,
             warm_start=x0,
         )
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
-        return (*_not_worse(form, res, base, f"mip ({params.solver})"), timings)
+        return (*_not_worse(form, res, base, used), timings)
     if method == "mip":
         from .backends.highs import HighsOptions, solve_mip
 

@@ -106,6 +106,13 @@ def test_issue_lines_are_executed_exactly(name):
     _solve_and_execute(tiny(name), time_limit_s=5)
 
 
+def test_a_one_step_siding_run_is_executed_in_its_one_step():
+    """A siding run in one step (the model's direct one-step arc) executed undisturbed
+    takes that one step, not the two the simulator once gave every siding (found by the
+    property above once the direct arc was added: S0-J1-loop 0-1 planned, 0-2 run)."""
+    _solve_and_execute(tiny("one_step_siding_execution"))
+
+
 def test_the_congested_benchmark_shift_is_executed_exactly():
     """bench/replay.py --congested (30 trains, 12 h, 8 loops, departures twice as fast as
     the line clears): its plan executed undisturbed is the plan (hops into a load-out
