@@ -44,13 +44,18 @@ def upload(page: Page, tmp_path, scenario, name: str) -> None:
     wait_idle(page)
 
 
-def start_live(page: Page, trains: int, hours: int, budget: int) -> None:
-    """Live page: a generated shift of `trains` over `hours` with a solve budget."""
-    go(page, "Live")
-    for label, value in (("Trains", trains), ("Hours", hours), ("Budget (s)", budget)):
+def fill_numbers(page: Page, values: dict[str, float]) -> None:
+    """Type each value into the number box of that label (Tab commits it)."""
+    for label, value in values.items():
         field = page.get_by_label(label, exact=True)
         field.fill(str(value))
         field.press("Tab")
+
+
+def start_live(page: Page, trains: int, hours: int, budget: int) -> None:
+    """Live page: a generated shift of `trains` over `hours` with a solve budget."""
+    go(page, "Live")
+    fill_numbers(page, {"Trains": trains, "Hours": hours, "Budget (s)": budget})
     page.get_by_role("button", name="Start the shift").click()
     expect(page.get_by_role("button", name="Next cycle")).to_be_enabled()
     wait_idle(page)
@@ -238,16 +243,13 @@ def test_thirty_train_charts_keep_the_legend_off_the_title_and_the_plot(page, tm
 def test_live_dispatches_every_train_where_trains_also_start_at_the_load_out(page, tmp_path):
     """Issue 18: the Live page on the issue's 10-train line (4 h, 2-min steps; trains
     from the depot every 13 min and trains that start at the load-out), undisturbed:
-    every train departs, and the headline says how the trains ended. Before, 8 of the
-    10 never left their origin."""
+    every train departs, and the headline and the 'Never departed' KPI say how the
+    trains ended (the issue saw 8 of the 10 never leave on its version of this line)."""
     scenario = load_scenario(DATA / "line_4_loops_loadout_starts.json")
     upload(page, tmp_path, scenario, "loadout_starts.json")
     go(page, "Live")
     page.get_by_text("Current scenario", exact=True).click()
-    for label, value in (("Cycle (min)", 10), ("Budget (s)", 2)):
-        field = page.get_by_label(label, exact=True)
-        field.fill(str(value))
-        field.press("Tab")
+    fill_numbers(page, {"Cycle (min)": 10, "Budget (s)": 2})
     page.get_by_role("button", name="Start the shift").click()
     expect(page.get_by_role("button", name="Run to the end")).to_be_enabled()
     wait_idle(page)
