@@ -75,7 +75,7 @@ def script(scenario, seed: int) -> list:
         out.append(ev.LateDeparture(train=str(tid), minutes=float(rng.integers(5, 16))))
     for tid in rng.choice(trains, size=2, replace=False):
         t = scenario.trains[trains.index(str(tid))]
-        spur = next(x.id for x in scenario.links if t.stops[0] in (x.from_, x.to))
+        spur = next(x.id for x in scenario.links if t.stop_nodes[0] in (x.from_, x.to))
         out.append(ev.SlowRun(train=str(tid), link=spur, extra_min=float(rng.integers(2, 6))))
     for g in ("G1", "G2"):
         at = float(rng.integers(60, 240))

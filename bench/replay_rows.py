@@ -61,8 +61,8 @@ def build(shape: Shape):
                           congestion=shape.density)  # fmt: skip
     trains = []
     for k, t in enumerate(s.trains):
-        depot = "A" if shape.one_end else t.stops[-1]
-        load_out = t.stops[0]
+        depot = "A" if shape.one_end else t.stop_nodes[-1]
+        load_out = t.stop_nodes[0]
         if shape.from_loadout and k % shape.from_loadout == shape.from_loadout - 1:
             trains.append(t.model_copy(update={"depart_node": load_out, "stops": [depot]}))
         else:
@@ -83,10 +83,10 @@ def disturbances(scenario, seed: int) -> list:
     for tid in rng.choice(ids, size=min(4, len(ids)), replace=False):
         out.append(ev.LateDeparture(train=str(tid), minutes=float(rng.integers(5, 16))))
     spurs = {x.to: x.id for x in scenario.links if x.to.startswith("G")}
-    movers = [t for t in scenario.trains if t.stops[0] in spurs]
+    movers = [t for t in scenario.trains if t.stop_nodes[0] in spurs]
     for k in rng.choice(len(movers), size=min(2, len(movers)), replace=False):
         t = movers[int(k)]
-        out.append(ev.SlowRun(train=t.id, link=spurs[t.stops[0]],
+        out.append(ev.SlowRun(train=t.id, link=spurs[t.stop_nodes[0]],
                               extra_min=float(rng.integers(2, 6))))  # fmt: skip
     for g in sorted(spurs):
         out.append(ev.SlowLoading(node=g, at_min=float(rng.integers(30, int(end))),

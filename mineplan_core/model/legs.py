@@ -42,7 +42,7 @@ class Leg:
 def build_legs(s: Scenario, net: PlaceNetwork) -> list[Leg]:
     legs: list[Leg] = []
     for train in s.trains:
-        places = [train.depart_node, *train.stops]
+        places = [train.depart_node, *train.stop_nodes]
         start_step = math.ceil(train.depart_min / s.time_step_min - 1e-9)
         for k, (a, z) in enumerate(zip(places, places[1:], strict=False)):
             # the departure node of a first leg is left from its exit; later legs

@@ -25,9 +25,15 @@ MB = 1024 * 1024
 MAX_LISTED = 20  # problems listed one by one; the rest are counted
 ENV_PREFIX = "MINEPLAN_MAX_"
 #: the fields that hold an id or a reference to one (each at most `id_chars` long)
-ID_FIELDS = frozenset({"id", "from", "to", "depart_node", "link", "stops"})
+ID_FIELDS = frozenset({"id", "from", "to", "depart_node", "link", "stops", "node", "class"})
 #: the lists whose length is limited, and the `Limits` field that limits each
-COUNTED = {"nodes": "nodes", "links": "links", "trains": "trains", "possessions": "possessions"}
+COUNTED = {
+    "nodes": "nodes",
+    "links": "links",
+    "trains": "trains",
+    "possessions": "possessions",
+    "train_classes": "train_classes",
+}
 
 
 class LimitError(ValueError):
@@ -48,6 +54,7 @@ class Limits:
     links: int = 2_000
     trains: int = 2_000
     possessions: int = 2_000
+    train_classes: int = 200
     id_chars: int = 100  # node, link and train ids, and references to them
     name_chars: int = 200  # the scenario's name and any other text
 

@@ -12,6 +12,7 @@ import json
 import math
 import unicodedata
 from collections import deque
+from functools import cached_property
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Annotated, Any, Literal, TypeVar
@@ -20,7 +21,9 @@ from pydantic import (
     AfterValidator,
     BaseModel,
     ConfigDict,
+    Discriminator,
     Field,
+    Tag,
     TypeAdapter,
     ValidationError,
     ValidationInfo,
@@ -135,13 +138,107 @@ class Link(_Frozen):
         return self.run_min if self.run_min_back is None else self.run_min_back
 
 
+class Stop(_Frozen):
+    """A stop with a hold: the train may not leave it before `earliest_min` (a crew
+    change, an inspection, a timetable slot) and stands there at least `dwell_min`
+    minutes (a load-out's loading counts towards it)."""
+
+    node: Id
+    earliest_min: NonNegative | None = Field(
+        default=None, description="The train may not leave this stop before this minute."
+    )
+    dwell_min: NonNegative = Field(
+        default=0, description="Minimum minutes standing at this stop (loading counts)."
+    )
+
+    @property
+    def holds(self) -> bool:
+        return self.earliest_min is not None or self.dwell_min > 0
+
+
+#: the tags of a stop's two forms; `_field_path` leaves them out of a field's name
+_STOP_TAGS = ("node id", "stop object")
+
+
+def _stop_form(value: Any) -> str:
+    return _STOP_TAGS[1] if isinstance(value, dict | Stop) else _STOP_TAGS[0]
+
+
+#: a stop: a node id, or an object with the node and its hold
+StopEntry = Annotated[
+    Annotated[Id, Tag(_STOP_TAGS[0])] | Annotated[Stop, Tag(_STOP_TAGS[1])],
+    Discriminator(_stop_form),
+]
+
+
 class Train(_Frozen):
-    """A real train: departs `depart_node` no earlier than `depart_min`, visits `stops`."""
+    """A real train: departs `depart_node` no earlier than `depart_min`, visits `stops`.
+
+    A stop is a node id, or `{"node": ..., "earliest_min": ..., "dwell_min": ...}` for a
+    stop with a hold; `stop_nodes` and `stop_rules` read both forms alike. `class`
+    names one of the scenario's `train_classes` (its run, loading and delay weights);
+    `priority` multiplies the train's late-departure, waiting and remaining-time terms.
+    """
 
     id: Id
     depart_node: Id
     depart_min: NonNegative = 0
-    stops: list[Id] = Field(min_length=1)
+    stops: list[StopEntry] = Field(min_length=1)
+    class_: Id | None = Field(
+        default=None, alias="class", description="A train class id (train_classes); none: "
+        "the links' own times."
+    )  # fmt: skip
+    priority: float = Field(
+        default=1, gt=0, description="Weight factor on this train's late departure, "
+        "waiting and remaining-time terms (2 = each of its minutes counts twice)."
+    )  # fmt: skip
+
+    @property
+    def stop_nodes(self) -> list[str]:
+        """The stops' node ids, in order."""
+        return [_node_of(x) for x in self.stops]
+
+    @property
+    def stop_rules(self) -> list[Stop]:
+        """Every stop as a `Stop` (a plain id: no hold)."""
+        return [x if isinstance(x, Stop) else Stop(node=x) for x in self.stops]
+
+
+def _node_of(stop: Any) -> Any:
+    """A stop's node id, from either form (None where a lenient part failed)."""
+    if isinstance(stop, Stop | SimpleNamespace):
+        return getattr(stop, "node", None)
+    return stop
+
+
+class ClassLink(_Frozen):
+    """A class's own run times on one link (a loaded train on the climb)."""
+
+    link: Id
+    run_min: float = Field(gt=0, description="Minutes from `from` to `to` for this class.")
+    run_min_back: float | None = Field(
+        default=None, gt=0, description="Minutes back; none: the same as run_min."
+    )
+
+
+class TrainClass(_Frozen):
+    """A kind of train: how fast it runs and loads, and how much its delay counts.
+
+    On a link the class runs `links`' own minutes where it names the link, else the
+    link's minutes x `run_factor`; it loads in `loading_min` x `loading_factor`;
+    `delay_weight` multiplies its trains' late-departure, waiting and remaining-time
+    terms (with each train's `priority`).
+    """
+
+    id: Id
+    run_factor: float = Field(default=1, gt=0, description="Run time x this on every link.")
+    loading_factor: float = Field(default=1, gt=0, description="Loading time x this.")
+    delay_weight: float = Field(
+        default=1, gt=0, description="Weight factor on the class's delay terms."
+    )
+    links: list[ClassLink] = Field(
+        default_factory=list, description="Per-link run times of this class."
+    )
 
 
 class Possession(_Frozen):
@@ -218,6 +315,7 @@ class Scenario(_Frozen):
     nodes: list[Node] = Field(min_length=1)
     links: list[Link] = Field(default_factory=list)
     trains: list[Train] = Field(default_factory=list)
+    train_classes: list[TrainClass] = Field(default_factory=list)
     possessions: list[Possession] = Field(default_factory=list)
     weights: Weights = Field(default_factory=Weights)
     solver: SolverSettings = Field(default_factory=SolverSettings)
@@ -235,6 +333,68 @@ class Scenario(_Frozen):
 
     def link(self, link_id: str) -> Link:
         return next(link for link in self.links if link.id == link_id)
+
+    # ---- train classes: one reading of a train's own times, for every user -----------
+
+    @cached_property
+    def _links_by_id(self) -> dict[str, Link]:
+        return {link.id: link for link in self.links}
+
+    @cached_property
+    def _classes_by_id(self) -> dict[str, TrainClass]:
+        return {c.id: c for c in self.train_classes}
+
+    @cached_property
+    def _trains_by_id(self) -> dict[str, Train]:
+        return {t.id: t for t in self.trains}
+
+    def train_class(self, train_id: str) -> TrainClass | None:
+        """The class of train `train_id` (None: no class, the links' own times)."""
+        cls = self._trains_by_id[train_id].class_
+        return None if cls is None else self._classes_by_id[cls]
+
+    def class_run_min(self, class_id: str | None, link_id: str, forward: bool) -> float:
+        """Minutes a train of class `class_id` (None: no class) takes on a link, along
+        its from -> to (`forward`) or back."""
+        link = self._links_by_id[link_id]
+        cls = None if class_id is None else self._classes_by_id[class_id]
+        if cls is None:
+            return link.run_min if forward else link.back_min
+        own = next((x for x in cls.links if x.link == link_id), None)
+        if own is not None:
+            back = own.run_min if own.run_min_back is None else own.run_min_back
+            return own.run_min if forward else back
+        return (link.run_min if forward else link.back_min) * cls.run_factor
+
+    def class_loading_min(self, class_id: str | None, node_id: str) -> float:
+        """Minutes a train of class `class_id` loads at load-out `node_id`."""
+        minutes = self.node(node_id).loading_min
+        if class_id is None:
+            return minutes
+        return minutes * self._classes_by_id[class_id].loading_factor
+
+    def run_min(self, train_id: str, link_id: str, forward: bool) -> float:
+        """Minutes train `train_id` takes on a link (its class's time)."""
+        return self.class_run_min(self._trains_by_id[train_id].class_, link_id, forward)
+
+    def loading_min(self, train_id: str, node_id: str) -> float:
+        """Minutes train `train_id` loads at load-out `node_id` (its class's time)."""
+        return self.class_loading_min(self._trains_by_id[train_id].class_, node_id)
+
+    def delay_factor(self, train_id: str) -> float:
+        """What multiplies the train's late-departure, waiting and remaining-time
+        terms: its `priority` x its class's `delay_weight`."""
+        train = self._trains_by_id[train_id]
+        cls = self.train_class(train_id)
+        return train.priority * (1.0 if cls is None else cls.delay_weight)
+
+    @property
+    def has_classes(self) -> bool:
+        """Does any train run at other than the links' own times or weights, or hold?"""
+        return bool(self.train_classes) or any(
+            t.priority != 1 or t.class_ is not None or any(r.holds for r in t.stop_rules)
+            for t in self.trains
+        )
 
     @property
     def n_steps(self) -> int:
@@ -303,15 +463,47 @@ def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
         if link.from_ in kinds and link.to in kinds:
             adjacency[link.from_].add(link.to)
             adjacency[link.to].add(link.from_)
+    classes = [
+        (i, c) for i, c in enumerate(getattr(s, "train_classes", []) or [])
+        if c is not None and c.id is not None
+    ]  # fmt: skip
+    for dup in sorted(_duplicates([c.id for _, c in classes])):
+        problems.append(f"train_classes: duplicate id {dup!r}")
+    for i, c in classes:
+        seen: set[str] = set()
+        for j, own in enumerate(c.links or []):
+            if own is None or own.link is None:
+                continue
+            if own.link not in link_ids:
+                problems.append(f"train_classes[{i}].links[{j}].link: unknown link {own.link!r}")
+            elif own.link in seen:
+                problems.append(
+                    f"train_classes[{i}].links[{j}].link: link {own.link!r} is named twice "
+                    f"in class {c.id!r}"
+                )
+            seen.add(own.link)
+    class_ids = {c.id for _, c in classes}
     for i, t in trains:
         problems.extend(_train_problems(i, t, kinds, adjacency, s.horizon_min))
+        cls = getattr(t, "class_", None)
+        if cls is not None and cls not in class_ids:
+            problems.append(f"trains[{i}].class: unknown train class {cls!r} (train {t.id!r})")
     return problems
 
 
 def _train_problems(i: int, t: Train, kinds, adjacency, horizon) -> list[str]:
     problems = []
-    places = [t.depart_node, *(t.stops or [])]
-    fields = ["depart_node"] + [f"stops[{j}]" for j in range(len(t.stops or []))]
+    stops = list(t.stops or [])
+    places = [t.depart_node, *(_node_of(x) for x in stops)]
+    fields = ["depart_node"] + [
+        f"stops[{j}].node" if isinstance(x, Stop | SimpleNamespace) else f"stops[{j}]"
+        for j, x in enumerate(stops)
+    ]
+    if stops and isinstance(stops[-1], Stop) and stops[-1].holds:
+        problems.append(
+            f"trains[{i}].stops[{len(stops) - 1}]: a hold (earliest_min, dwell_min) on the "
+            f"last stop means nothing: the train's plan ends on arrival there (train {t.id!r})"
+        )
     for fld, place in zip(fields, places, strict=True):
         if place is None:
             continue
@@ -354,8 +546,10 @@ def _field_path(loc: tuple[int | str, ...]) -> str:
     for part in loc:
         if isinstance(part, int):
             path += f"[{part}]"
-        elif part == "from_":
-            path += ".from"
+        elif part in _STOP_TAGS:
+            continue  # which form of a stop pydantic tried: not part of the field's name
+        elif part in ("from_", "class_"):
+            path += "." + part.rstrip("_")
         else:
             path += f".{part}" if path else str(part)
     return path
@@ -423,6 +617,7 @@ def _lenient(data: dict) -> SimpleNamespace:
         nodes=each(Node, "nodes"),
         links=each(Link, "links"),
         trains=each(Train, "trains"),
+        train_classes=each(TrainClass, "train_classes"),
         possessions=each(Possession, "possessions"),
     )
 

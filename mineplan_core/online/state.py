@@ -182,7 +182,7 @@ def close_at(
     df = renumber(df)
     if not stand:
         return df[SCHEDULE_COLUMNS]
-    stops = {t.id: t.stops for t in scenario.trains}
+    stops = {t.id: t.stop_nodes for t in scenario.trains}
     extra = []
     for train, mine in df.groupby("train", sort=False):
         last = mine.iloc[-1]

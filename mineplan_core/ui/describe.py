@@ -66,7 +66,7 @@ def scenario_size(s: Scenario) -> dict:
 def train_lines(s: Scenario, shift_start: datetime | None = None) -> list[str]:
     """'Mtest01: A → G, departs 06:00' per train."""
     return [
-        f"{t.id}: {' → '.join([t.depart_node, *t.stops])}, departs "
+        f"{t.id}: {' → '.join([t.depart_node, *t.stop_nodes])}, departs "
         f"{fmt_time(t.depart_min, shift_start)}"
         for t in s.trains
     ]

@@ -109,7 +109,7 @@ def mappable(s: Scenario, a: Action) -> bool:
 
 def _next_stop(spec, ns: int, hops: list[Action]) -> int:
     for a in hops:
-        if a.kind == "hop" and ns < len(spec.stops) and a.dest == spec.stops[ns]:
+        if a.kind == "hop" and ns < len(spec.stop_nodes) and a.dest == spec.stop_nodes[ns]:
             ns += 1
     return ns
 
@@ -283,7 +283,7 @@ def _entry(
         ready=max(ts.ready, now, later, *[a.end for a in slowed]) - d,
     )
     ends = forced_actions and forced_actions[-1] in slowed
-    if ends and _next_stop(spec, ns, forced_actions) == len(spec.stops):
+    if ends and _next_stop(spec, ns, forced_actions) == len(spec.stop_nodes):
         # the journey ends with it: in the model the train is home early, in fact it
         # arrives at its last stop only then; trains there now were checked against
         # that arrival by the interlocking, trains the plan would bring there were not
@@ -302,8 +302,8 @@ def _finished(shift: Scenario, ts: TrainState, origin: int) -> Entry | None:
         return None
     spec = next(t for t in shift.trains if t.id == ts.train)
     arrive = ts.finish - origin
-    node = spec.stops[-1]
-    return Entry(ts.train, "portal", node, arrive, [node], len(spec.stops) - 1,
+    node = spec.stop_nodes[-1]
+    return Entry(ts.train, "portal", node, arrive, [node], len(spec.stop_nodes) - 1,
                  free_at=arrive, ready=arrive)  # fmt: skip
 
 

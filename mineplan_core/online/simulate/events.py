@@ -153,7 +153,7 @@ def expand_random(scenario: Scenario, events: list, seed: int) -> list:
             if rng.random() < e.late_departure:
                 out.append(LateDeparture(train=t.id, minutes=float(rng.integers(3, 16))))
             if rng.random() < e.slow_run:
-                places = [t.depart_node, *t.stops]
+                places = [t.depart_node, *t.stop_nodes]
                 touching = [x.id for x in scenario.links if {x.from_, x.to} & set(places)]
                 if touching:
                     link = str(rng.choice(touching))

@@ -42,7 +42,7 @@ def progress(tr: SimTrain, t: int, lock: Interlocking) -> None:
             continue
         tr.node, tr.since, tr.status = a.dest, a.end, "standing"
         tr.load = None
-        stops = tr.spec.stops
+        stops = tr.spec.stop_nodes
         if tr.next_stop < len(stops) and a.dest == stops[tr.next_stop]:
             tr.next_stop += 1
             if tr.next_stop == len(stops):
@@ -63,7 +63,7 @@ def position(tr: SimTrain) -> tuple[str | None, int | None]:
 
 def ends_journey(tr: SimTrain, node: str | None) -> bool:
     """Would arriving at `node` after the booked movements end the train's journey?"""
-    ns, stops = tr.next_stop, tr.spec.stops
+    ns, stops = tr.next_stop, tr.spec.stop_nodes
     for b in tr.booked:
         if b.kind == "hop" and ns < len(stops) and b.dest == stops[ns]:
             ns += 1

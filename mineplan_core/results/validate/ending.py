@@ -18,7 +18,7 @@ def how_it_ends(v: Replay, train: Train, rows: list[Row]) -> tuple[str, str | No
     last = rows[-1]
     standing = last.activity in ("wait", "load")
     where = last.resource if standing else last.to_node
-    if last.leg == len(train.stops) and where == train.stops[-1] and not standing:
+    if last.leg == len(train.stop_nodes) and where == train.stop_nodes[-1] and not standing:
         return "completed", where
     if v.at_end(last.end):
         return "en_route", where
@@ -51,7 +51,8 @@ def check_ending(v: Replay, train: Train, rows: list[Row], status: Status) -> No
               "where no train can stand.")  # fmt: skip
     elif where and (given != "cancelled" or node is None or node.kind != "station"):
         # the planner takes a train off the line only at a station
-        more = len(train.stops) - last.leg + (0 if where == train.stops[last.leg - 1] else 1)
+        nodes = train.stop_nodes
+        more = len(nodes) - last.leg + (0 if where == nodes[last.leg - 1] else 1)
         v.add("stops_short", train.id, where, last.end, last.end,
               f"Train {train.id}'s rows end at {where} at {mins(last.end)} min with "
               f"{more} stop(s) still to go, but it is not cancelled.")  # fmt: skip

@@ -24,7 +24,7 @@ def check_sequence(v: Replay, train_id: str, rows: list[Row]) -> None:
                   f"Train {train_id}'s row on {a.resource} ends at {mins(a.end)} min but its next "
                   f"row on {b.resource} starts at {mins(b.start)} min.")  # fmt: skip
         # a leg boundary's continuity is judged by the leg check (legs_out_of_order)
-        boundary = train is not None and 1 <= a.leg < b.leg == a.leg + 1 <= len(train.stops)
+        boundary = train is not None and 1 <= a.leg < b.leg == a.leg + 1 <= len(train.stop_nodes)
         if a.to_node != b.from_node and not boundary:
             v.add("not_a_link_path", train_id, b.resource, a.end, b.start,
                   f"Train {train_id}'s row on {a.resource} ends at {a.to_node} at {mins(a.end)} "
@@ -48,10 +48,10 @@ def check_leg_numbers(v: Replay, train: Train, rows: list[Row]) -> bool:
     first = rows[0]
     legs = by_leg(rows)
     numbers = list(legs)
-    if numbers != list(range(1, len(numbers) + 1)) or numbers[-1] > len(train.stops):
+    if numbers != list(range(1, len(numbers) + 1)) or numbers[-1] > len(train.stop_nodes):
         v.add("legs_out_of_order", train.id, first.resource, first.start, rows[-1].end,
               f"Train {train.id} has legs {', '.join(map(str, numbers))}; expected 1, 2, ... up "
-              f"to its {len(train.stops)} stop(s).")  # fmt: skip
+              f"to its {len(train.stop_nodes)} stop(s).")  # fmt: skip
         return False
     for k, leg_rows in legs.items():
         seqs = [r.seq for r in leg_rows]
@@ -84,7 +84,7 @@ def check_loading(v: Replay, train: Train, rows: list[Row]) -> None:
     for k, leg_rows in by_leg(rows).items():
         if k >= 2:
             _check_loading(v, train.id, k, leg_rows)
-        start = train.depart_node if k == 1 else train.stops[k - 2]
+        start = train.depart_node if k == 1 else train.stop_nodes[k - 2]
         for r in leg_rows:
             if r.activity == "load" and r.resource != start:
                 v.add("load_not_at_stop", train.id, r.resource, r.start, r.end,
@@ -95,7 +95,7 @@ def check_loading(v: Replay, train: Train, rows: list[Row]) -> None:
 
 def _check_leg_boundary(v: Replay, train: Train, k: int, last: Row, nxt: Row) -> None:
     """Leg k must end at stops[k-1], and leg k+1 must start where leg k ended."""
-    stop = train.stops[k - 1]
+    stop = train.stop_nodes[k - 1]
     if last.to_node != stop:
         v.add("legs_out_of_order", train.id, last.to_node, last.end, nxt.start,
               f"Train {train.id}'s leg {k} ends at {last.to_node} at {mins(last.end)} min, not at "
@@ -128,9 +128,9 @@ def check_path(v: Replay, train: Train, rows: list[Row]) -> None:
     nor runs on after its last one. Reports reversal, after_last_stop, missing_load
     (a load-out stop passed) and passes_stop."""
     for k, leg_rows in by_leg(rows).items():
-        if not 1 <= k <= len(train.stops):
+        if not 1 <= k <= len(train.stop_nodes):
             continue  # reported as legs_out_of_order
-        stop, last_leg = train.stops[k - 1], k == len(train.stops)
+        stop, last_leg = train.stop_nodes[k - 1], k == len(train.stop_nodes)
         seen = {leg_rows[0].from_node}
         for i, r in enumerate(leg_rows):
             if r.activity != "run" or not r.to_node or r.to_node == r.from_node:
