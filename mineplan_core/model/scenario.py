@@ -306,6 +306,10 @@ class SolverSettings(_Frozen):
     )
 
 
+#: the Scenario's lookups, kept in the instance's __dict__ by `cached_property`
+_LOOKUPS = ("_links_by_id", "_classes_by_id", "_trains_by_id")
+
+
 class Scenario(_Frozen):
     """A whole planning problem: network, trains, possessions, weights and settings."""
 
@@ -335,6 +339,14 @@ class Scenario(_Frozen):
         return next(link for link in self.links if link.id == link_id)
 
     # ---- train classes: one reading of a train's own times, for every user -----------
+
+    def model_copy(self, *, update: dict[str, Any] | None = None, deep: bool = False) -> Scenario:
+        """A copy; its lookups are rebuilt from its own trains, links and classes (pydantic
+        copies the instance's __dict__, where `cached_property` keeps them)."""
+        copy = super().model_copy(update=update, deep=deep)
+        for key in _LOOKUPS:
+            copy.__dict__.pop(key, None)
+        return copy
 
     @cached_property
     def _links_by_id(self) -> dict[str, Link]:

@@ -105,3 +105,22 @@ def test_shipped_json_schema_is_current():
     """docs/scenario.schema.json is exactly what the models generate today."""
     shipped = json.loads((ROOT_DATA.parent / "docs" / "scenario.schema.json").read_text())
     assert shipped == scenario_json_schema()
+
+
+def test_a_copy_reads_its_own_classes_not_the_originals():
+    """`model_copy(update=...)` rebuilds the lookups behind run_min (pydantic copies the
+    instance's __dict__, where they are cached): a copy with another class runs at its
+    own class's time."""
+    from mineplan_core.model.scenario import TrainClass
+
+    s = parse_scenario({
+        "nodes": [{"id": "A", "kind": "station"}, {"id": "B", "kind": "station"}],
+        "links": [{"id": "L1", "from": "A", "to": "B", "run_min": 10}],
+        "trains": [{"id": "T1", "depart_node": "A", "stops": ["B"], "class": "ore"}],
+        "train_classes": [{"id": "ore", "run_factor": 1.4}],
+        "horizon_min": 120,
+    })  # fmt: skip
+    assert s.run_min("T1", "L1", True) == 14.0
+    faster = s.model_copy(update={"train_classes": [TrainClass(id="ore", run_factor=2)]})
+    assert faster.run_min("T1", "L1", True) == 20.0
+    assert s.run_min("T1", "L1", True) == 14.0
