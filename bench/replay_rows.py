@@ -99,27 +99,19 @@ def disturbances(scenario, seed: int) -> list:
 
 
 def timetable_objective(scenario, schedule: pd.DataFrame, trains: pd.DataFrame) -> float:
-    """The paper's weights on a timetable: gamma per minute running or loading, alpha per
-    minute waiting (`wait_per_row`), beta per minute of late departure, M per train that
-    never departed (cancelled, not_departed, or no run at all: an executed shift and a
-    plan are scored alike). The model's own objective also charges rho for what is left
-    at the horizon, which an executed shift does not have."""
-    from mineplan_core.results.kpis import departure_delays, wait_per_row
+    """`results.kpis.timetable_objective`: the paper's weights on a timetable (gamma per
+    minute running or loading; alpha per minute waiting and beta per minute of late
+    departure, both x the train's `delay_factor`; M per train that never departed)."""
+    from mineplan_core.results.kpis import timetable_objective as score
 
-    w = scenario.weights
-    wait = wait_per_row(scenario, schedule)
-    busy = schedule["activity"].isin(["run", "load"])
-    minutes = (schedule["end_min"] - schedule["start_min"]).astype(float)
-    moving = float((minutes[busy] - wait[busy]).sum())
-    late = departure_delays(scenario, schedule, trains)["delay_min"].fillna(0.0).sum()
-    never = len(never_departed(schedule, trains))
-    return w.gamma * moving + w.alpha * float(wait.sum()) + w.beta * float(late) + w.cancel * never
+    return score(scenario, schedule, trains)
 
 
 def never_departed(schedule: pd.DataFrame, trains: pd.DataFrame) -> set[str]:
     """Trains with no run in the timetable (whatever their status is called)."""
-    ran = set(schedule.loc[schedule["activity"] == "run", "train"])
-    return {str(t) for t in trains["train"] if t not in ran}
+    from mineplan_core.results.kpis import never_departed as never
+
+    return never(schedule, trains)
 
 
 @dataclass

@@ -17,9 +17,17 @@ from ..model.scenario import Scenario
 
 
 def run_time_min(
-    scenario: Scenario, link_id: str, from_node: str | None, *, to_middle: bool = False
+    scenario: Scenario,
+    link_id: str,
+    from_node: str | None,
+    *,
+    to_middle: bool = False,
+    train: str | None = None,
 ) -> float:
     """Shortest time a train occupies `link_id` leaving from `from_node`, in the step model.
+
+    `train`: whose run it is; it runs in its class's time (`Scenario.run_min`). Without
+    one, or for a train the scenario lacks, the link's own time.
 
     Runs are rounded up to whole time steps, exactly as the time-space network does
     (a siding's two halves around its siding node take a step each at least; a siding
@@ -29,13 +37,20 @@ def run_time_min(
     """
     link = scenario.link(link_id)
     forward = from_node in (None, link.from_)
-    n = steps(link.run_min if forward else link.back_min, scenario.time_step_min)
+    n = steps(_run_min(scenario, link_id, forward, train), scenario.time_step_min)
     # a whole siding run takes its own steps (one of them: model/network._add_siding has a
     # direct arc for a one-step siding); its halves, up to where a run cut off by the
     # horizon stands, take a step each at least
     if link.kind == "siding" and to_middle:
         n = split_steps(max(2, n), 2)[0 if forward else 1]
     return n * scenario.time_step_min
+
+
+def _run_min(scenario: Scenario, link_id: str, forward: bool, train: str | None) -> float:
+    known = train is not None and any(t.id == train for t in scenario.trains)
+    if known:
+        return scenario.run_min(train, link_id, forward)
+    return scenario.class_run_min(None, link_id, forward)
 
 
 def fmt_time(minutes: float, shift_start: datetime | None = None) -> str:
@@ -64,9 +79,20 @@ def wait_per_row(scenario: Scenario, schedule: pd.DataFrame) -> pd.Series:
     on_siding = (schedule["activity"] == "run") & schedule["resource"].isin(sidings)
     for i, row in schedule[on_siding].iterrows():
         cut = row["to_node"] is None or pd.isna(row["to_node"])  # stands on it at the horizon
-        nominal = run_time_min(scenario, row["resource"], row["from_node"], to_middle=cut)
+        nominal = run_time_min(
+            scenario, row["resource"], row["from_node"], to_middle=cut, train=row["train"]
+        )
         out[i] = max(0.0, float(row["end_min"] - row["start_min"]) - nominal)
     return out
+
+
+def _loading_min(scenario: Scenario, train: str, node: str) -> float:
+    """Minutes `train` loads at `node` (its class's; nan for a node that is no load-out)."""
+    if not any(n.id == node and n.kind == "loadout" for n in scenario.nodes):
+        return math.nan
+    if any(t.id == train for t in scenario.trains):
+        return scenario.loading_min(train, node)
+    return scenario.class_loading_min(None, node)
 
 
 DELAY_COLUMNS = ["train", "requested_min", "departs_min", "delay_min"]
@@ -116,12 +142,14 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
     loads_by = {lo: int((loads["resource"] == lo).sum()) for lo in loadouts}
     for extra in sorted(set(loads["resource"]) - set(loadouts)) if len(loads) else []:
         loads_by[extra] = int((loads["resource"] == extra).sum())
-    # a loading counts as delivered when it ran its whole loading time (not cut off)
-    loading = {n.id: n.loading_min for n in scenario.nodes if n.kind == "loadout"}
+    # a loading counts as delivered when it ran its whole loading time (the train's class's;
+    # not cut off)
     delivered = 0
     if len(loads):
         took = pd.to_numeric(loads["end_min"]) - pd.to_numeric(loads["start_min"])
-        delivered = int((took >= loads["resource"].map(loading) - 1e-6).sum())
+        need = [_loading_min(scenario, t, n) for t, n in zip(loads["train"], loads["resource"],
+                                                             strict=True)]  # fmt: skip
+        delivered = int((took.to_numpy() >= pd.Series(need, dtype=float).to_numpy() - 1e-6).sum())
     wait = wait_per_row(scenario, schedule)
     ids = list(dict.fromkeys([*trains["train"], *schedule["train"]]))
     per_train = wait.groupby(schedule["train"]).sum() if len(schedule) else pd.Series()
@@ -153,6 +181,91 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
         "total_delay_min": float(wait.sum()) + float(late.sum()),
         "mean_cycle_min": sum(cycles) / len(cycles) if cycles else None,
     }
+
+
+def never_departed(schedule: pd.DataFrame, trains: pd.DataFrame) -> set[str]:
+    """Trains with no run in the timetable (whatever their status is called)."""
+    ran = set(schedule.loc[schedule["activity"] == "run", "train"]) if len(schedule) else set()
+    return {str(t) for t in trains["train"] if t not in ran}
+
+
+def timetable_objective(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) -> float:
+    """The paper's weights on a timetable (Section 4.1), per train: gamma per minute
+    running or loading, delay_factor x (alpha per minute waiting (`wait_per_row`) + beta
+    per minute of late departure), and M per train that never departed (cancelled,
+    not_departed, or no run at all: an executed shift and a plan are scored alike).
+
+    `Scenario.delay_factor` (priority x the class's delay_weight) weights only the
+    delay terms; running and the cancellation penalty count the same for every
+    train. The model's own objective also charges rho (weighted alike) for what is
+    left at the horizon, which an executed shift does not have."""
+    w = scenario.weights
+    known = {t.id for t in scenario.trains}
+    factor = {t.id: scenario.delay_factor(t.id) for t in scenario.trains}
+    wait = wait_per_row(scenario, schedule)
+    total = 0.0
+    if len(schedule):
+        busy = schedule["activity"].isin(["run", "load"])
+        minutes = (schedule["end_min"] - schedule["start_min"]).astype(float)
+        total += w.gamma * float((minutes[busy] - wait[busy]).sum())
+        f = schedule["train"].map(lambda t: factor.get(t, 1.0)).astype(float)
+        total += w.alpha * float((wait * f).sum())
+    delays = departure_delays(scenario, schedule, trains)
+    late = delays["delay_min"].fillna(0.0).astype(float)
+    f = delays["train"].map(lambda t: factor[t] if t in known else 1.0).astype(float)
+    total += w.beta * float((late * f).sum())
+    return total + w.cancel * len(never_departed(schedule, trains))
+
+
+#: the row of `class_kpis` for trains without a class
+NO_CLASS = "(no class)"
+CLASS_COLUMNS = ["class", "trains", "loads", "completed", "wait_min",
+                 "late_departure_min", "mean_delay_min"]  # fmt: skip
+
+
+def class_kpis(scenario: Scenario, plan, trains: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Key figures per train class: one row per class of the scenario (in its order),
+    then `NO_CLASS` when some train has none. `plan`: a `results.plan.Plan` (or anything
+    with `schedule` and `trains`), or a schedule with `trains` beside it.
+
+    Columns: trains (of the class), loads (load rows), completed, wait_min (waiting on
+    the way, `wait_per_row`), late_departure_min (`departure_delays`) and
+    mean_delay_min ((wait + late departure) per train of the class; NaN for a class
+    without trains, null in summary.json): loaded against empty trains at a glance."""
+    schedule = plan.schedule if hasattr(plan, "schedule") else plan
+    trains = plan.trains if hasattr(plan, "trains") else trains
+    cls = {t.id: t.class_ or NO_CLASS for t in scenario.trains}
+    names = [c.id for c in scenario.train_classes]
+    if NO_CLASS in cls.values() or not names:
+        names.append(NO_CLASS)
+    of = pd.Series(0.0, index=pd.Index(names, name="class"))
+    wait = wait_per_row(scenario, schedule)
+    in_rows = schedule["train"].map(cls) if len(schedule) else pd.Series(dtype=object)
+    waits = wait.groupby(in_rows).sum() if len(schedule) else of
+    loads = (schedule["activity"] == "load").groupby(in_rows).sum() if len(schedule) else of
+    delays = departure_delays(scenario, schedule, trains)
+    late = delays["delay_min"].fillna(0.0).astype(float).groupby(delays["train"].map(cls)).sum()
+    count = pd.Series(list(cls.values()), dtype=object).value_counts()
+    done = set() if trains is None else set(trains.loc[trains["status"] == "completed", "train"])
+    rows = []
+    for name in names:
+        n = int(count.get(name, 0))
+        w, d = float(waits.get(name, 0.0)), float(late.get(name, 0.0))
+        finished = sum(1 for t, c in cls.items() if c == name and t in done)
+        rows.append((name, n, int(loads.get(name, 0)), finished, w, d,
+                     (w + d) / n if n else None))  # fmt: skip
+    return pd.DataFrame(rows, columns=CLASS_COLUMNS)
+
+
+def with_classes(scenario: Scenario, summary: dict, schedule: pd.DataFrame,
+                 trains: pd.DataFrame) -> dict:  # fmt: skip
+    """`summary` with a `classes` key (`class_kpis`, one record per class) when the
+    scenario has train classes; unchanged otherwise (old files keep their keys)."""
+    if not scenario.train_classes:
+        return summary
+    table = class_kpis(scenario, schedule, trains)
+    records = table.astype(object).where(table.notna(), None).to_dict("records")
+    return {**summary, "classes": records}
 
 
 def _is_number(v) -> bool:

@@ -25,7 +25,7 @@ from openpyxl.utils import get_column_letter
 
 from ..model.scenario import FORMULA_START, Scenario
 from .columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
-from .kpis import plan_kpis, timetable
+from .kpis import plan_kpis, timetable, with_classes
 from .outfolder import MARKER_NAME, OutputFolderError, atomic_folder, check_output_folder
 
 # re-exported: callers write their folders through this module
@@ -210,7 +210,10 @@ def write_plan_files(result, folder: Path) -> None:
     """A `PlanResult` as schedule.csv, trains.csv and summary.json in `folder`."""
     write_csv(result.schedule, folder / "schedule.csv", SCHEDULE_COLUMNS)
     write_csv(result.trains, folder / "trains.csv", TRAINS_COLUMNS)
-    write_json(result.summary, folder / "summary.json")
+    summary = result.summary
+    if getattr(result, "scenario", None) is not None:  # a `classes` key with train classes
+        summary = with_classes(result.scenario, summary, result.schedule, result.trains)
+    write_json(summary, folder / "summary.json")
 
 
 def write_outputs(result, out_dir: str | Path) -> Path:

@@ -16,6 +16,9 @@ solver. Rules and the meaning of time follow the planner's model:
 * legs depart_node -> stops[0] -> stops[1] ...; a leg arriving at a load-out
   ends on arrival, the next leg queues (`wait`), loads (`load`) and leaves;
   within a leg a train never comes back to a node (it turns only at its stops);
+* every train runs and loads in its own class's times (`Scenario.run_min`,
+  `Scenario.loading_min`), leaves no stop before its hold (`earliest_min`) and
+  stands at each stop at least its `dwell_min`;
 * a journey ends at its last stop (completed), at the plan's end (en route: a
   run cut off there has an empty `to_node`), or, cancelled, at a station.
 
@@ -117,6 +120,7 @@ def _check_train(v: Replay, train_id: str, rows: list[Row], status) -> None:
             journeys.check_start(v, train, rows)
             journeys.check_loading(v, train, rows)
             journeys.check_path(v, train, rows)
+            journeys.check_holds(v, train, rows)
             ending.check_ending(v, train, rows, status)
             ending.check_status(v, train, rows, status)
     # a train cancelled at a station is taken out of the plan, not off the railway:

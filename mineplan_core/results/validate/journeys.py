@@ -156,3 +156,31 @@ def check_path(v: Replay, train: Train, rows: list[Row]) -> None:
                           f"Train {train.id} reaches its stop {stop} at {mins(r.end)} min in leg "
                           f"{k} and goes on in the same leg.")  # fmt: skip
                 break
+
+
+def check_holds(v: Replay, train: Train, rows: list[Row]) -> None:
+    """The train leaves no stop before its hold (`earliest_min`) and stands at each stop
+    at least its `dwell_min` from arrival to leaving (at a load-out the loading counts
+    towards it). Leg k >= 2 starts at stop k-1: its first row starts on arrival there,
+    its first run is the leaving (a leg with no run has not left). Reports
+    left_before_hold and dwell_short."""
+    rules = train.stop_rules
+    for k, leg_rows in by_leg(rows).items():
+        if not 2 <= k <= len(rules):
+            continue  # the first leg leaves at depart_min (early_departure)
+        rule = rules[k - 2]
+        if not rule.holds:
+            continue
+        leave = next((r.start for r in leg_rows if r.activity == "run"), None)
+        if leave is None:
+            continue
+        arrive = leg_rows[0].start
+        if rule.earliest_min is not None and leave < rule.earliest_min - TOL:
+            v.add("left_before_hold", train.id, rule.node, leave, rule.earliest_min,
+                  f"Train {train.id} leaves its stop {rule.node} at {mins(leave)} min, before "
+                  f"its hold there: not before {mins(rule.earliest_min)} min.")  # fmt: skip
+        if leave - arrive < rule.dwell_min - TOL:
+            v.add("dwell_short", train.id, rule.node, arrive, leave,
+                  f"Train {train.id} stands at its stop {rule.node} for {mins(leave - arrive)} "
+                  f"min (arrives at {mins(arrive)} min, leaves at {mins(leave)} min); it must "
+                  f"stand there at least {mins(rule.dwell_min)} min.")  # fmt: skip

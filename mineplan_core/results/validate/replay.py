@@ -7,7 +7,7 @@ import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
-from ...model.scenario import Node, Scenario, Train
+from ...model.scenario import Link, Node, Scenario, Train
 from .report import Violation
 from .rows import TOL, Row
 
@@ -40,6 +40,24 @@ class Replay:
     def add(self, kind: str, train: str, resource: str, start: float, end: float, msg: str):
         """Record one violation."""
         self.out.append(Violation(kind, train, resource, start, end, msg))
+
+    def run_need(self, train: str, link: Link, forward: bool) -> float:
+        """Minutes `train` takes on `link` (its class's time, `Scenario.run_min`); a train
+        the scenario lacks (reported as unknown_train) at the link's own time."""
+        if train in self.trains:
+            return self.s.run_min(train, link.id, forward)
+        return link.run_min if forward else link.back_min
+
+    def loading_need(self, train: str, node: Node) -> float:
+        """Minutes `train` loads at load-out `node` (its class's time)."""
+        if train in self.trains:
+            return self.s.loading_min(train, node.id)
+        return node.loading_min
+
+    def of_class(self, train: str) -> str:
+        """' (class C)' for a train of a class, for a message; '' otherwise."""
+        cls = self.trains[train].class_ if train in self.trains else None
+        return "" if cls is None else f" (class {cls})"
 
     def at_end(self, minute: float) -> bool:
         """Is `minute` the plan's end (where unfinished journeys are cut off)?"""

@@ -51,7 +51,8 @@ def check_activity(v: Replay, r: Row) -> bool:
 
 
 def check_run(v: Replay, r: Row) -> None:
-    """A run row: a known link, between its two ends, no faster than its run time;
+    """A run row: a known link, between its two ends, no faster than the train's run
+    time there (its class's: `Scenario.run_min`);
     gathers the run on its link. Reports unknown_resource, run_cut_short, reversal
     (out at the end it came in), not_a_link_path and run_too_short."""
     link = v.links.get(r.resource)
@@ -64,7 +65,7 @@ def check_run(v: Replay, r: Row) -> None:
     if not r.to_node and r.from_node in ends:
         direction = 1 if r.from_node == link.from_ else -1
         v.runs[link.id].append((r.start, r.end, direction, r.train))
-        _check_not_standing(v, r, link, link.run_min if direction > 0 else link.back_min)
+        _check_not_standing(v, r, link, v.run_need(r.train, link, direction > 0))
         if not v.at_end(r.end):
             v.add("run_cut_short", r.train, r.resource, r.start, r.end,
                   f"Train {r.train}'s run on link {link.id} from {r.from_node} ends at "
@@ -78,36 +79,38 @@ def check_run(v: Replay, r: Row) -> None:
         v.runs[link.id].append((r.start, r.end, 0, r.train))
         return
     if (r.from_node, r.to_node) == ends:
-        need, direction = link.run_min, 1
+        direction = 1
     elif (r.to_node, r.from_node) == ends:
-        need, direction = link.back_min, -1
+        direction = -1
     else:
         v.add("not_a_link_path", r.train, r.resource, r.start, r.end,
               f"Train {r.train} runs on link {link.id} from {r.from_node} to {r.to_node} at "
               f"{r.when}, but the link joins {link.from_} and {link.to}.")  # fmt: skip
         v.runs[link.id].append((r.start, r.end, 0, r.train))  # still on the link
         return
+    need = v.run_need(r.train, link, direction > 0)  # the train's own class's time
     if r.end - r.start < need - TOL:
         v.add("run_too_short", r.train, r.resource, r.start, r.end,
               f"Train {r.train} runs {r.from_node} to {r.to_node} on link {link.id} in "
               f"{mins(r.end - r.start)} min ({r.when}); it takes at least "
-              f"{mins(need)} min.")  # fmt: skip
+              f"{mins(need)} min{v.of_class(r.train)}.")  # fmt: skip
     _check_not_standing(v, r, link, need)
     v.runs[link.id].append((r.start, r.end, direction, r.train))
 
 
 def _check_not_standing(v: Replay, r: Row, link, need: float) -> None:
-    """No train stands on a main line or crossover: a run there takes its run time,
-    rounded up to whole steps as the planner runs it, and no more (only a siding is
-    a place to wait; an executed shift's disturbed runs may be slower). Reports
-    run_too_long."""
+    """No train stands on a main line or crossover: a run there takes its run time (the
+    train's class's, `need`), rounded up to whole steps as the planner runs it, and no
+    more (only a siding is a place to wait; an executed shift's disturbed runs may be
+    slower). Reports run_too_long."""
     if link.kind == "siding" or v.runs_may_be_slow:
         return
     most = v.in_steps(need)
     if r.end - r.start > most + TOL:
         v.add("run_too_long", r.train, r.resource, r.start, r.end,
               f"Train {r.train} takes {mins(r.end - r.start)} min on {link.kind} {link.id} "
-              f"from {r.from_node} ({r.when}); it runs in {mins(most)} min, and no train "
+              f"from {r.from_node} ({r.when}); it runs in {mins(most)} min"
+              f"{v.of_class(r.train)}, and no train "
               "stands on a line (only a siding is a place to wait).")  # fmt: skip
 
 
@@ -142,8 +145,9 @@ def check_load(v: Replay, r: Row, node: Node) -> None:
               "load-out.")  # fmt: skip
         return
     # a loading the plan's end cuts off is not too short
-    if r.end - r.start < node.loading_min - TOL and not v.at_end(r.end):
+    need = v.loading_need(r.train, node)  # the train's own class's loading time
+    if r.end - r.start < need - TOL and not v.at_end(r.end):
         v.add("load_too_short", r.train, r.resource, r.start, r.end,
               f"Train {r.train} loads at {node.id} for {mins(r.end - r.start)} min ({r.when}); "
-              f"loading takes {mins(node.loading_min)} min.")  # fmt: skip
+              f"loading takes {mins(need)} min{v.of_class(r.train)}.")  # fmt: skip
     v.loads[node.id].append((r.start, r.end, r.train))
