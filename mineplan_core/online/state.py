@@ -76,6 +76,8 @@ class TrainState:
     load: tuple[int, int] | None = None
     booked: list[Action] = field(default_factory=list)
     finish: int | None = None
+    #: arrival at the stop it reached last (where a dwell there counts from)
+    stop_since: int | None = None
 
 
 @dataclass

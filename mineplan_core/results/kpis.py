@@ -86,13 +86,14 @@ def wait_per_row(scenario: Scenario, schedule: pd.DataFrame) -> pd.Series:
     return out
 
 
-def _loading_min(scenario: Scenario, train: str, node: str) -> float:
-    """Minutes `train` loads at `node` (its class's; nan for a node that is no load-out)."""
+def loading_time_min(scenario: Scenario, train: str, node: str) -> float:
+    """Minutes `train` loads at `node` (its class's; a train the scenario lacks: the
+    node's own; nan for a node that is no load-out)."""
     if not any(n.id == node and n.kind == "loadout" for n in scenario.nodes):
         return math.nan
     if any(t.id == train for t in scenario.trains):
         return scenario.loading_min(train, node)
-    return scenario.class_loading_min(None, node)
+    return scenario.classloading_time_min(None, node)
 
 
 DELAY_COLUMNS = ["train", "requested_min", "departs_min", "delay_min"]
@@ -147,7 +148,7 @@ def plan_kpis(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) 
     delivered = 0
     if len(loads):
         took = pd.to_numeric(loads["end_min"]) - pd.to_numeric(loads["start_min"])
-        need = [_loading_min(scenario, t, n) for t, n in zip(loads["train"], loads["resource"],
+        need = [loading_time_min(scenario, t, n) for t, n in zip(loads["train"], loads["resource"],
                                                              strict=True)]  # fmt: skip
         delivered = int((took.to_numpy() >= pd.Series(need, dtype=float).to_numpy() - 1e-6).sum())
     wait = wait_per_row(scenario, schedule)

@@ -24,7 +24,7 @@ import pandas as pd
 
 from ...model.network import steps
 from ...model.scenario import Scenario
-from ...results.kpis import run_time_min
+from ...results.kpis import loading_time_min, run_time_min
 from ..state import node_or_none
 
 WAIT_COLUMNS = ["train", "leg", "place", "start_min", "end_min", "minutes", "cause", "other"]
@@ -72,9 +72,9 @@ class _Explainer:
         out, t = [], leave
         for k, r in enumerate(hop):
             link = self.s.link(r.resource)
-            need = run_time_min(self.s, r.resource, r.from_node)
+            need = run_time_min(self.s, r.resource, r.from_node, train=train)
             if k == 0 and first_half and link.kind == "siding":  # from the loop's middle on
-                need -= run_time_min(self.s, r.resource, r.from_node, to_middle=True)
+                need -= run_time_min(self.s, r.resource, r.from_node, to_middle=True, train=train)
             a, b = t, t + need
             for p in self.s.possessions:
                 if p.link == link.id and a < p.end_min and b > p.start_min:
@@ -120,7 +120,8 @@ class _Explainer:
         return out
 
     def load_causes(self, train: str, node: str, leave: float) -> list:
-        need = steps(self.s.node(node).loading_min, self.s.time_step_min) * self.s.time_step_min
+        g = self.s.time_step_min
+        need = steps(loading_time_min(self.s, train, node), g) * g  # its class's loading
         return [
             (o.end_min, "loadout_queue", o.train, node)
             for o in self.loads[node]
@@ -159,9 +160,10 @@ def why_waits(scenario: Scenario, schedule: pd.DataFrame, min_wait: float = 0.0)
             if r.activity == "wait" and r.end_min > r.start_min:
                 waits.append((r.leg, r.resource, r.start_min, r.end_min, i + 1, False))
             if r.activity == "run" and scenario.link(r.resource).kind == "siding" and r.to_node:
-                need = run_time_min(scenario, r.resource, r.from_node)
+                need = run_time_min(scenario, r.resource, r.from_node, train=train)
                 if r.end_min - r.start_min > need + 1e-9:
-                    half = run_time_min(scenario, r.resource, r.from_node, to_middle=True)
+                    half = run_time_min(scenario, r.resource, r.from_node, to_middle=True,
+                                        train=train)  # fmt: skip
                     waits.append((r.leg, r.resource, r.start_min + half,
                                   r.end_min - (need - half), i, True))  # fmt: skip
             for leg, place, s, e, j, on_siding in waits:

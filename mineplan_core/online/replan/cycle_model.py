@@ -32,6 +32,7 @@ from ...model.network import steps
 from ...model.scenario import Scenario, parse_scenario
 from ...results.kpis import run_time_min
 from ..state import Action, Move, RailwayState, TrainState
+from .holds import anchor_stop, in_cycle
 
 
 @dataclass
@@ -42,7 +43,7 @@ class Entry:
     kind: str  # pending | portal
     node: str  # pending: where it departs; portal: its anchor
     arrive: int  # pending: earliest start; portal: arrival at the anchor
-    stops: list[str]
+    stops: list  # node ids, or `Stop`s with their holds in cycle minutes
     leg_offset: int  # shift leg = cycle leg + leg_offset (portal: legs >= 2)
     forced: list[tuple[int, Move]] = field(default_factory=list)  # (shift leg, move)
     free_at: int = 0  # end of the forced part
@@ -91,17 +92,23 @@ def _shift(m: Move, d: int) -> Move:
     return Move(m.activity, m.resource, m.from_node, m.to_node, m.start - d, m.end - d)
 
 
-def mappable(s: Scenario, a: Action) -> bool:
-    """Can the step model reproduce this movement (runs at nominal time, loads >= nominal)?"""
+def _loading(s: Scenario, train: str, node: str) -> int:
+    """Steps train `train` loads at `node` (its class's loading time)."""
+    return steps(s.loading_min(train, node), s.time_step_min)
+
+
+def mappable(s: Scenario, a: Action, train: str) -> bool:
+    """Can the step model reproduce this movement of `train` (runs at its class's time,
+    loads at least its class's loading time)?"""
     g = s.time_step_min
     for m in a.moves:
         if m.activity == "load":
-            if m.end - m.start < steps(s.node(m.resource).loading_min, g):
+            if m.end - m.start < _loading(s, train, m.resource):
                 return False
         elif (
             m.activity == "run"
             and s.link(m.resource).kind != "siding"
-            and m.end - m.start != round(run_time_min(s, m.resource, m.from_node) / g)
+            and m.end - m.start != round(run_time_min(s, m.resource, m.from_node, train=train) / g)
         ):
             return False
     return True
@@ -132,21 +139,20 @@ def _loop_trains(shift: Scenario, state: RailwayState) -> dict[str, tuple[list, 
 
 def _slots(shift: Scenario, state: RailwayState) -> tuple[int, dict[str, int]]:
     """`back`, and where each loading in progress or done starts on the loader (abs steps)."""
-    g, now = shift.time_step_min, state.now
+    now = state.now
     back, start_of = 1, {}
     for node, (loading, loaded) in _loop_trains(shift, state).items():
-        length = steps(shift.node(node).loading_min, g)
         end = min([now, *[s for _, s in loading]])
         for tid, s in loading:
             start_of[tid] = s
         for tid in sorted(loaded):
-            end -= length
+            end -= _loading(shift, tid, node)
             start_of[tid] = end
         back = max(back, now - end + 1)
     return back, start_of
 
 
-def _nominal(s: Scenario, a: Action, start: int) -> list[tuple[int, Move]]:
+def _nominal(s: Scenario, a: Action, start: int, train: str) -> list[tuple[int, Move]]:
     """A slowed hop's twin the model can run: the same links, at their nominal times,
     from `start` (not before the hop's). It arrives early; the train is then kept
     standing there until it really arrives (`ready`), and what the hop really holds
@@ -156,7 +162,7 @@ def _nominal(s: Scenario, a: Action, start: int) -> list[tuple[int, Move]]:
         if s.link(m.resource).kind == "siding":
             need = m.end - m.start  # a siding is left when planned (waiting inside)
         else:
-            need = round(run_time_min(s, m.resource, m.from_node) / s.time_step_min)
+            need = round(run_time_min(s, m.resource, m.from_node, train=train) / s.time_step_min)
         out.append((a.leg, Move(m.activity, m.resource, m.from_node, m.to_node, t, t + need)))
         t += need
     return out
@@ -172,16 +178,16 @@ def _clear(twin: list[tuple[int, Move]], closed: list, g: float, end: int) -> bo
     )
 
 
-def _twin(s: Scenario, a: Action, closed: list, end: int) -> list[tuple[int, Move]]:
+def _twin(s: Scenario, a: Action, closed: list, end: int, train: str) -> list[tuple[int, Move]]:
     """The slowed hop's twin: from the hop's start if that keeps it clear of the
     closures, else from the first later start, up to the real arrival, that does (it
     then stands at the hop's origin first; the real train is slower on the way).
     A twin from the hop's start runs ahead of the real train, so it can reach a link
     inside a closure that the real train gets to only after it has ended."""
-    first = _nominal(s, a, a.start)
+    first = _nominal(s, a, a.start, train)
     slack = a.end - first[-1][1].end  # how much later the real hop arrives
     for start in range(a.start, a.start + slack + 1):
-        twin = first if start == a.start else _nominal(s, a, start)
+        twin = first if start == a.start else _nominal(s, a, start, train)
         if _clear(twin, closed, s.time_step_min, end):
             return twin
     return first  # nothing clear (the real hop meets a closure too): as before
@@ -220,7 +226,9 @@ def _entry(
     cut = -1
     for i, a in enumerate(booked):
         # under way (the model cannot start it), or a load the model cannot reproduce
-        if (a.kind == "hop" and a.start < now) or (a.kind == "load" and not mappable(shift, a)):
+        if (a.kind == "hop" and a.start < now) or (
+            a.kind == "load" and not mappable(shift, a, ts.train)
+        ):
             cut = i
     reserved, forced_actions = booked[: cut + 1], booked[cut + 1 :]
     forced: list[tuple[int, Move]] = []
@@ -242,7 +250,7 @@ def _entry(
                 end = forced_actions.pop(0).end
                 forced.append((ns + 1, Move("load", node, node, node, first, end)))
             else:  # loaded, standing in the loop until it leaves
-                end = first + steps(shift.node(node).loading_min, g)
+                end = first + _loading(shift, ts.train, node)
                 forced.append((ns + 1, Move("load", node, node, node, first, end)))
                 if now > end:
                     forced.append((ns + 1, Move("wait", node, node, node, end, now)))
@@ -251,23 +259,27 @@ def _entry(
             arrive = now
     slowed: list[Action] = []
     for a in forced_actions:
-        if mappable(shift, a):
+        if mappable(shift, a, ts.train):
             forced += [(a.leg, m) for m in a.moves]
         else:  # a hop booked slower than the model runs (a slow run), not yet started
-            forced += _twin(shift, a, closed, plan_end)
+            forced += _twin(shift, a, closed, plan_end, ts.train)
             slowed.append(a)
     forced, later = _within(forced, plan_end)
     # a loading longer than the model's (slow): nobody else loads in the extra time
     for leg, m in forced:
-        length = steps(shift.node(m.resource).loading_min, g) if m.activity == "load" else 0
+        length = _loading(shift, ts.train, m.resource) if m.activity == "load" else 0
         if m.activity == "load" and m.end - m.start > length:
             extra = Move("load", m.resource, m.resource, m.resource, m.start + length, m.end)
             reserved_loads.append(Action("load", leg, m.resource, [extra]))
     # a train leaving its departure node now is still the pending train: as a portal
     # into a load-out it would have to load there before leaving
     kind = "pending" if ts.since is None and not reserved else "portal"
-    stops = list(spec.stops[ns:]) if kind == "pending" else [node, *spec.stops[ns:]]
     d = origin
+    later_stops = [in_cycle(x, d * g) for x in spec.stops[ns:]]
+    if kind == "pending":
+        stops = later_stops
+    else:
+        stops = [anchor_stop(spec, ts, reserved, node, ns, d, g), *later_stops]
     e = Entry(
         train=ts.train,
         kind=kind,
@@ -344,15 +356,21 @@ def build_cycle_model(
             beyond.append(e)
             continue
         entries[e.train] = e
+        spec = next(t for t in shift.trains if t.id == e.train)
+        # the train's class and priority go with it: the cycle plans it in its own times
+        own = {"priority": spec.priority, **({"class": spec.class_} if spec.class_ else {})}
         if e.kind == "pending":
             trains.append({"id": e.train, "depart_node": e.node, "depart_min": e.arrive * g,
-                           "stops": e.stops})  # fmt: skip
+                           "stops": e.stops, **own})  # fmt: skip
             continue
         station, link = _portal(e.node, shift.node(e.node).km, e.train, g)
         data["nodes"].append(station)
         data["links"].append(link)
+        if spec.class_ is not None:  # a portal's link takes one step for every class
+            cls = next(c for c in data["train_classes"] if c["id"] == spec.class_)
+            cls["links"].append({"link": link["id"], "run_min": g})
         trains.append({"id": e.train, "depart_node": station["id"],
-                       "depart_min": (e.arrive - 1) * g, "stops": e.stops})  # fmt: skip
+                       "depart_min": (e.arrive - 1) * g, "stops": e.stops, **own})  # fmt: skip
     data["possessions"] = [
         {"link": li, "start_min": max(0.0, a - origin * g), "end_min": b - origin * g}
         for li, a, b in closed

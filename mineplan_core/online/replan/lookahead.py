@@ -48,9 +48,11 @@ def longest_hop_min(s: Scenario) -> float:
     holds = {n.id for n in s.nodes if n.kind != "junction"}
     # per direction, the quickest link between two nodes (a main line beside its siding)
     quickest: dict[str, dict[str, float]] = {}
+    # one train of each class: the slowest class's hop must fit (issue 21)
+    kinds = list({t.class_: t.id for t in s.trains}.values()) or [None]
     for link in s.links:
         for a, b in ((link.from_, link.to), (link.to, link.from_)):
-            t = run_time_min(s, link.id, a)
+            t = max(run_time_min(s, link.id, a, train=k) for k in kinds)
             row = quickest.setdefault(a, {})
             row[b] = min(row.get(b, t), t)
     longest = 0.0
@@ -77,5 +79,7 @@ def cycle_lookahead(
     """The lookahead the cycles of this shift use (see the module's formula)."""
     hop = longest_hop_min(s)
     loading = max((n.loading_min for n in s.nodes if n.kind == "loadout"), default=0.0)
+    loading = max([loading, *(s.loading_min(t.id, n.id) for t in s.trains for n in s.nodes
+                              if n.kind == "loadout")])  # fmt: skip
     need = freeze_min + cycle_min + 2 * hop + loading
     return Lookahead(asked_min, max(asked_min, need), hop)

@@ -28,7 +28,7 @@ from ...results.kpis import run_time_min
 from ..state import Action, Move, to_steps
 from .interlocking import Conflict, Interlocking
 from .news import News
-from .trains import SimTrain, ends_journey, position, progress
+from .trains import SimTrain, ends_journey, position, progress, stop_hold
 
 
 @dataclass(frozen=True)
@@ -164,6 +164,8 @@ class Booking:
             return None
         _, free_at = position(tr)
         s = max(a.start, t, free_at or 0, tr.hold_until)
+        if a.kind == "hop":  # a hold at the stop it leaves: not released before it
+            s = max(s, stop_hold(tr, self.g))
         if free_at is None:  # first departure
             s = max(s, to_steps(tr.spec.depart_min, self.g) + tr.late)
         return s if s < self.s.n_steps else None  # nothing starts once the shift is over
@@ -242,6 +244,8 @@ class Booking:
             ready, why = free_at, [f"its movement before ended late (at {free_at * g:g} min)"]
         if tr.hold_until > ready:
             ready, why = tr.hold_until, [f"held until {tr.hold_until * g:g} min"]
+        if a.kind == "hop" and (hold := stop_hold(tr, g)) > ready:
+            ready, why = hold, [f"its stop's hold (not before {hold * g:g} min)"]
         late = to_steps(tr.spec.depart_min, g) + tr.late
         if free_at is None and late > ready:
             ready, why = late, [f"late departure (ready at {late * g:g} min)"]
@@ -253,7 +257,7 @@ class Booking:
 
     def _load(self, a: Action, s: int, tid: str) -> tuple[Action | None, Conflict | None]:
         """A loading from s (longer if a slow loading has begun), if the loader is free."""
-        dur = steps(self.s.node(a.node).loading_min, self.g)
+        dur = steps(self.s.loading_min(tid, a.node), self.g)  # its class's loading time
         extra, event = self.news.slow_loading(a.node, s + dur)
         dur += extra
         if (conflict := self.lock.load_conflict(a.node, s, s + dur, tid)) is not None:
@@ -270,8 +274,10 @@ class Booking:
         used: list[int] = []
         cur = s
         for m in a.moves:
-            need = round(run_time_min(self.s, m.resource, m.from_node) / self.g)
-            need += self.news.slow_runs(tr.spec.id, m.resource, cur, used)
+            # the train's own (class's) run time; a slow run is relative to it
+            own = run_time_min(self.s, m.resource, m.from_node, train=tr.spec.id)
+            need = round(own / self.g)
+            need += self.news.slow_runs(tr.spec.id, m.resource, cur, used, own)
             end = cur + need
             link = self.s.link(m.resource)
             if link.kind == "siding":

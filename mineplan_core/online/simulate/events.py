@@ -12,7 +12,9 @@ A disturbance file is a JSON list of events (times and durations in minutes):
   link is closed, announced only when the closure starts (trains already authorised
   over it clear it first);
 - ``{"type": "slow_run", "train": "T05", "link": "A-B", "extra_min": 3}``: the train's
-  next run on the link (at or after optional `at_min`) takes 3 min longer;
+  next run on the link (at or after optional `at_min`) takes 3 min longer; with
+  ``"factor": 1.5`` it takes 1.5x the train's own run time there (its class's), plus
+  any `extra_min`;
 - ``{"type": "random", "late_departure": 0.3, "slow_loading": 0.2, "slow_run": 0.1,
   "close_link": 1}``: draws events with these rates (per train, per load-out and
   hour, per train, closures per shift), seeded by the replay's ``--seed``.
@@ -73,8 +75,10 @@ class SlowRun(_Event):
     type: Literal["slow_run"] = "slow_run"
     train: Id
     link: Id
-    extra_min: float = Minutes
+    extra_min: float = Field(default=0, ge=0, le=MAX_MIN)
     at_min: float = Field(default=0, ge=0, le=MAX_MIN)
+    #: the run takes this x the train's own run time (its class's), plus `extra_min`
+    factor: float = Field(default=1, ge=1, le=100)
 
 
 class RandomRates(_Event):

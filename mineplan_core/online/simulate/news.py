@@ -52,9 +52,13 @@ class News:
                 return to_steps(e.extra_min, self.g), i
         return 0, None
 
-    def slow_runs(self, train: str, link: str, at: int, used: list[int]) -> int:
+    def slow_runs(
+        self, train: str, link: str, at: int, used: list[int], own_min: float = 0.0
+    ) -> int:
         """Extra steps of the unspent slow runs of `train` on `link` begun by step `at`
-        (and not in `used`, to which their indices are added)."""
+        (and not in `used`, to which their indices are added). `own_min`: the train's
+        own run time there (its class's, in whole steps as the plan runs it): a slow
+        run's `factor` stretches that time, its `extra_min` adds to it."""
         extra = 0
         for i, e in enumerate(self.events):
             if (
@@ -66,5 +70,7 @@ class News:
                 and at * self.g >= e.at_min
             ):
                 extra += to_steps(e.extra_min, self.g)
+                if e.factor != 1:
+                    extra += to_steps(own_min * e.factor, self.g) - to_steps(own_min, self.g)
                 used.append(i)
         return extra

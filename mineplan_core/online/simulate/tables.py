@@ -30,6 +30,7 @@ def railway_state(
             load=tr.load,
             booked=list(tr.booked),
             finish=tr.finish,
+            stop_since=tr.stop_since,
         )
     return RailwayState(t, out, list(closures), list(maintenance))
 

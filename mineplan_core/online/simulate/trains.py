@@ -7,7 +7,7 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from ...model.scenario import Train
-from ..state import Action, Move
+from ..state import Action, Move, to_steps
 from .interlocking import Interlocking
 
 
@@ -29,6 +29,7 @@ class SimTrain:
     finish: int | None = None
     rows: list[tuple[int, Move]] = field(default_factory=list)
     cancelled: bool = False  # the last plan published cancels it
+    stop_since: int | None = None  # arrival at the stop it reached last (its dwell)
 
 
 def progress(tr: SimTrain, t: int, lock: Interlocking) -> None:
@@ -45,6 +46,7 @@ def progress(tr: SimTrain, t: int, lock: Interlocking) -> None:
         stops = tr.spec.stop_nodes
         if tr.next_stop < len(stops) and a.dest == stops[tr.next_stop]:
             tr.next_stop += 1
+            tr.stop_since = a.end
             if tr.next_stop == len(stops):
                 tr.status, tr.finish = "done", a.end
                 tr.plan = []
@@ -68,3 +70,22 @@ def ends_journey(tr: SimTrain, node: str | None) -> bool:
         if b.kind == "hop" and ns < len(stops) and b.dest == stops[ns]:
             ns += 1
     return ns == len(stops) - 1 and node == stops[-1]
+
+
+def stop_hold(tr: SimTrain, g: float) -> int:
+    """The first step the train may leave the place its booked movements leave it at,
+    if that is one of its stops with a hold (issue 21): not before the stop's
+    `earliest_min`, nor before `dwell_min` after it arrived there (a loading there
+    counts towards it); 0 where it holds nothing."""
+    rules = tr.spec.stop_rules
+    ns, arrived = tr.next_stop, tr.stop_since
+    for b in tr.booked:
+        if b.kind == "hop" and ns < len(rules) and b.dest == rules[ns].node:
+            ns, arrived = ns + 1, b.end
+    if not 1 <= ns < len(rules) or arrived is None or position(tr)[0] != rules[ns - 1].node:
+        return 0
+    rule = rules[ns - 1]
+    floor = 0 if rule.earliest_min is None else to_steps(rule.earliest_min, g)
+    if rule.dwell_min > 0:
+        floor = max(floor, arrived + to_steps(rule.dwell_min, g))
+    return floor
