@@ -9,12 +9,17 @@ A (2 tracks) -10- B (1 track) -10- G (load-out, loading 5), 5-min steps, 2 h. L
 
 from __future__ import annotations
 
+import json
+
 import pandas as pd
+import pytest
 
 from mineplan_core.model.scenario import Scenario, Stop, parse_scenario
 from mineplan_core.online.replan.cycle_model import build_cycle_model
-from mineplan_core.online.simulate.events import SlowRun
+from mineplan_core.online.replan.lookahead import cycle_lookahead, longest_hop_min
+from mineplan_core.online.simulate.events import SlowRun, parse_events
 from mineplan_core.online.simulate.execute import execute_plan
+from mineplan_core.online.simulate.inputs import InputFileError
 from mineplan_core.online.simulate.simulator import ShiftSimulator
 from mineplan_core.online.state import actions_of, hold_points, moves_of
 from mineplan_core.results.columns import SCHEDULE_COLUMNS
@@ -135,3 +140,23 @@ def test_a_dwell_in_the_cycle_counts_from_the_real_arrival():
     origin = cycle.origin * s.time_step_min
     first = next(t for t in cycle.scenario.trains if t.id == "L").stops[0]
     assert first == Stop(node="B", earliest_min=35 - origin)
+
+
+def test_the_lookahead_fits_the_slowest_class_hop_and_loading():
+    """L's class runs each link in 15 min and loads in 10: the longest hop and loading
+    the cycle's lookahead must hold are L's, not the links' own 10 and 5."""
+    s = scenario()
+    assert longest_hop_min(s) == 15
+    data = json.loads(s.to_json())
+    for t in data["trains"]:
+        t.pop("class")
+    plain = parse_scenario(data)  # not model_copy: Scenario caches its lookups by train
+    assert longest_hop_min(plain) == 10
+    assert cycle_lookahead(s, 0, 10, 0).used_min == 10 + 2 * 15 + 10
+
+
+def test_a_slow_run_factor_below_one_is_refused_by_field():
+    bad = [{"type": "slow_run", "train": "L", "link": "B-G", "factor": 0.5}]
+    with pytest.raises(InputFileError) as err:
+        parse_events(bad, scenario())
+    assert any(p.startswith("events[0].factor") for p in err.value.problems)

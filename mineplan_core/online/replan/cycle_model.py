@@ -153,7 +153,7 @@ def _slots(shift: Scenario, state: RailwayState) -> tuple[int, dict[str, int]]:
 
 
 def _nominal(s: Scenario, a: Action, start: int, train: str) -> list[tuple[int, Move]]:
-    """A slowed hop's twin the model can run: the same links, at their nominal times,
+    """A slowed hop's twin the model can run: the same links, at the train's own times,
     from `start` (not before the hop's). It arrives early; the train is then kept
     standing there until it really arrives (`ready`), and what the hop really holds
     is reserved."""
