@@ -47,9 +47,11 @@ def run_time_min(
 
 
 def _run_min(scenario: Scenario, link_id: str, forward: bool, train: str | None) -> float:
-    known = train is not None and any(t.id == train for t in scenario.trains)
-    if known:
-        return scenario.run_min(train, link_id, forward)
+    if train is not None:
+        try:
+            return scenario.run_min(train, link_id, forward)
+        except KeyError:  # a train the scenario lacks: the link's own time
+            pass
     return scenario.class_run_min(None, link_id, forward)
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass, field
 
-from ...model.scenario import Train
+from ...model.scenario import Stop, Train
 from ..state import Action, Move, to_steps
 from .interlocking import Interlocking
 
@@ -77,6 +77,8 @@ def stop_hold(tr: SimTrain, g: float) -> int:
     if that is one of its stops with a hold (issue 21): not before the stop's
     `earliest_min`, nor before `dwell_min` after it arrived there (a loading there
     counts towards it); 0 where it holds nothing."""
+    if not any(isinstance(x, Stop) and x.holds for x in tr.spec.stops):
+        return 0  # the common case, asked at every booking: no stop of it holds
     rules = tr.spec.stop_rules
     ns, arrived = tr.next_stop, tr.stop_since
     for b in tr.booked:
