@@ -15,6 +15,8 @@ import pandas as pd
 import pytest
 
 from mineplan_core.model.scenario import Scenario, Stop, parse_scenario
+from mineplan_core.online import OnlineSettings, run_replay
+from mineplan_core.online.publish.outputs import write_replay
 from mineplan_core.online.replan.cycle_model import build_cycle_model
 from mineplan_core.online.replan.lookahead import cycle_lookahead, longest_hop_min
 from mineplan_core.online.simulate.events import SlowRun, parse_events
@@ -23,6 +25,7 @@ from mineplan_core.online.simulate.inputs import InputFileError
 from mineplan_core.online.simulate.simulator import ShiftSimulator
 from mineplan_core.online.state import actions_of, hold_points, moves_of
 from mineplan_core.results.columns import SCHEDULE_COLUMNS
+from tests.helpers import tiny
 
 
 def scenario(hold: dict | None = None) -> Scenario:
@@ -160,3 +163,21 @@ def test_a_slow_run_factor_below_one_is_refused_by_field():
     with pytest.raises(InputFileError) as err:
         parse_events(bad, scenario())
     assert any(p.startswith("events[0].factor") for p in err.value.problems)
+
+
+def test_the_replay_summary_has_the_executed_shift_per_class(tmp_path):
+    """A replay of a scenario with train classes (the links' own times: planned as they
+    are before the model honours classes) writes `classes` into its summary.json."""
+    data = json.loads(tiny("online_line").to_json())
+    data["train_classes"] = [{"id": "loaded", "delay_weight": 2}]
+    data["trains"][1]["class"] = "loaded"
+    s = parse_scenario(data)
+    session = run_replay(s, OnlineSettings(budget_s=2, lookahead_min=60, mip_gap=0.0))
+    write_replay(session, tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    rows = {c["class"]: c for c in summary["classes"]}
+    assert set(rows) == {"loaded", "(no class)"}
+    assert rows["loaded"]["trains"] == 1 and rows["(no class)"]["trains"] == len(s.trains) - 1
+    done = (session.sim.trains_table()["status"] == "completed").sum()
+    assert sum(c["completed"] for c in rows.values()) == done
+    assert summary["executed_validation"]["ok"]

@@ -10,7 +10,8 @@ DIR/cycles.csv                   cycle, now_min, solve_s, gap, trains_changed, l
 DIR/executed.csv                 what actually happened (schedule.csv columns)
 DIR/trains.csv                   train, status, finish_min
 DIR/held_back.csv                the movements started later than planned, and why
-DIR/summary.json                 KPIs and the validation of the executed shift
+DIR/summary.json                 KPIs and the validation of the executed shift (with
+                                 train classes: `classes`, the executed shift per class)
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from ...results.kpis import with_classes
 from ...results.writers import write_csv, write_json
 from ..replay import CycleRecord, ReplaySession
 from .authority import authorities_document, movement_authorities
@@ -69,5 +71,7 @@ def write_replay(session: ReplaySession, out_dir: str | Path) -> Path:
     write_csv(session.sim.executed(), out / "executed.csv", SCHEDULE_COLUMNS)
     write_csv(session.sim.trains_table(), out / "trains.csv", TRAINS_COLUMNS)
     write_csv(session.sim.held_back(), out / "held_back.csv")
-    write_json(session.summary(), out / "summary.json")
+    executed, trains = session.sim.executed(), session.sim.trains_table()
+    write_json(with_classes(session.scenario, session.summary(), executed, trains),
+               out / "summary.json")  # fmt: skip
     return out
