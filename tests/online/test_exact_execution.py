@@ -83,14 +83,17 @@ def _planner_honours_classes() -> bool:
 
 
 @st.composite
-def classed(draw) -> dict:
+def classed(draw, timed: bool = True) -> dict:
     """A property railway whose trains have classes (slower runs and loading on some),
-    priorities, and holds (earliest leaving, dwell) at their intermediate stops."""
+    priorities, and holds (earliest leaving, dwell) at their intermediate stops.
+    `timed` False: classes that only weigh delays, no holds (what a planner that does not
+    honour class times yet plans validly)."""
     data = draw(railways())
+    factors = [1.2, 1.5, 2.0] if timed else [1.0]
     data["train_classes"] = [
-        {"id": "loaded", "run_factor": draw(st.sampled_from([1.2, 1.5, 2.0])),
-         "loading_factor": draw(st.sampled_from([1.0, 2.0]))},
-        {"id": "empty", "delay_weight": draw(st.sampled_from([0.5, 1.0]))},
+        {"id": "loaded", "run_factor": draw(st.sampled_from(factors)),
+         "loading_factor": draw(st.sampled_from([1.0, 2.0] if timed else [1.0]))},
+        {"id": "empty", "delay_weight": draw(st.sampled_from([0.5, 1.0, 3.0]))},
     ]  # fmt: skip
     for t in data["trains"]:
         cls = draw(st.sampled_from([None, "loaded", "empty"]))
@@ -99,7 +102,7 @@ def classed(draw) -> dict:
         t["priority"] = draw(st.sampled_from([1, 2]))
         stops = []
         for k, node in enumerate(t["stops"]):
-            if k < len(t["stops"]) - 1 and draw(st.booleans()):  # not on the last stop
+            if timed and k < len(t["stops"]) - 1 and draw(st.booleans()):  # not the last
                 earliest = draw(st.one_of(st.none(), st.integers(0, int(data["horizon_min"]))))
                 node = {"node": node, "earliest_min": earliest,
                         "dwell_min": draw(st.sampled_from([0, 1, 3, 5]))}  # fmt: skip
@@ -117,6 +120,14 @@ def classed(draw) -> dict:
 def test_a_valid_plan_with_classes_and_holds_is_executed_exactly(data):
     """Trains of their own classes, priorities and holds: the simulator executes the
     plan in each train's times and releases it at its holds exactly as planned."""
+    _solve_and_execute(parse_scenario(data), method="heuristic")
+
+
+@SLOW
+@given(classed(timed=False))
+def test_a_valid_plan_with_weighted_classes_is_executed_exactly(data):
+    """Classes and priorities that weigh delays only: the simulator, reading each train's
+    class, still executes the plan exactly."""
     _solve_and_execute(parse_scenario(data), method="heuristic")
 
 
