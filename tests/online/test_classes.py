@@ -107,6 +107,19 @@ def test_a_slow_run_is_relative_to_the_class_time():
     assert mine[["start_min", "end_min"]].values.tolist()[0] == [30, 65]
 
 
+def test_a_slow_run_stretches_the_class_time_not_its_steps():
+    """Class `odd` runs B-G in 12 min (3 steps); a slow run of factor 2 takes 24 min, 5
+    steps (25 min), not 2 x 3 steps."""
+    data = json.loads(scenario().to_json())
+    data["train_classes"].append({"id": "odd", "links": [{"link": "B-G", "run_min": 12}]})
+    data["trains"] = [{"id": "O", "class": "odd", "depart_node": "G", "stops": ["B"]}]
+    plan = pd.DataFrame([("O", 1, 1, "B-G", "G", "B", 0.0, 15.0, "run")], columns=SCHEDULE_COLUMNS)
+    s = parse_scenario(data)
+    assert _rows(execute_plan(s, plan).executed) == _rows(plan)
+    slow = execute_plan(s, plan, [SlowRun(train="O", link="B-G", factor=2)]).executed
+    assert slow[["start_min", "end_min"]].values.tolist() == [[0, 25]]
+
+
 def _state_at(s: Scenario, step: int):
     sim = ShiftSimulator(s, [])
     holds, g = hold_points(s), s.time_step_min

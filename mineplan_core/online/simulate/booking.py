@@ -275,11 +275,11 @@ class Booking:
         cur = s
         for m in a.moves:
             # the train's own (class's) run time; a slow run is relative to it
-            own = run_time_min(self.s, m.resource, m.from_node, train=tr.spec.id)
-            need = round(own / self.g)
+            link = self.s.link(m.resource)
+            need = round(run_time_min(self.s, m.resource, m.from_node, train=tr.spec.id) / self.g)
+            own = self.s.run_min(tr.spec.id, m.resource, m.from_node == link.from_)
             need += self.news.slow_runs(tr.spec.id, m.resource, cur, used, own)
             end = cur + need
-            link = self.s.link(m.resource)
             if link.kind == "siding":
                 end = max(end, m.end)  # keep the planned exit of a siding where possible
             to = m.to_node

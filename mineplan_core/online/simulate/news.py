@@ -3,6 +3,7 @@ their time, or used up by a booked movement) and the closures they caused."""
 
 from __future__ import annotations
 
+from ...model.network import steps
 from ...model.scenario import Scenario
 from ..state import to_steps
 from . import events as ev
@@ -57,8 +58,9 @@ class News:
     ) -> int:
         """Extra steps of the unspent slow runs of `train` on `link` begun by step `at`
         (and not in `used`, to which their indices are added). `own_min`: the train's
-        own run time there (its class's, in whole steps as the plan runs it): a slow
-        run's `factor` stretches that time, its `extra_min` adds to it."""
+        own run time there (its class's, in minutes): a slow run's `factor` stretches
+        it (factor x own_min, in whole steps, instead of own_min in whole steps), its
+        `extra_min` adds to it."""
         extra = 0
         for i, e in enumerate(self.events):
             if (
@@ -71,6 +73,6 @@ class News:
             ):
                 extra += to_steps(e.extra_min, self.g)
                 if e.factor != 1:
-                    extra += to_steps(own_min * e.factor, self.g) - to_steps(own_min, self.g)
+                    extra += to_steps(own_min * e.factor, self.g) - steps(own_min, self.g)
                 used.append(i)
         return extra
