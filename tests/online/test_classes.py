@@ -16,6 +16,7 @@ import pytest
 
 from mineplan_core.model.scenario import Scenario, Stop, parse_scenario
 from mineplan_core.online import OnlineSettings, run_replay
+from mineplan_core.online.publish.explain import why_waits
 from mineplan_core.online.publish.outputs import write_replay
 from mineplan_core.online.replan.cycle_model import build_cycle_model
 from mineplan_core.online.replan.lookahead import cycle_lookahead, longest_hop_min
@@ -194,3 +195,15 @@ def test_the_replay_summary_has_the_executed_shift_per_class(tmp_path):
     done = (session.sim.trains_table()["status"] == "completed").sum()
     assert sum(c["completed"] for c in rows.values()) == done
     assert summary["executed_validation"]["ok"]
+
+
+def test_a_wait_at_a_held_stop_is_explained_by_the_hold():
+    """L waits at B 15-30 min: with the hold there the cause is the hold; on the same
+    rows without it, nothing is in the way (the plan's choice)."""
+    held = why_waits(scenario(), schedule()).set_index("train").loc["L"]
+    assert (held["place"], held["cause"]) == ("B", "hold")
+    assert "its hold at B" in held["message"]
+    plain = why_waits(scenario({}), schedule()).set_index("train").loc["L"]
+    assert plain["cause"] == "none"
+    dwell = why_waits(scenario({"dwell_min": 15}), schedule()).set_index("train").loc["L"]
+    assert dwell["cause"] == "hold"

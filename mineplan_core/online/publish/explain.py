@@ -12,6 +12,8 @@ the cause —
 * `loadout_queue`: another train on the load-out's loader;
 * `room`: the next station or loop is full;
 * `possession`: a link ahead is closed;
+* `hold`: the stop's hold (issue 21): the train may not leave it earlier
+  (`earliest_min`) or must stand there longer (`dwell_min` from its arrival);
 * `none`: nothing in the way, the plan holds the train by choice (its costs, the
   planning horizon, a pin).
 """
@@ -23,7 +25,7 @@ from collections import defaultdict
 import pandas as pd
 
 from ...model.network import steps
-from ...model.scenario import Scenario
+from ...model.scenario import Scenario, Train
 from ...results.kpis import loading_time_min, run_time_min
 from ..state import node_or_none
 
@@ -41,6 +43,20 @@ def _onward(rows: list, i: int) -> list:
         if r.to_node is None:
             break
     return out
+
+
+def _hold_cause(spec: Train | None, leg: int, place: str, rows: list) -> list:
+    """The stop's hold as a cause of waiting there before leaving: (release, "hold", "",
+    place), the release the later of `earliest_min` and the arrival (the leg's first
+    row) plus `dwell_min`; none where the stop holds nothing."""
+    if spec is None or not 2 <= leg <= len(spec.stops):
+        return []
+    rule = spec.stop_rules[leg - 2]  # leg k leaves stop k-1
+    if rule.node != place or not rule.holds:
+        return []
+    arrive = next(float(r.start_min) for r in rows if r.leg == leg)
+    release = max(rule.earliest_min or 0.0, arrive + rule.dwell_min if rule.dwell_min else 0.0)
+    return [(release, "hold", "", place)]
 
 
 def _visits(df: pd.DataFrame, holds: set[str]) -> dict:
@@ -137,6 +153,7 @@ def _message(train, place, s, e, cause, other, where) -> str:
         "loadout_queue": f"{train} queues {span} while {other} loads",
         "room": f"{train} waits {span}: no room at {where} ({other} there)",
         "possession": f"{train} waits {span}: {where} is closed",
+        "hold": f"{train} waits {span}: its hold at {where} (it may not leave earlier)",
         "none": f"{train} waits {span}: nothing in the way (the plan's choice)",
     }[cause]
 
@@ -149,6 +166,7 @@ def why_waits(scenario: Scenario, schedule: pd.DataFrame, min_wait: float = 0.0)
     ex = _Explainer(scenario, schedule)
     out = []
     departs = {t.id: (t.depart_min, t.depart_node) for t in scenario.trains}
+    specs = {t.id: t for t in scenario.trains}
     for train, rows in schedule.groupby("train", sort=False):
         rows = list(rows.sort_values(["start_min", "leg", "seq"]).itertuples(index=False))
         for i, r in enumerate(rows):
@@ -175,6 +193,8 @@ def why_waits(scenario: Scenario, schedule: pd.DataFrame, min_wait: float = 0.0)
                 else:
                     hop = _onward(rows, j)
                     causes = ex.link_causes(train, hop, s, on_siding) if hop else []
+                    if hop and not on_siding:  # leaving a stop: its hold may keep it
+                        causes += _hold_cause(specs.get(train), int(leg), place, rows)
                 until, cause, other, where = max(causes, default=(e, "none", "", place))
                 msg = _message(train, place, s, e, cause, other, where)
                 out.append((train, int(leg), place, s, e, e - s, cause, other, msg))
