@@ -3,6 +3,7 @@ their time, or used up by a booked movement) and the closures they caused."""
 
 from __future__ import annotations
 
+from ...model.network import steps
 from ...model.scenario import Scenario
 from ..state import to_steps
 from . import events as ev
@@ -52,9 +53,14 @@ class News:
                 return to_steps(e.extra_min, self.g), i
         return 0, None
 
-    def slow_runs(self, train: str, link: str, at: int, used: list[int]) -> int:
+    def slow_runs(
+        self, train: str, link: str, at: int, used: list[int], own_min: float = 0.0
+    ) -> int:
         """Extra steps of the unspent slow runs of `train` on `link` begun by step `at`
-        (and not in `used`, to which their indices are added)."""
+        (and not in `used`, to which their indices are added). `own_min`: the train's
+        own run time there (its class's, in minutes): a slow run's `factor` stretches
+        it (factor x own_min, in whole steps, instead of own_min in whole steps), its
+        `extra_min` adds to it."""
         extra = 0
         for i, e in enumerate(self.events):
             if (
@@ -66,5 +72,7 @@ class News:
                 and at * self.g >= e.at_min
             ):
                 extra += to_steps(e.extra_min, self.g)
+                if e.factor != 1:
+                    extra += to_steps(own_min * e.factor, self.g) - steps(own_min, self.g)
                 used.append(i)
         return extra
