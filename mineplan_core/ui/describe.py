@@ -12,6 +12,7 @@ import networkx as nx
 from ..model.scenario import Scenario
 from ..results.kpis import fmt_time, kpi_delta
 from ..solve.params import bound_words
+from .stops import format_stops
 from .tables import COLUMNS, LABELS, TABLES, TIME_FIELDS, TITLES
 from .text import md
 
@@ -109,8 +110,8 @@ def _fmt(v, shift_start: datetime | None = None, clock: bool = False) -> str:
         return fmt_time(float(v), shift_start)
     if isinstance(v, float) and v.is_integer():
         return f"{v:g}"
-    if isinstance(v, list):
-        return " → ".join(map(str, v)) if v else "—"
+    if isinstance(v, list):  # a train's stops (a stop with a hold as the table shows it)
+        return format_stops(v) if v else "—"
     return "—" if v is None else str(v)
 
 
@@ -148,8 +149,9 @@ def scenario_diff(a: dict, b: dict, shift_start: datetime | None = None) -> list
     words (items matched by id; possessions by link and times), times as clock times
     from `shift_start` (else T+H:MM from the horizon start)."""
     fa, fb = {}, {}
-    _flat("", {k: v for k, v in a.items() if k not in TABLES}, fa)
-    _flat("", {k: v for k, v in b.items() if k not in TABLES}, fb)
+    lists = (*TABLES, "train_classes")
+    _flat("", {k: v for k, v in a.items() if k not in lists}, fa)
+    _flat("", {k: v for k, v in b.items() if k not in lists}, fb)
     out = [
         f"{SETTING_WORDS.get(key, key.replace('_', ' ').replace('.', ' '))}: "
         f"{_fmt(fa.get(key))} → {_fmt(fb.get(key))}"
@@ -184,6 +186,25 @@ def scenario_diff(a: dict, b: dict, shift_start: datetime | None = None) -> list
                         f"{title} {k} · {LABELS.get(field, field)}: "
                         f"{_fmt(va, shift_start, on)} → {_fmt(vb, shift_start, on)}"
                     )
+    return out + _class_diff(a.get("train_classes") or [], b.get("train_classes") or [])
+
+
+def _class_diff(a: list[dict], b: list[dict]) -> list[str]:
+    """What changed in the train classes, matched by id (their run times per link as
+    one value each)."""
+    ia, ib = {str(c.get("id")): c for c in a}, {str(c.get("id")): c for c in b}
+    out = [f"Classes: removed {k}" for k in ia.keys() - ib.keys()]
+    out += [f"Classes: added {k}" for k in ib.keys() - ia.keys()]
+    for k in [k for k in ia if k in ib]:
+        for field in COLUMNS["classes"][1:]:
+            va, vb = ia[k].get(field), ib[k].get(field)
+            if va != vb:
+                out.append(f"Classes {k} · {LABELS[field]}: {_fmt(va)} → {_fmt(vb)}")
+        la = {x["link"]: x for x in ia[k].get("links") or []}
+        lb = {x["link"]: x for x in ib[k].get("links") or []}
+        for link in dict.fromkeys([*la, *lb]):
+            if la.get(link) != lb.get(link):
+                out.append(f"Classes {k} · run times on {link}: changed")
     return out
 
 

@@ -4,8 +4,9 @@ Keys (all per session, nothing at module level):
 
 - `scenario`: the last valid `Scenario`, what Solve uses and the figures show;
 - `meta`, `tables`: the scenario as edited, possibly invalid (meta: name, time step,
-  horizon, weights, solver; tables: nodes, links, possessions, trains, times in
-  minutes); `problems`: where the edits do not validate (`tables.Problem`);
+  horizon, weights, solver; tables: nodes, links, possessions, trains, classes and
+  class_links (`tables.ALL_TABLES`), times in minutes); `problems`: where the edits
+  do not validate (`tables.Problem`);
 - `source`: where the scenario came from; `version`: bumps on every load;
 - `editor_bases`, `editor_rev`: the table each data editor was started from (see
   `editor_base`);
@@ -26,7 +27,7 @@ from types import MappingProxyType
 import pandas as pd
 
 from ..model.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
-from .tables import join_scenario, locate_problems, separator_problems, split_scenario, typed
+from .tables import join_tables, locate_problems, separator_problems, split_scenario, typed
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 MAX_PLANS = 12
@@ -71,14 +72,16 @@ def shift_start(ss: MutableMapping) -> datetime:
 
 def rebuild(ss: MutableMapping) -> bool:
     """Validate meta + tables; a valid result replaces `scenario`, else `problems` say why."""
-    data, rows = join_scenario(ss["meta"], ss["tables"])
+    data, rows, cells = join_tables(ss["meta"], ss["tables"])
     try:
         separators = separator_problems(data)
         if separators:
             raise ScenarioError(separators)
         scenario = parse_scenario(data)
+        if cells:  # a hold that is none was left out of `data`: the rest is checked still
+            raise ScenarioError([])
     except ScenarioError as exc:
-        found = locate_problems(exc.problems, ss["tables"], rows)
+        found = locate_problems([*cells, *exc.problems], ss["tables"], rows)
         # one problem said twice (by two checks) is one problem, on the page and in the count
         ss["problems"] = list({p.text: p for p in found}.values())
         return False
@@ -144,7 +147,14 @@ def problems_for(ss: MutableMapping, table: str | None) -> list:
 
 #: the page whose editor holds each table (None: the scenario as a whole)
 TABLE_PAGE = MappingProxyType(
-    {"nodes": "Network", "links": "Network", "possessions": "Network", "trains": "Trains"}
+    {
+        "nodes": "Network",
+        "links": "Network",
+        "possessions": "Network",
+        "classes": "Network",
+        "class_links": "Network",
+        "trains": "Trains",
+    }
 )
 
 

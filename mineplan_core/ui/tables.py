@@ -1,9 +1,11 @@
 """A scenario as the dashboard's editable tables, and back; problems located by table row.
 
 `split_scenario` turns a scenario dict (`Scenario.model_dump(by_alias=True)`) into
-"meta" (name, time step, horizon, weights, solver) and four tables: nodes, links,
-possessions and trains (stops as text, "North Yard → A"; commas work too, spaces are part
-of a name). `join_scenario` turns possibly
+"meta" (name, time step, horizon, weights, solver) and the tables: nodes, links,
+possessions, trains (stops as text, "North Yard → G1 (after 90, dwell 5) → A", see
+`stops`; commas work too, spaces are part of a name; class and priority), and the
+train classes as two tables, classes and their run times per link (class_links).
+`join_scenario` turns possibly
 half-edited tables back into a dict for `parse_scenario`, skipping rows left
 completely empty, and says which table row each item came from, so
 `locate_problems` can turn `links[2].run_min: ...` into "Links row 3 (B-G) ...".
@@ -16,22 +18,47 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from datetime import datetime, time, timedelta
+from datetime import datetime, time
 from types import MappingProxyType
 
 import pandas as pd
 
+# the clock helpers are read from here too (pages, tests)
+from .clock import DAY_MIN, as_time, clock_of, clock_ok, minutes_of  # noqa: F401
+from .stops import (
+    STOP_SEPARATORS,
+    format_stops,
+    parse_stops,
+    split_segments,
+    stops_from_clock,
+    stops_to_clock,
+)
+
+#: the scenario's lists that are one table each
 TABLES = ("nodes", "links", "possessions", "trains")
+#: the scenario's `train_classes` as two tables: the classes, and their own run times
+#: per link (one row per class and link; `class` names the class)
+CLASS_TABLES = ("classes", "class_links")
+ALL_TABLES = TABLES + CLASS_TABLES
 COLUMNS = MappingProxyType(
     {
         "nodes": ("id", "kind", "tracks", "loading_min", "loop_capacity", "km"),
         "links": ("id", "from", "to", "kind", "capacity", "run_min", "run_min_back"),
         "possessions": ("link", "start_min", "end_min"),
-        "trains": ("id", "depart_node", "depart_min", "stops"),
+        "trains": ("id", "depart_node", "depart_min", "stops", "class", "priority"),
+        "classes": ("id", "run_factor", "loading_factor", "delay_weight"),
+        "class_links": ("class", "link", "run_min", "run_min_back"),
     }
 )
 TITLES = MappingProxyType(
-    {"nodes": "Nodes", "links": "Links", "possessions": "Possessions", "trains": "Trains"}
+    {
+        "nodes": "Nodes",
+        "links": "Links",
+        "possessions": "Possessions",
+        "trains": "Trains",
+        "classes": "Classes",
+        "class_links": "Class run times",
+    }
 )
 LABELS = MappingProxyType(
     {
@@ -52,15 +79,20 @@ LABELS = MappingProxyType(
         "depart_node": "departs from",
         "depart_min": "departs at",
         "stops": "stops",
+        "class": "class",
+        "priority": "priority",
+        "run_factor": "run factor",
+        "loading_factor": "loading factor",
+        "delay_weight": "delay weight",
     }
 )
 INTEGER_FIELDS = frozenset({"tracks", "loop_capacity", "capacity"})
 NUMBER_FIELDS = frozenset(
     {"loading_min", "km", "run_min", "run_min_back", "start_min", "end_min", "depart_min"}
+    | {"priority", "run_factor", "loading_factor", "delay_weight"}
 )
 #: the time columns of each table (minutes from the horizon start)
 TIME_FIELDS = MappingProxyType({"possessions": ("start_min", "end_min"), "trains": ("depart_min",)})
-DAY_MIN = 24 * 60
 MAX_ROW_ID = 40  # characters of a row's id quoted in a problem
 
 
@@ -82,19 +114,19 @@ def _plain(value):
     return value
 
 
-#: what separates the stops in the Trains table's one text cell: an arrow or a comma.
-#: Not spaces: a stop is a node id, and ids may hold spaces ("North Yard"); so a node
-#: id holding a separator cannot be written there (`separator_problems` says so).
-STOP_SEPARATORS = ("→", ",")
+#: the stops of the Trains table's one text cell are separated by an arrow or a comma
+#: (`stops.STOP_SEPARATORS`). Not spaces: a stop is a node id, and ids may hold spaces
+#: ("North Yard"); so a node id holding a separator cannot be written there
+#: (`separator_problems` says so).
 _SEPARATOR = re.compile("|".join(map(re.escape, STOP_SEPARATORS)))
 
 
 def split_stops(text) -> list[str]:
     """'North Yard → A' or 'North Yard, A' -> ['North Yard', 'A'] (spaces around a
-    separator are not part of a name)."""
+    separator are not part of a name; a stop keeps its hold's text, see `stops`)."""
     if isinstance(text, list | tuple):
         return [str(s).strip() for s in text if str(s).strip()]
-    return [s.strip() for s in _SEPARATOR.split(str(text)) if s.strip()]
+    return split_segments(str(text))
 
 
 def separator_problems(data: dict) -> list[str]:
@@ -112,16 +144,21 @@ def separator_problems(data: dict) -> list[str]:
 
 
 def split_scenario(data: dict) -> tuple[dict, dict[str, pd.DataFrame]]:
-    """(meta, tables) of a scenario dict: everything but the four lists, and the lists."""
-    meta = {k: v for k, v in data.items() if k not in TABLES}
+    """(meta, tables) of a scenario dict: everything but the lists, and the lists as
+    tables (`ALL_TABLES`: `train_classes` as the classes and their run times)."""
+    meta = {k: v for k, v in data.items() if k not in (*TABLES, "train_classes")}
+    lists = {name: data.get(name) or [] for name in TABLES}
+    classes = data.get("train_classes") or []
+    lists["classes"] = classes
+    lists["class_links"] = [{"class": c.get("id"), **x} for c in classes for x in c["links"]]
     tables = {}
-    for name in TABLES:
+    for name in ALL_TABLES:
         cols = COLUMNS[name]
         rows = []
-        for item in data.get(name) or []:
+        for item in lists[name]:
             row = {c: item.get(c) for c in cols}
             if name == "trains":
-                row["stops"] = " → ".join(item.get("stops") or [])
+                row["stops"] = format_stops(item.get("stops"))
             rows.append(row)
         tables[name] = typed(name, pd.DataFrame(rows, columns=list(cols)))
     return meta, tables
@@ -204,29 +241,68 @@ def _cell(field: str, value):
     return value
 
 
-def join_scenario(meta: dict, tables: dict[str, pd.DataFrame]) -> tuple[dict, dict[str, list[int]]]:
-    """(scenario dict, rows): the dict for `parse_scenario` and, per table, the table
-    row of each item. Empty cells are left out (defaults apply, required fields are
-    reported missing); rows with every cell empty are skipped."""
+def join_scenario(meta: dict, tables: dict[str, pd.DataFrame]) -> tuple[dict, dict[str, list]]:
+    """(scenario dict, rows): `join_tables` without the cells' own problems."""
+    data, rows, _ = join_tables(meta, tables)
+    return data, rows
+
+
+def join_tables(meta: dict, tables: dict[str, pd.DataFrame]) -> tuple[dict, dict, list[str]]:
+    """(scenario dict, rows, problems): the dict for `parse_scenario`; per table, the
+    table row of each item (`rows["class_links"]`: of each run-times row used, and
+    `rows["train_classes.links"][i][j]` that of class i's j-th link); and what the
+    cells say that the scenario cannot (a hold that is none, run times of no class),
+    as `field: problem` for `locate_problems`. Empty cells are left out (defaults apply,
+    required fields are reported missing); rows with every cell empty are skipped."""
     data = dict(meta)
-    rows: dict[str, list[int]] = {}
-    for name in TABLES:
+    rows: dict[str, list] = {}
+    problems: list[str] = []
+    items: dict[str, list[dict]] = {}
+    for name in ALL_TABLES:
         df = tables.get(name)
-        items, where = [], []
         records = [] if df is None else df.reset_index(drop=True).to_dict("records")
+        items[name], rows[name] = [], []
         for i, record in enumerate(records):
             item = {}
             for field in COLUMNS[name]:
                 value = record.get(field)
                 if _missing(value):
                     continue
-                item[field] = split_stops(value) if field == "stops" else _cell(field, value)
+                if field == "stops":
+                    item[field], bad = parse_stops(value)
+                    n = len(items[name])
+                    problems += [f"trains[{n}].stops[{j}]: {msg}" for j, msg in bad]
+                else:
+                    item[field] = _cell(field, value)
             if item:
-                items.append(item)
-                where.append(i)
-        data[name] = items
-        rows[name] = where
-    return data, rows
+                items[name].append(item)
+                rows[name].append(i)
+    for name in TABLES:
+        data[name] = items[name]
+    if "classes" in tables:  # else (work kept before classes had tables) meta's
+        data["train_classes"], rows["train_classes.links"] = _classes(items, problems)
+    return data, rows, problems
+
+
+def _classes(items: dict[str, list[dict]], problems: list[str]) -> tuple[list, list]:
+    """The scenario's `train_classes` from the two class tables' items, and the index
+    into `items["class_links"]` of each class's links; a run-times row naming no class
+    of the Classes table is a problem (its index: `class_links[k]`)."""
+    classes = [dict(c, links=[]) for c in items["classes"]]
+    first = {}
+    for i, c in enumerate(classes):
+        first.setdefault(c.get("id"), i)
+    where: list[list[int]] = [[] for _ in classes]
+    for k, own in enumerate(items["class_links"]):
+        cls = own.get("class")
+        if cls is None:
+            problems.append(f"class_links[{k}].class: missing: the class these times are for")
+        elif cls not in first:
+            problems.append(f"class_links[{k}].class: no class {cls!r} in the Classes table")
+        else:
+            classes[first[cls]]["links"].append({f: v for f, v in own.items() if f != "class"})
+            where[first[cls]].append(k)
+    return classes, where
 
 
 @dataclass(frozen=True)
@@ -240,32 +316,49 @@ class Problem:
     text: str  # the sentence shown to the user
 
 
-_ITEM = re.compile(r"^(nodes|links|trains|possessions)\[(\d+)\](?:\.(\w+)(?:\[(\d+)\])?)?: (.*)$")
-_TABLE = re.compile(r"^(nodes|links|trains|possessions): (.*)$")
+_LISTS = "nodes|links|trains|possessions|train_classes|class_links"
+_ITEM = re.compile(rf"^({_LISTS})\[(\d+)\](?:\.(\w+)(?:\[(\d+)\])?(?:\.(\w+))?)?: (.*)$")
+_TABLE = re.compile(rf"^({_LISTS}): (.*)$")
+#: a stop's fields as the Trains table's stops cell names them
+_STOP_PARTS = MappingProxyType({"earliest_min": "after", "dwell_min": "dwell"})
+
+
+def _place(tables, rows, name: str, index: int, field, sub, part) -> tuple[str, int, str | None]:
+    """(table, table row, column) of an item's field in the scenario's list `name`."""
+    if name == "train_classes" and field == "links" and sub is not None:
+        at = (rows or {}).get("train_classes.links") or []
+        k = at[index][int(sub)] if index < len(at) and int(sub) < len(at[index]) else None
+        links = (rows or {}).get("class_links") or []
+        row = links[k] if k is not None and k < len(links) else int(sub)
+        return "class_links", row, part
+    table = {"train_classes": "classes"}.get(name, name)
+    found = (rows or {}).get(table) or []
+    return table, found[index] if index < len(found) else index, field
 
 
 def locate_problems(
     problems: list[str],
     tables: dict[str, pd.DataFrame] | None = None,
-    rows: dict[str, list[int]] | None = None,
+    rows: dict[str, list] | None = None,
 ) -> list[Problem]:
     """Place each `field: problem` of a ScenarioError in its table row and column."""
     out = []
     for p in problems:
         if m := _ITEM.match(p):
-            name, index, field, sub, msg = m.groups()
-            index = int(index)
-            row = rows[name][index] if rows and index < len(rows.get(name, [])) else index
-            ident = _row_id(tables, name, row)
+            name, index, field, sub, part, msg = m.groups()
+            table, row, field = _place(tables, rows, name, int(index), field, sub, part)
+            ident = _row_id(tables, table, row)
             label = LABELS.get(field, field) if field else None
-            if field == "stops" and sub is not None:
-                label = f"stops (stop {int(sub) + 1})"
-            where = f"{TITLES[name]} row {row + 1}" + (f" ({ident})" if ident else "")
+            if table == "trains" and field == "stops" and sub is not None:
+                extra = _STOP_PARTS.get(part or "")
+                label = f"stops (stop {int(sub) + 1}{', ' + extra if extra else ''})"
+            where = f"{TITLES[table]} row {row + 1}" + (f" ({ident})" if ident else "")
             text = f"{where}, {label}: {msg}" if label else f"{where}: {msg}"
-            out.append(Problem(name, row, field, msg, text))
+            out.append(Problem(table, row, field, msg, text))
         elif m := _TABLE.match(p):
             name, msg = m.groups()
-            out.append(Problem(name, None, None, msg, f"{TITLES[name]}: {msg}"))
+            table = {"train_classes": "classes"}.get(name, name)
+            out.append(Problem(table, None, None, msg, f"{TITLES[table]}: {msg}"))
         else:
             field, _, msg = p.partition(": ")
             out.append(Problem(None, None, field or None, msg or p, p))
@@ -275,7 +368,7 @@ def locate_problems(
 def _row_id(tables, name: str, row: int) -> str | None:
     if not tables or name not in tables or row >= len(tables[name]):
         return None
-    key = "link" if name == "possessions" else "id"
+    key = {"possessions": "link", "class_links": "class"}.get(name, "id")
     value = tables[name].reset_index(drop=True).iloc[row].get(key)
     if _missing(value):
         return None
@@ -286,46 +379,15 @@ def _row_id(tables, name: str, row: int) -> str | None:
 # --- clock times -------------------------------------------------------------------
 
 
-def clock_of(minutes: float, shift_start: datetime) -> time:
-    """Minutes from the horizon start as the clock time of day."""
-    return (shift_start + timedelta(minutes=float(minutes))).time()
-
-
-def minutes_of(t: time, shift_start: datetime) -> float:
-    """A clock time as minutes after the shift start (the next such time within 24 h)."""
-    of_day = t.hour * 60 + t.minute + t.second / 60
-    start = shift_start.hour * 60 + shift_start.minute + shift_start.second / 60
-    return round((of_day - start) % DAY_MIN, 6)
-
-
-def clock_ok(horizon_min: float | None) -> bool:
-    """Clock times are unambiguous when the horizon is shorter than a day."""
-    return horizon_min is not None and 0 < float(horizon_min) < DAY_MIN
-
-
 def to_clock(name: str, df: pd.DataFrame, shift_start: datetime) -> pd.DataFrame:
     """The table with its time columns as `datetime.time` values."""
     out = df.copy()
     for c in TIME_FIELDS.get(name, ()):
         out[c] = [None if _missing(v) else clock_of(v, shift_start) for v in out[c]]
         out[c] = out[c].astype(object)
+    if name == "trains" and "stops" in out:  # the holds' `after` times
+        out["stops"] = [stops_to_clock(v, shift_start) for v in out["stops"]]
     return out
-
-
-_CLOCK_TEXT = re.compile(r"(?:\d{4}-\d\d-\d\d[T ])?(\d{1,2}):(\d\d)(?::(\d\d(?:\.\d*)?))?")
-
-
-def as_time(value) -> time | None:
-    """A cell as a clock time: time, datetime, or text '06:05', '06:05:00' or ISO."""
-    if isinstance(value, datetime):
-        return value.time()
-    if isinstance(value, time):
-        return value
-    if isinstance(value, str) and (m := _CLOCK_TEXT.fullmatch(value.strip())):
-        h, mnt, sec = int(m[1]), int(m[2]), float(m[3] or 0)
-        if h < 24 and mnt < 60 and sec < 60:
-            return time(h, mnt, int(sec))
-    return None
 
 
 def from_clock(name: str, df: pd.DataFrame, shift_start: datetime) -> pd.DataFrame:
@@ -335,6 +397,8 @@ def from_clock(name: str, df: pd.DataFrame, shift_start: datetime) -> pd.DataFra
         if c not in out:
             continue
         out[c] = [v if (t := as_time(v)) is None else minutes_of(t, shift_start) for v in out[c]]
+    if name == "trains" and "stops" in out:
+        out["stops"] = [stops_from_clock(v, shift_start) for v in out["stops"]]
     return typed(name, out)
 
 

@@ -131,7 +131,9 @@ def apply(ss: MutableMapping, doc: dict) -> None:
     plans = [_plan_from(p) for p in doc.get("plans", [])][-state.MAX_PLANS :]
     state.load(ss, scenario, doc.get("source") or "Restored work")
     ss["meta"] = dict(doc["meta"])
-    ss["tables"] = {name: typed(name, table_from_json(t)) for name, t in doc["tables"].items()}
+    kept = {name: typed(name, table_from_json(t)) for name, t in doc["tables"].items()}
+    # work kept before a table existed (the class tables): that table from the scenario
+    ss["tables"] = {**ss["tables"], **kept}
     # the problems of invalid edits come back with them; `scenario` stays the last
     # valid version then, as it was before the reload
     state.rebuild(ss)
