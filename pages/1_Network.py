@@ -5,6 +5,8 @@ import streamlit as st
 from mineplan_core.plots import network_map_figure
 from mineplan_core.ui import shell, state
 from mineplan_core.ui.editors import (
+    class_columns,
+    class_link_columns,
     link_columns,
     node_columns,
     possession_columns,
@@ -52,11 +54,35 @@ if present or not shell.can("edit"):  # read-only tables: slides, or a viewer
             hide_index=True,
             column_config=possession_columns(link_ids, clock),
         )
+    if len(tables["classes"]):
+        left, right = st.columns(2)
+        left.subheader("Classes")
+        left.dataframe(tables["classes"], hide_index=True, column_config=class_columns())
+        right.subheader("Class run times")
+        right.dataframe(
+            tables["class_links"],
+            hide_index=True,
+            column_config=class_link_columns(ids("classes"), link_ids),
+        )
 else:
     st.subheader("Nodes")
     table_editor(ss, "nodes", node_columns())
     st.subheader("Links")
     table_editor(ss, "links", link_columns(ids("nodes")))
+    st.subheader("Train classes")
+    st.caption(
+        "A class runs each link in the link's time × its run factor, or in its own run "
+        "time where the class run times name the link; it loads in the loading time × "
+        "its loading factor; its trains' delay counts × its delay weight. Give a train "
+        "its class on the Trains page; a train without one runs at the links' times."
+    )
+    left, right = st.columns([1, 1])
+    with left:
+        st.markdown("**Classes**")
+        table_editor(ss, "classes", class_columns())
+    with right:
+        st.markdown("**Class run times**")
+        table_editor(ss, "class_links", class_link_columns(ids("classes"), ids("links")))
     st.subheader("Possessions")
     st.caption(
         "Links closed for maintenance: no train may be on the link from the first time "

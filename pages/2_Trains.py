@@ -24,6 +24,7 @@ nodes = ss["tables"]["nodes"]
 starts = [str(n) for n, k in zip(nodes["id"], nodes["kind"], strict=True) if k != "junction"]
 stations = [str(n) for n, k in zip(nodes["id"], nodes["kind"], strict=True) if k == "station"]
 loadouts = [str(n) for n, k in zip(nodes["id"], nodes["kind"], strict=True) if k == "loadout"]
+classes = [str(c) for c in ss["tables"]["classes"]["id"].dropna()]
 
 
 def fill() -> None:
@@ -55,12 +56,13 @@ if present or not shell.can("edit"):  # read-only table: slides, or a viewer
     st.dataframe(
         to_clock("trains", table, shift) if clock else table,
         hide_index=True,
-        column_config=train_columns(starts, clock),
+        column_config=train_columns(starts, clock, classes),
     )
 else:
     st.caption(
         "Each train starts at its departure place no earlier than its departure time and "
-        "visits its stops in order. "
+        "visits its stops in order; a stop may hold it, e.g. "
+        + ("'B (after 09:30, dwell 5)'. " if clock else "'B (after 210, dwell 5)'. ")
         + (f"Times are clock times; the shift starts at {shift:%H:%M} (sidebar). " if clock else "")
         + "Add a row at the bottom; select rows and press Delete to remove them."
     )
@@ -69,7 +71,7 @@ else:
     table_editor(
         ss,
         "trains",
-        train_columns(starts, clock),
+        train_columns(starts, clock, classes),
         shift=shift,
         clock=clock,
         fit=True,

@@ -67,7 +67,8 @@ def possession_columns(link_ids: list[str], clock: bool) -> dict:
     }
 
 
-def train_columns(start_ids: list[str], clock: bool) -> dict:
+def train_columns(start_ids: list[str], clock: bool, class_ids: list[str] = ()) -> dict:
+    after = "after 09:30" if clock else "after 210"
     return {
         "id": _text("id", "Unique train name", required=True),
         "depart_node": _pick("depart_node", start_ids, "Station or load-out it starts from"),
@@ -75,9 +76,31 @@ def train_columns(start_ids: list[str], clock: bool) -> dict:
         "stops": _text(
             "stops",
             "Places to visit in order, separated by arrows or commas, e.g. 'North Yard → A' "
-            "or 'North Yard, A' (spaces belong to a name)",
+            "or 'North Yard, A' (spaces belong to a name). A hold at a stop in brackets: "
+            f"'North Yard → B ({after}, dwell 5) → A' — the train leaves B no earlier than "
+            f"{after.removeprefix('after ')} and stands there at least 5 min",
             width="large",
         ),
+        "class": _pick("class", class_ids, "Train class (Network page); empty: the links' times"),
+        "priority": _num("priority", "Weight of this train's delay (2: counts twice); empty: 1"),
+    }
+
+
+def class_columns() -> dict:
+    return {
+        "id": _text("id", "Unique name of the train class", required=True),
+        "run_factor": _num("run_factor", "Run time × this on every link; empty: 1"),
+        "loading_factor": _num("loading_factor", "Loading time × this; empty: 1"),
+        "delay_weight": _num("delay_weight", "Weight of its trains' delay; empty: 1"),
+    }
+
+
+def class_link_columns(class_ids: list[str], link_ids: list[str]) -> dict:
+    return {
+        "class": _pick("class", class_ids, "The class these run times are for"),
+        "link": _pick("link", link_ids, "The link"),
+        "run_min": _num("run_min", "This class's running time from → to (min)"),
+        "run_min_back": _num("run_min_back", "Running time to → from; empty: same"),
     }
 
 

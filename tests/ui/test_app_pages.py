@@ -24,7 +24,8 @@ def test_home_page_shows_the_bundled_sample_and_its_map(at):
 
 def editor_rows(at: AppTest) -> dict[str, int]:
     """Rows of each data editor on the page, by table."""
-    return {e.key.split("_")[1]: len(e.value) for e in at.data_editor}
+    # keys are editor_<table>_<version>_<rev>_<tag>; a table's name may hold "_"
+    return {e.key.removeprefix("editor_").rsplit("_", 3)[0]: len(e.value) for e in at.data_editor}
 
 
 @pytest.mark.parametrize("page", list(PAGES))
@@ -35,7 +36,9 @@ def test_every_page_loads_without_exception(at, page):
     assert at.title[0].value == {"Compare": "Compare plans"}.get(page, page)
     assert any(t.label == "Presentation mode" for t in at.sidebar.toggle)
     if page == "Network":
-        assert editor_rows(at) == {"nodes": 3, "links": 3, "possessions": 0}
+        assert editor_rows(at) == {
+            "nodes": 3, "links": 3, "classes": 0, "class_links": 0, "possessions": 0
+        }  # fmt: skip
     elif page == "Trains":
         assert editor_rows(at) == {"trains": 1}
     elif page == "Plan":
@@ -57,7 +60,9 @@ def test_every_page_loads_with_solved_plans(at, page):
     labels = [p["label"] for p in at.session_state["plans"]]
     assert labels == ["#1 Paper test case 2 (Table 3)", "#2 Paper test case 2 (Table 3)"]
     if page == "Network":
-        assert editor_rows(at) == {"nodes": 3, "links": 3, "possessions": 0}
+        assert editor_rows(at) == {
+            "nodes": 3, "links": 3, "classes": 0, "class_links": 0, "possessions": 0
+        }  # fmt: skip
     elif page == "Trains":
         assert editor_rows(at) == {"trains": 2}
     elif page == "Plan":
