@@ -17,7 +17,9 @@ from mineplan_core.ui.live import why_table
 from mineplan_core.ui.plan_parts import downloads, show_solve, train_table
 from mineplan_core.ui.plan_view import (
     ALL_TRAINS,
+    CLASS_COLUMNS,
     TIMETABLE_COLUMNS,
+    class_table,
     finding_lines,
     metric_rows,
     per_row,
@@ -101,6 +103,22 @@ else:
         if violations:
             st.markdown("**Validator findings** (red crosses in the diagram):")
             st.markdown("\n".join(finding_lines(violations, shift)))
+
+    by_class = class_table(sc, schedule, trains)
+    if by_class is not None:
+        st.subheader("By train class")
+        # a few rows: a plain table (on a slide too)
+        st.table(
+            by_class.rename(columns=CLASS_COLUMNS).style.format(
+                {CLASS_COLUMNS["wait_min"]: "{:g}", CLASS_COLUMNS["late_departure_min"]: "{:g}"}
+            ),
+            hide_index=True,
+        )
+        st.caption(
+            "Each class's trains, those that reached their last stop, their loads, and "
+            "the minutes they waited on the way and left late (plain minutes: not "
+            "weighted by the class's delay weight or the trains' priorities)."
+        )
 
     st.subheader("Why trains wait")
     waits = why_table(why_waits(sc, schedule), shift)

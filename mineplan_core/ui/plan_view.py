@@ -12,6 +12,8 @@ from datetime import datetime
 
 import pandas as pd
 
+from ..model.scenario import Scenario
+from ..results.class_kpis import class_kpis
 from ..results.kpis import fmt_time
 from .describe import plan_metrics, scenario_diff
 from .solving import scenario_of
@@ -25,6 +27,15 @@ TRAIN_COLUMNS = {
     "late_min": "Late (min)",
     "finishes": "Finishes",
     "waiting_min": "Waiting (min)",
+}
+#: the KPIs per train class as the page names them
+CLASS_COLUMNS = {
+    "class": "Class",
+    "trains": "Trains",
+    "completed": "Completed",
+    "loads": "Loads",
+    "wait_min": "Waiting (min)",
+    "late_departure_min": "Late departure (min)",
 }
 #: the timetable's columns, in order, as the page names them
 TIMETABLE_COLUMNS = {
@@ -116,3 +127,11 @@ def timetable_for(table: pd.DataFrame, pick: str | None) -> pd.DataFrame:
     if pick and pick != ALL_TRAINS:
         table = table[table["train"] == pick]
     return table[list(TIMETABLE_COLUMNS)]
+
+
+def class_table(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame):
+    """The plan's KPIs per train class (`results.class_kpis`), None when the scenario
+    has no classes (the table would repeat the plan's totals)."""
+    if not scenario.train_classes:
+        return None
+    return class_kpis(scenario, schedule, trains)
