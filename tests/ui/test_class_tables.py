@@ -206,3 +206,19 @@ def test_run_times_of_a_second_class_row_land_in_their_own_row():
         parse_scenario(data)
     found = locate_problems(err.value.problems, {**tables, "class_links": links}, rows)
     assert [(p.table, p.row, p.field) for p in found] == [("class_links", 1, "run_min")]
+
+
+def test_the_plan_page_table_per_class_is_there_only_with_classes():
+    from mineplan_core.results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+    from mineplan_core.ui.plan_view import CLASS_COLUMNS, class_table
+
+    empty = pd.DataFrame(columns=SCHEDULE_COLUMNS)
+    trains = pd.DataFrame([("T1", "cancelled", None), ("T2", "cancelled", None)],
+                          columns=TRAINS_COLUMNS)  # fmt: skip
+    table = class_table(parse_scenario(line()), empty, trains)
+    assert list(table.columns) == list(CLASS_COLUMNS)
+    assert table["class"].tolist() == ["loaded", "empty", "(no class)"]
+    data = line()
+    del data["train_classes"]
+    data["trains"][0].pop("class")
+    assert class_table(parse_scenario(data), empty, trains) is None
