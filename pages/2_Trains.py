@@ -10,7 +10,8 @@ from mineplan_core.ui.editors import (
     table_editor,
     train_columns,
 )
-from mineplan_core.ui.tables import clock_ok, fill_shift, minutes_of, to_clock
+from mineplan_core.ui.fill import fill_shift
+from mineplan_core.ui.tables import clock_ok, minutes_of, to_clock
 from mineplan_core.ui.text import md
 
 # the page header of every editing page, parallel by design: each page is its own script

@@ -10,14 +10,13 @@ import pytest
 
 from mineplan_core.model.scenario import ScenarioError, load_scenario, parse_scenario
 from mineplan_core.ui import state
+from mineplan_core.ui.fill import fill_shift, next_train_ids
 from mineplan_core.ui.tables import (
     as_time,
-    fill_shift,
     from_clock,
     join_scenario,
     locate_problems,
     minutes_of,
-    next_train_ids,
     split_scenario,
     split_stops,
     to_clock,
