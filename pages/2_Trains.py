@@ -10,7 +10,8 @@ from mineplan_core.ui.editors import (
     table_editor,
     train_columns,
 )
-from mineplan_core.ui.tables import clock_ok, fill_shift, minutes_of, to_clock
+from mineplan_core.ui.fill import fill_shift
+from mineplan_core.ui.tables import clock_ok, minutes_of, to_clock
 from mineplan_core.ui.text import md
 
 # the page header of every editing page, parallel by design: each page is its own script
@@ -24,6 +25,7 @@ nodes = ss["tables"]["nodes"]
 starts = [str(n) for n, k in zip(nodes["id"], nodes["kind"], strict=True) if k != "junction"]
 stations = [str(n) for n, k in zip(nodes["id"], nodes["kind"], strict=True) if k == "station"]
 loadouts = [str(n) for n, k in zip(nodes["id"], nodes["kind"], strict=True) if k == "loadout"]
+classes = [str(c) for c in ss["tables"]["classes"]["id"].dropna()]
 
 
 def fill() -> None:
@@ -55,12 +57,13 @@ if present or not shell.can("edit"):  # read-only table: slides, or a viewer
     st.dataframe(
         to_clock("trains", table, shift) if clock else table,
         hide_index=True,
-        column_config=train_columns(starts, clock),
+        column_config=train_columns(starts, clock, classes),
     )
 else:
     st.caption(
         "Each train starts at its departure place no earlier than its departure time and "
-        "visits its stops in order. "
+        "visits its stops in order; a stop may hold it, e.g. "
+        + ("'B (after 09:30, dwell 5)'. " if clock else "'B (after 210, dwell 5)'. ")
         + (f"Times are clock times; the shift starts at {shift:%H:%M} (sidebar). " if clock else "")
         + "Add a row at the bottom; select rows and press Delete to remove them."
     )
@@ -69,7 +72,7 @@ else:
     table_editor(
         ss,
         "trains",
-        train_columns(starts, clock),
+        train_columns(starts, clock, classes),
         shift=shift,
         clock=clock,
         fit=True,
