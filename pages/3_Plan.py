@@ -110,7 +110,10 @@ else:
         # a few rows: a plain table (on a slide too)
         st.table(
             by_class.rename(columns=CLASS_COLUMNS).style.format(
-                {CLASS_COLUMNS["wait_min"]: "{:g}", CLASS_COLUMNS["late_departure_min"]: "{:g}"}
+                {
+                    CLASS_COLUMNS[c]: "{:g}"
+                    for c in ("wait_min", "late_departure_min", "mean_delay_min")
+                }
             ),
             hide_index=True,
         )

@@ -13,8 +13,7 @@ from datetime import datetime
 import pandas as pd
 
 from ..model.scenario import Scenario
-from ..results.class_kpis import class_kpis
-from ..results.kpis import fmt_time
+from ..results.kpis import class_kpis, fmt_time
 from .describe import plan_metrics, scenario_diff
 from .solving import scenario_of
 from .text import md
@@ -36,6 +35,7 @@ CLASS_COLUMNS = {
     "loads": "Loads",
     "wait_min": "Waiting (min)",
     "late_departure_min": "Late departure (min)",
+    "mean_delay_min": "Mean delay (min)",
 }
 #: the timetable's columns, in order, as the page names them
 TIMETABLE_COLUMNS = {
@@ -130,8 +130,8 @@ def timetable_for(table: pd.DataFrame, pick: str | None) -> pd.DataFrame:
 
 
 def class_table(scenario: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame):
-    """The plan's KPIs per train class (`results.class_kpis`), None when the scenario
-    has no classes (the table would repeat the plan's totals)."""
+    """The plan's KPIs per train class (`results.kpis.class_kpis`), None when the
+    scenario has no classes (the table would repeat the plan's totals)."""
     if not scenario.train_classes:
         return None
-    return class_kpis(scenario, schedule, trains)
+    return class_kpis(scenario, schedule, trains)[list(CLASS_COLUMNS)]

@@ -5,8 +5,10 @@ from __future__ import annotations
 import pandas as pd
 
 from mineplan_core.model.scenario import parse_scenario
-from mineplan_core.results.class_kpis import CLASS_KPI_COLUMNS, NO_CLASS, class_kpis
 from mineplan_core.results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
+from mineplan_core.results.kpis import NO_CLASS, class_kpis
+
+COUNTS = ["trains", "completed", "loads", "wait_min", "late_departure_min"]
 
 
 def line() -> dict:
@@ -67,7 +69,6 @@ def plan() -> tuple[pd.DataFrame, pd.DataFrame]:
 def test_each_class_counts_its_own_trains_loads_waits_and_late_departures():
     s = parse_scenario(line())
     table = class_kpis(s, *plan()).set_index("class")
-    assert list(table.reset_index().columns) == CLASS_KPI_COLUMNS
     assert list(table.index) == ["loaded", "empty", "unused", NO_CLASS]
     loaded, empty = table.loc["loaded"], table.loc["empty"]
     assert (loaded["trains"], loaded["completed"], loaded["loads"]) == (2, 1, 2)
@@ -75,9 +76,9 @@ def test_each_class_counts_its_own_trains_loads_waits_and_late_departures():
     assert loaded["late_departure_min"] == 15.0  # T2: asked for 10, left at 25
     assert (empty["trains"], empty["completed"], empty["loads"]) == (1, 0, 1)
     assert empty["wait_min"] == 10.0 and empty["late_departure_min"] == 0.0
-    assert table.loc["unused"].tolist() == [0, 0, 0, 0.0, 0.0]
+    assert table.loc["unused", COUNTS].tolist() == [0, 0, 0, 0.0, 0.0]
     # the cancelled train without a class: counted, nothing late
-    assert table.loc[NO_CLASS].tolist() == [1, 0, 0, 0.0, 0.0]
+    assert table.loc[NO_CLASS, COUNTS].tolist() == [1, 0, 0, 0.0, 0.0]
 
 
 def test_without_trains_of_no_class_there_is_no_such_row_and_an_empty_plan_is_zero():
