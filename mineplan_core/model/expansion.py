@@ -7,6 +7,10 @@ the earliest step it can reach each place (forward reachability from its
 earliest start, chained leg after leg), the steps still to run from each place
 to its destination, and the possessions as closed (arc, start step) pairs.
 
+Train classes, holds and priorities (issue 21): a leg's arcs take its class's
+steps (`steps_of`), its earliest times start after its dwell and its hold, and its
+delay terms (beta, alpha, rho) are multiplied by its weight; see docs/model.md.
+
 Everything that places candidates in time — a delay band from the earliest
 times, or a trust region around a plan — reads this, so the reachability is
 computed once per scenario, however often a model is rebuilt around a plan.
@@ -14,14 +18,14 @@ computed once per scenario, however often a model is rebuilt around a plan.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .legs import Leg, build_legs
-from .network import LOAD, WAIT, PlaceNetwork, build_place_network, steps
+from .network import LOAD, RUN, WAIT, PlaceNetwork, build_place_network, steps
 from .scenario import Scenario
 
 BIG = 10**9  # "never": the earliest step at a place a leg cannot reach
@@ -43,6 +47,45 @@ class Expansion:
     rest_after: np.ndarray  # per leg: minutes the train's later legs still take at best
     closed: np.ndarray  # (arcs, n + 1): arc started at that step meets a possession
     pruned: bool
+    #: per class index: `closed` for that class's durations (the no-class one is `closed`)
+    closed_by_class: dict[int, np.ndarray] = field(default_factory=dict)
+    _step_costs: dict[float, np.ndarray] = field(default_factory=dict, repr=False)
+    _held: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def steps_of(self, leg: int) -> np.ndarray:
+        """Each space arc's duration in steps for leg `leg` (its train's class)."""
+        return self.net.class_steps[self.legs[leg].cls]
+
+    def closed_for(self, cls: int) -> np.ndarray:
+        """`closed` for train class index `cls` (its arcs' own durations)."""
+        return self.closed if cls == 0 else self.closed_by_class[cls]
+
+    def held(self, leg: int) -> np.ndarray:
+        """Per space arc: a run out of the leg's origin stop (its place, and a
+        load-out's exit), which may not start before the leg's `hold_step`."""
+        if leg not in self._held:
+            lg, net = self.legs[leg], self.net
+            stop = {lg.origin, net.departure_place(net.places[lg.origin].node)}
+            self._held[leg] = (net.arc_kind == RUN) & np.isin(net.arc_from, list(stop))
+        return self._held[leg]
+
+    def arc_lo(self, leg: int, arcs: np.ndarray) -> np.ndarray | None:
+        """The first step each of `arcs` may start at for leg `leg` (its hold), or None
+        when the leg has no hold."""
+        h = self.legs[leg].hold_step
+        if h <= 0:
+            return None
+        return np.where(self.held(leg)[arcs], h, 0)
+
+    def dwell_waits(self, leg: int, start: int) -> tuple[np.ndarray, np.ndarray]:
+        """The wait moves (arcs, start steps) of a leg's dwell after arriving at `start`:
+        one wait at its origin per step, up to the plan's end."""
+        lg, net = self.legs[leg], self.net
+        m = max(0, min(lg.dwell_steps, self.n_steps - start))
+        if m == 0:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        wait = np.flatnonzero((net.arc_kind == WAIT) & (net.arc_from == lg.origin))[0]
+        return np.full(m, wait, dtype=np.int64), np.arange(start, start + m, dtype=np.int64)
 
     @property
     def reach(self) -> np.ndarray:
@@ -53,40 +96,67 @@ class Expansion:
 
     @property
     def step_cost(self) -> np.ndarray:
-        """Per space arc, the cost of one step on it: alpha waiting, gamma running/loading."""
-        w, g = self.scenario.weights, self.scenario.time_step_min
-        return np.where(self.net.arc_kind == WAIT, w.alpha, w.gamma) * g
+        """Per space arc, the cost of one step on it for a train of weight 1: alpha
+        waiting, gamma running/loading (a leg's own: `step_cost_of`)."""
+        return self._weighted_step_cost(1.0)
 
-    def move_cost(self, arcs: np.ndarray) -> np.ndarray:
-        return self.step_cost[arcs] * self.net.arc_steps[arcs]
+    def _weighted_step_cost(self, weight: float) -> np.ndarray:
+        if weight not in self._step_costs:
+            w, g = self.scenario.weights, self.scenario.time_step_min
+            self._step_costs[weight] = np.where(
+                self.net.arc_kind == WAIT, w.alpha * weight, w.gamma
+            ) * g  # fmt: skip
+        return self._step_costs[weight]
+
+    def step_cost_of(self, leg: int) -> np.ndarray:
+        """Per space arc, leg `leg`'s cost of one step on it: w x alpha waiting, gamma
+        running/loading (w: the leg's delay weight, priority x class delay_weight)."""
+        return self._weighted_step_cost(self.legs[leg].weight)
+
+    def move_cost(self, arcs: np.ndarray, leg: int) -> np.ndarray:
+        """Leg `leg`'s cost of a move on each of `arcs` (its class's steps)."""
+        return self.step_cost_of(leg)[arcs] * self.steps_of(leg)[arcs]
 
     def start_cost(self, leg: int, ks: np.ndarray) -> np.ndarray:
-        """beta per minute a first leg departs after its train's departure time."""
+        """w x beta per minute a first leg departs after its train's departure time."""
         lg = self.legs[leg]
         if not lg.is_first:
             return np.zeros(len(ks))
         w, g = self.scenario.weights, self.scenario.time_step_min
-        return w.beta * np.maximum(np.asarray(ks) * g - lg.depart_min, 0)
+        return lg.weight * w.beta * np.maximum(np.asarray(ks) * g - lg.depart_min, 0)
+
+    def dwell_cost(self, leg: int, ks: np.ndarray) -> np.ndarray:
+        """A later leg's start at `ks` stands its dwell at the origin first: w x alpha
+        per minute of it (the cost of its `dwell_waits`)."""
+        lg = self.legs[leg]
+        if lg.dwell_steps == 0:
+            return np.zeros(len(ks))
+        w, g = self.scenario.weights, self.scenario.time_step_min
+        m = np.clip(self.n_steps - np.asarray(ks), 0, lg.dwell_steps)
+        return lg.weight * w.alpha * g * m
 
     def unfinished_cost(self, leg: int) -> float:
-        """rho x the minutes the train's later legs still take: added to every way of
-        leaving the plan unfinished (horizon and cut arcs)."""
-        return self.scenario.weights.rho * float(self.rest_after[leg])
+        """w x rho x the minutes the train's later legs still take: added to every way
+        of leaving the plan unfinished (horizon and cut arcs)."""
+        return self.legs[leg].weight * self.scenario.weights.rho * float(self.rest_after[leg])
 
     def horizon_cost(self, leg: int, places: np.ndarray) -> np.ndarray:
-        """Standing at `places` at the plan's end: rho x the minutes still to run."""
+        """Standing at `places` at the plan's end: w x rho x the minutes still to run."""
         rem = np.nan_to_num(self.d_to[leg, places], posinf=0.0) * self.scenario.time_step_min
-        return self.scenario.weights.rho * rem + self.unfinished_cost(leg)
+        rho = self.legs[leg].weight * self.scenario.weights.rho
+        return rho * rem + self.unfinished_cost(leg)
 
     def cut_cost(self, leg: int, arcs: np.ndarray, t0: np.ndarray) -> np.ndarray:
-        """A move the plan's end cuts off: its minutes inside the plan, then rho x what
-        is left from its start place after them."""
+        """A move the plan's end cuts off: its minutes inside the plan, then w x rho x
+        what is left from its start place after them."""
         n, g = self.n_steps, self.scenario.time_step_min
         inside = (n - t0) * g
         left = np.nan_to_num(self.d_to[leg, self.net.arc_from[arcs]], posinf=0.0) * g - inside
-        rho = self.scenario.weights.rho
+        rho = self.legs[leg].weight * self.scenario.weights.rho
         return (
-            self.step_cost[arcs] * (n - t0) + rho * np.maximum(left, 0) + self.unfinished_cost(leg)
+            self.step_cost_of(leg)[arcs] * (n - t0)
+            + rho * np.maximum(left, 0)
+            + self.unfinished_cost(leg)
         )
 
     def skip_cost(self, leg: int) -> float:
@@ -108,20 +178,22 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
     legs = build_legs(s, net)
     n = s.n_steps
     g = s.time_step_min
-    dist = _node_distances(s, net)
+    classes = sorted({leg.cls for leg in legs} | {0})
+    dist = {c: _node_distances(s, net, c) for c in classes}
     shape = (len(legs), net.n_places)
     earliest = np.full(shape, BIG, dtype=np.int64)
     d_from_all = np.full(shape, np.inf)
     d_to_all = np.full(shape, np.inf)
     e_start = np.zeros(len(legs), dtype=np.int64)
     allowed_all: list[np.ndarray] = []
-    corridors: dict[tuple[int, int], np.ndarray] = {}
+    corridors: dict[tuple[int, int, int], np.ndarray] = {}
     is_wait = net.arc_kind == WAIT
     for leg in legs:
+        arc_steps = net.steps_for(leg.cls)
         if prune:
-            key = (leg.origin, leg.dest)
+            key = (leg.origin, leg.dest, leg.cls)
             if key not in corridors:
-                corridors[key] = _corridor(net, dist, leg.origin, leg.dest)
+                corridors[key] = _corridor(net, dist[leg.cls], leg.origin, leg.dest)
             allowed = corridors[key].copy()
         else:
             allowed = np.ones(net.n_arcs, dtype=bool)
@@ -132,12 +204,14 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
         if leg.is_first:
             allowed &= ~(is_wait & (net.arc_from == leg.origin))
         allowed &= ~(is_wait & (net.arc_from == leg.dest))
-        d_from = _distances(net, allowed, leg.origin)
-        d_to = _distances(net, allowed, leg.dest, reverse=True)
+        d_from = _distances(net, allowed, leg.origin, arc_steps)
+        d_to = _distances(net, allowed, leg.dest, arc_steps, reverse=True)
         if prune:
             start = leg.start_step if leg.is_first else int(earliest[leg.pred, legs[leg.pred].dest])
             reach = np.isfinite(d_from) & np.isfinite(d_to)
             e = np.where(reach, start + np.nan_to_num(d_from, posinf=0), BIG)
+            if leg.hold_step or leg.dwell_steps:
+                e = _held_earliest(net, leg, e, d_from, reach, start)
         else:  # the raw model: every place at every step
             start = leg.start_step if leg.is_first else 0
             e = np.zeros(net.n_places)
@@ -146,7 +220,10 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
         d_from_all[leg.index], d_to_all[leg.index] = d_from, d_to
         allowed_all.append(allowed)
     min_run = np.array([d_to_all[leg.index, leg.origin] for leg in legs]) * g
-    min_run = np.nan_to_num(min_run, posinf=0.0)
+    # a later leg's dwell is time the train still needs too (docs/model.md)
+    min_run = np.nan_to_num(min_run, posinf=0.0) + np.array(
+        [leg.dwell_steps for leg in legs], dtype=float
+    ) * g  # fmt: skip
     # rho * remaining: this leg's rest plus every later leg of the same train
     rest_after = np.zeros(len(legs))
     for leg in reversed(legs):
@@ -164,13 +241,32 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
         d_to=d_to_all,
         e_start=e_start,
         rest_after=rest_after,
-        closed=_closed_mask(s, net, n),
+        closed=_closed_mask(s, net, n, net.arc_steps),
         pruned=prune,
+        closed_by_class={c: _closed_mask(s, net, n, net.steps_for(c)) for c in classes if c},
     )
 
 
-def _closed_mask(s: Scenario, net: PlaceNetwork, n: int) -> np.ndarray:
-    """closed[a, t0]: space arc a started at t0 would occupy a link under possession."""
+def _held_earliest(net: PlaceNetwork, leg: Leg, e, d_from, reach, start: int) -> np.ndarray:
+    """Earliest steps of a leg with a hold and a dwell (docs/model.md, *holds*):
+
+    e(p) = max(start + dwell + d(p), hold + d(p) - d(dep)) beyond its stop, where
+    d = steps from the origin and dep = the stop's departure place (a load-out's exit,
+    else the origin); the origin itself is reached on arrival (start).
+    """
+    dep = net.departure_place(net.places[leg.origin].node)
+    d = np.nan_to_num(d_from, posinf=0)
+    out = e + leg.dwell_steps
+    beyond = reach.copy()
+    beyond[[leg.origin, dep]] = False
+    out = np.where(beyond, np.maximum(out, leg.hold_step + d - d[dep]), out)
+    out[leg.origin] = start
+    return np.where(reach, out, BIG)
+
+
+def _closed_mask(s: Scenario, net: PlaceNetwork, n: int, arc_steps: np.ndarray) -> np.ndarray:
+    """closed[a, t0]: space arc a started at t0 (taking `arc_steps[a]` steps) would
+    occupy a link under possession."""
     closed = np.zeros((net.n_arcs, n + 1), dtype=bool)
     g = s.time_step_min
     t0 = np.arange(n + 1)
@@ -178,22 +274,24 @@ def _closed_mask(s: Scenario, net: PlaceNetwork, n: int) -> np.ndarray:
         li = net.link_ids.index(p.link)
         for a in np.flatnonzero(net.arc_link == li):
             # the arc occupies (t0*g, t1*g]; it clashes when that meets [start, end)
-            t1 = t0 + net.arc_steps[a]
+            t1 = t0 + arc_steps[a]
             closed[a] |= (t0 * g < p.end_min) & (t1 * g > p.start_min)
     return closed
 
 
-def _node_distances(s: Scenario, net: PlaceNetwork) -> np.ndarray:
-    """Shortest run time in steps between physical nodes (nodes x nodes, inf: none)."""
+def _node_distances(s: Scenario, net: PlaceNetwork, cls: int = 0) -> np.ndarray:
+    """Shortest run time in steps between physical nodes (nodes x nodes, inf: none), for
+    train class index `cls` (its own run times: `Scenario.class_run_min`)."""
     index = {nid: i for i, nid in enumerate(net.node_ids)}
     longest = s.n_steps + 1
+    class_id = net.class_ids[cls]
     u, v, w = [], [], []
     for link in s.links:
         a, z = index[link.from_], index[link.to]
         u += [a, z]
         v += [z, a]
-        w += [steps(link.run_min, s.time_step_min, longest),
-              steps(link.back_min, s.time_step_min, longest)]  # fmt: skip
+        w += [steps(s.class_run_min(class_id, link.id, fwd), s.time_step_min, longest)
+              for fwd in (True, False)]  # fmt: skip
     return _shortest(np.array(u, dtype=np.int64), np.array(v, dtype=np.int64),
                      np.array(w, dtype=float), len(index))  # fmt: skip
 
@@ -269,10 +367,13 @@ def _reach(net: PlaceNetwork, mask: np.ndarray, start: int, reverse: bool) -> np
     return seen
 
 
-def _distances(net: PlaceNetwork, allowed: np.ndarray, source: int, reverse=False) -> np.ndarray:
-    """Shortest steps from `source` (to it, with reverse) over allowed non-wait arcs."""
+def _distances(
+    net: PlaceNetwork, allowed: np.ndarray, source: int, arc_steps: np.ndarray, reverse=False
+) -> np.ndarray:
+    """Shortest steps from `source` (to it, with reverse) over allowed non-wait arcs,
+    each taking `arc_steps` (the leg's class's durations)."""
     mask = allowed & (net.arc_kind != WAIT)
     u, v = net.arc_from[mask], net.arc_to[mask]
     if reverse:
         u, v = v, u
-    return _shortest(u, v, net.arc_steps[mask].astype(float), net.n_places, indices=source)
+    return _shortest(u, v, arc_steps[mask].astype(float), net.n_places, indices=source)

@@ -222,7 +222,9 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = Non
     off, up to and including the end), and a station counts a train cancelled there
     at every step after, to the plan's end (it is taken out of the plan, not off
     the railway: it stands on its track). Start arcs of later legs are the same
-    train continuing, so only first legs' starts count.
+    train continuing, so only first legs' starts count — except a later leg's start
+    that stands its dwell (t0 < t1, docs/model.md): it counts over (t0, t1], the
+    steps it stands at its origin before its own moves begin.
     """
     c, net = ts.cand, ts.net
     n1 = ts.n_steps + 1
@@ -240,6 +242,13 @@ def add_node_capacity(rows: _Rows, ts: TimeSpace, taken: np.ndarray | None = Non
         rep = np.repeat(load, inner)
         off = np.arange(inner.sum()) - np.repeat(np.cumsum(inner) - inner, inner) + 1
         keys.append(group_of[c.src[rep]] * n1 + c.t0[rep] + off)
+        cols.append(rep)
+    dwell = np.flatnonzero((c.kind == START) & ~first[c.leg] & (c.t1 > c.t0))
+    if len(dwell):
+        span = c.t1[dwell] - c.t0[dwell]
+        rep = np.repeat(dwell, span)
+        off = np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span) + 1
+        keys.append(group_of[c.dst[rep]] * n1 + c.t0[rep] + off)
         cols.append(rep)
     # a train cancelled at a station stands there, on its track, to the plan's end
     cancel = np.flatnonzero(c.kind == CANCEL)
@@ -355,6 +364,8 @@ def add_leg_chaining(rows: _Rows, ts: TimeSpace) -> None:
 
     Paper: train departure constraint. A leg departs exactly at the step its
     predecessor completes; where only one side exists at a step, it is fixed to 0.
+    A start is matched by the step it begins at (t0: the arrival; a dwell's start arc
+    reaches the origin later, at t1).
     """
     c = ts.cand
     pred = np.array([leg.pred for leg in ts.legs], dtype=np.int64)
@@ -366,7 +377,7 @@ def add_leg_chaining(rows: _Rows, ts: TimeSpace) -> None:
     succ_of = np.full(len(ts.legs), -1, dtype=np.int64)
     succ_of[pred[pred >= 0]] = np.flatnonzero(pred >= 0)
     keys = np.concatenate(
-        [c.leg[starts] * n1 + c.t1[starts], succ_of[c.leg[ends]] * n1 + c.t0[ends]]
+        [c.leg[starts] * n1 + c.t0[starts], succ_of[c.leg[ends]] * n1 + c.t0[ends]]
     )
     cols = np.concatenate([starts, ends])
     vals = np.concatenate([np.ones(len(starts)), -np.ones(len(ends))])

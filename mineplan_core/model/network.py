@@ -5,6 +5,10 @@ way through for a train that only passes), links of capacity d > 1 split by dumm
 nodes, sidings given a siding node where trains may wait. Every movement between
 places is a *space arc* with a duration in whole time steps; the time-space
 network (`timespace.py`) copies each one per time. Nothing here knows about trains or time instants.
+
+Train classes (issue 21) share this one topology: every space arc has a duration
+per class (`class_steps`, index 0 = no class, then `Scenario.train_classes` in
+order), derived the way the base duration is (see docs/model.md, *Train classes*).
 """
 
 from __future__ import annotations
@@ -74,9 +78,24 @@ class PlaceNetwork:
     arc_enter_node: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     arc_leave_node: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     place_index: dict[str, int] = field(default_factory=dict)
+    #: per train class (0 = no class, then `Scenario.train_classes` in order): each
+    #: space arc's duration in steps for that class; [arc_steps] without classes
+    class_steps: list[np.ndarray] = field(default_factory=list)
+    #: the class id of each entry of `class_steps` (None: no class)
+    class_ids: list[str | None] = field(default_factory=lambda: [None])
 
     def __post_init__(self) -> None:
         self.place_index = {p.id: i for i, p in enumerate(self.places)}
+        if not self.class_steps:
+            self.class_steps = [self.arc_steps]
+
+    def steps_for(self, cls: int) -> np.ndarray:
+        """Each space arc's duration in steps for train class index `cls` (0: no class)."""
+        return self.class_steps[cls]
+
+    def class_index(self, class_id: str | None) -> int:
+        """The index into `class_steps` of class `class_id` (None: 0, no class)."""
+        return self.class_ids.index(class_id)
 
     @property
     def n_places(self) -> int:
@@ -114,13 +133,15 @@ def split_steps(total: int, parts: int) -> list[int]:
 
 
 class _Builder:
-    def __init__(self, step_min: float):
+    def __init__(self, step_min: float, n_classes: int = 1):
         self.step = step_min
+        self.n_classes = n_classes
         self.places: list[Place] = []
         self.index: dict[str, int] = {}
         self.groups: list[Group] = []
         self.resources: list[Resource] = []
-        self.arcs: list[tuple[int, int, int, int, int, int, tuple[int, ...]]] = []
+        #: (from, to, steps per class, kind, link, direction, resources)
+        self.arcs: list[tuple[int, int, tuple[int, ...], int, int, int, tuple[int, ...]]] = []
 
     def group(self, gid: str, capacity: int) -> int:
         self.groups.append(Group(gid, capacity))
@@ -139,12 +160,16 @@ class _Builder:
         return len(self.resources) - 1
 
     def arc(self, u, v, n_steps, kind, link=-1, direction=0, res: tuple[int, ...] = ()):
-        self.arcs.append((u, v, n_steps, kind, link, direction, res))
+        """`n_steps`: the arc's duration per class (a tuple), or one for every class."""
+        if isinstance(n_steps, int):
+            n_steps = (n_steps,) * self.n_classes
+        self.arcs.append((u, v, tuple(n_steps), kind, link, direction, res))
 
 
 def build_place_network(s: Scenario) -> PlaceNetwork:
     """Expand a scenario's physical network into places, space arcs and resources."""
-    b = _Builder(s.time_step_min)
+    class_ids: list[str | None] = [None, *(c.id for c in s.train_classes)]
+    b = _Builder(s.time_step_min, len(class_ids))
     longest = s.n_steps + 1  # no arc is ever longer than the whole horizon plus a step
     km = {n.id: n.km for n in s.nodes}
     for n in s.nodes:
@@ -153,7 +178,8 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
             pin = b.place(f"{n.id}:in", "loadout_in", n.id, None, g, True, n.km)
             pout = b.place(f"{n.id}:out", "loadout_out", n.id, None, g, True, n.km)
             loader = b.resource(f"{n.id}:loader", "loader", None, 1)
-            b.arc(pin, pout, steps(n.loading_min, b.step, longest), LOAD, res=(loader,))
+            load = tuple(steps(s.class_loading_min(c, n.id), b.step, longest) for c in class_ids)
+            b.arc(pin, pout, load, LOAD, res=(loader,))
         else:
             cap = n.tracks if n.kind == "station" else 1
             g = b.group(n.id, cap)
@@ -164,8 +190,8 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
         a_in = b.index.get(f"{link.from_}:in", b.index.get(link.from_))
         z_out = b.index.get(f"{link.to}:out", b.index.get(link.to))
         z_in = b.index.get(f"{link.to}:in", b.index.get(link.to))
-        fwd = steps(link.run_min, b.step, longest)
-        back = steps(link.back_min, b.step, longest)
+        fwd = tuple(steps(s.class_run_min(c, link.id, True), b.step, longest) for c in class_ids)
+        back = tuple(steps(s.class_run_min(c, link.id, False), b.step, longest) for c in class_ids)
         if link.capacity > 1:
             direction_links.append(li)
         if link.kind == "siding":
@@ -192,6 +218,7 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
     leave = np.full(len(arc_link), -1, dtype=np.int64)
     enter = np.full(len(arc_link), -1, dtype=np.int64)
     arc_kind = np.asarray(cols[3], dtype=np.int64)
+    per_class = np.asarray(cols[2], dtype=np.int64).reshape(len(arc_kind), len(class_ids))
     for a in np.flatnonzero((arc_dir != 0) & (arc_kind == RUN)):
         link = s.links[arc_link[a]]
         ends = (node_index[link.from_], node_index[link.to])
@@ -203,7 +230,7 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
         resources=b.resources,
         arc_from=np.asarray(cols[0], dtype=np.int64),
         arc_to=np.asarray(cols[1], dtype=np.int64),
-        arc_steps=np.asarray(cols[2], dtype=np.int64),
+        arc_steps=np.ascontiguousarray(per_class[:, 0]),
         arc_kind=arc_kind,
         arc_link=arc_link,
         arc_dir=arc_dir,
@@ -213,19 +240,23 @@ def build_place_network(s: Scenario) -> PlaceNetwork:
         node_ids=node_ids,
         arc_enter_node=enter,
         arc_leave_node=leave,
+        class_steps=[np.ascontiguousarray(per_class[:, k]) for k in range(len(class_ids))],
+        class_ids=class_ids,
     )
 
 
-def _add_line(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
+def _add_line(b: _Builder, li, link, ends, fwd: tuple, back: tuple, km) -> None:
     """A main line or crossover: `capacity` segments separated by dummy nodes.
 
     A link shorter than `capacity` steps cannot be cut into that many whole-step
     segments; it gets as many as fit, each holding ceil(capacity / segments) trains,
     and where those add up to more than the capacity (3 trains on 2 segments of 2),
-    the whole link is one more resource of exactly its capacity.
+    the whole link is one more resource of exactly its capacity. `fwd` and `back` are
+    the whole link's steps per train class: the segments are as many as the fastest
+    class can run in whole steps, and each class's steps are split into that many.
     """
     a_out, a_in, z_out, z_in = ends
-    n_seg = max(1, min(link.capacity, fwd, back))
+    n_seg = max(1, min(link.capacity, min(fwd), min(back)))
     seg_cap = math.ceil(link.capacity / n_seg)
     whole = ()
     if n_seg * seg_cap > link.capacity:
@@ -241,14 +272,16 @@ def _add_line(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
         chain_in.append(p)
     chain_out.append(z_out)
     chain_in.append(z_in)
-    fwd_parts, back_parts = split_steps(fwd, n_seg), split_steps(back, n_seg)
+    # per segment, per class: each class's whole-link steps split into n_seg parts
+    fwd_parts = list(zip(*(split_steps(f, n_seg) for f in fwd), strict=True))
+    back_parts = list(zip(*(split_steps(x, n_seg) for x in back), strict=True))
     for k in range(n_seg):
         r = b.resource(f"{link.id}#seg{k + 1}", "segment", link.id, seg_cap)
         b.arc(chain_out[k], chain_in[k + 1], fwd_parts[k], RUN, li, +1, (r, *whole))
         b.arc(chain_out[k + 1], chain_in[k], back_parts[k], RUN, li, -1, (r, *whole))
 
 
-def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
+def _add_siding(b: _Builder, li, link, ends, fwd: tuple, back: tuple, km) -> None:
     """A passing siding: two halves around a siding node where trains may wait.
 
     The siding node is two places, one per direction (`L~>` from `from` towards
@@ -260,7 +293,9 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     takes at least two steps, one per half; a siding run in one step also has a
     direct arc from end to end (through it without stopping), or the model would
     run it slower than the file says (found by `mineplan score`: a valid 5-min
-    siding run at 5-min steps had no model move).
+    siding run at 5-min steps had no model move). With train classes (`fwd`, `back`
+    per class) the direct arc exists when some class runs the siding in one step;
+    it takes every class its own whole-siding steps.
     """
     a_out, a_in, z_out, z_in = ends
     g = b.group(f"{link.id}~", link.capacity)
@@ -268,15 +303,15 @@ def _add_siding(b: _Builder, li, link, ends, fwd: int, back: int, km) -> None:
     ahead = b.place(f"{link.id}~>", "siding", None, link.id, g, True, pos, direction=+1)
     back_ = b.place(f"{link.id}~<", "siding", None, link.id, g, True, pos, direction=-1)
     r = b.resource(link.id, "siding", link.id, link.capacity)
-    f1, f2 = split_steps(max(2, fwd), 2)
-    b1, b2 = split_steps(max(2, back), 2)
+    f1, f2 = zip(*(split_steps(max(2, f), 2) for f in fwd), strict=True)
+    b1, b2 = zip(*(split_steps(max(2, x), 2) for x in back), strict=True)
     b.arc(a_out, ahead, f1, RUN, li, +1, (r,))
     b.arc(ahead, z_in, f2, RUN, li, +1, (r,))
     b.arc(z_out, back_, b2, RUN, li, -1, (r,))
     b.arc(back_, a_in, b1, RUN, li, -1, (r,))
-    if fwd < 2:
+    if min(fwd) < 2:
         b.arc(a_out, z_in, fwd, RUN, li, +1, (r,))
-    if back < 2:
+    if min(back) < 2:
         b.arc(z_out, a_in, back, RUN, li, -1, (r,))
 
 

@@ -6,6 +6,10 @@ plan's end, cut off mid-move by the plan's end, cancelled at a station, or not
 run). Plans are kept as routes between stages, so a model rebuilt around a plan
 (a new trust region, a wider band) finds the same plan again by looking its
 movements up, and every plan is priced by one function (`route_cost`).
+
+A leg with a dwell (issue 21) stands it first: its route's first moves are that
+many waits at its origin (`Expansion.dwell_waits`), which a model holds in the
+leg's start arc (t0 = the arrival, t1 = after the dwell), not as wait candidates.
 """
 
 from __future__ import annotations
@@ -85,11 +89,11 @@ def route_parts(exp: Expansion, r: Route) -> ObjectiveParts:
         return ObjectiveParts(cancellations=exp.skip_cost(r.leg))
     late = float(exp.start_cost(r.leg, np.array([r.start]))[0])
     waits = exp.net.arc_kind[r.arcs] == WAIT
-    cost = exp.move_cost(r.arcs)
+    cost = exp.move_cost(r.arcs, r.leg)
     running, waiting = float(cost[~waits].sum()), float(cost[waits].sum())
     still, cancel = 0.0, 0.0
     if r.end == CUT:
-        inside = float(exp.step_cost[r.end_arc]) * (exp.n_steps - r.end_step)
+        inside = float(exp.step_cost_of(r.leg)[r.end_arc]) * (exp.n_steps - r.end_step)
         total = float(exp.cut_cost(r.leg, np.array([r.end_arc]), np.array([r.end_step]))[0])
         running, still = running + inside, total - inside
     elif r.end == HORIZON:
@@ -140,11 +144,12 @@ def route_keys(ts: TimeSpace, r: Route) -> np.ndarray:
         return _keys(ts, [r.leg], SKIP, [-1], [int(ts.expansion.e_start[r.leg])])
     origin = ts.legs[r.leg].origin
     legs.append(r.leg), kinds.append(START), where.append(origin), t0.append(r.start)
-    m = len(r.arcs)
+    skip = len(ts.expansion.dwell_waits(r.leg, r.start)[0])  # the start arc holds these
+    m = len(r.arcs) - skip
     legs += [r.leg] * m
     kinds += [MOVE] * m
-    where += r.arcs.tolist()
-    t0 += r.t0.tolist()
+    where += r.arcs[skip:].tolist()
+    t0 += r.t0[skip:].tolist()
     legs.append(r.leg)
     kinds.append(r.end)
     where.append(r.end_arc if r.end == CUT else r.end_place)
@@ -208,9 +213,13 @@ def routes_from_vector(ts: TimeSpace, x: np.ndarray) -> Plan:
             continue
         e = int(ends[0])
         kind = int(c.kind[e])
+        begin = int(c.t0[start[0]])
+        arcs, t0 = c.arc[moves].astype(np.int64), c.t0[moves].astype(np.int64)
+        if leg.dwell_steps:  # the start arc stood the dwell: its waits, written out
+            waits, at = ts.expansion.dwell_waits(leg.index, begin)
+            arcs, t0 = np.concatenate([waits, arcs]), np.concatenate([at, t0])
         plan.append(Route(
-            leg.index, int(c.t1[start[0]]), c.arc[moves].astype(np.int64),
-            c.t0[moves].astype(np.int64), kind,
+            leg.index, begin, arcs, t0, kind,
             int(c.src[e]) if kind != COMPLETE else int(leg.dest),
             int(c.t0[e]), int(c.arc[e]) if kind == CUT else -1,
         ))  # fmt: skip

@@ -181,19 +181,29 @@ def build_timespace(
 
 
 def _leg_candidates(exp: Expansion, leg: Leg, e: np.ndarray, lt: np.ndarray) -> tuple:
-    """One leg's candidates with its window [e[p], lt[p]] at each place p."""
-    net, n, closed = exp.net, exp.n_steps, exp.closed
+    """One leg's candidates with its window [e[p], lt[p]] at each place p.
+
+    The leg's arcs take its class's steps; runs out of its origin stop start no
+    earlier than its hold; a later leg with a dwell starts by standing it: its start
+    arc at arrival step k reaches its origin at min(k + dwell, n) (docs/model.md)."""
+    net, n, closed = exp.net, exp.n_steps, exp.closed_for(leg.cls)
     li, e_start = leg.index, int(exp.e_start[leg.index])
+    arc_steps = net.steps_for(leg.cls)
     arcs = np.flatnonzero(exp.allowed[li])
-    d = net.arc_steps[arcs]
+    d = arc_steps[arcs]
     lo = e[net.arc_from[arcs]]
+    held = exp.arc_lo(li, arcs)
+    if held is not None:
+        lo = np.maximum(lo, held)
     hi = np.minimum.reduce([lt[net.arc_from[arcs]], n - d, lt[net.arc_to[arcs]] - d])
     arc_rep, t0 = _spread(arcs, lo, hi, closed)
-    t1 = t0 + net.arc_steps[arc_rep]
+    t1 = t0 + arc_steps[arc_rep]
     out = [(MOVE, arc_rep, net.arc_from[arc_rep], net.arc_to[arc_rep], t0, t1,
-            exp.move_cost(arc_rep))]  # fmt: skip
+            exp.move_cost(arc_rep, li))]  # fmt: skip
     # moves the plan's end cuts off: started by n - 1, they would end after n
     lo = np.maximum(e[net.arc_from[arcs]], n - d + 1)
+    if held is not None:
+        lo = np.maximum(lo, held)
     hi = np.minimum(lt[net.arc_from[arcs]], n - 1)
     arc_rep, t0 = _spread(arcs, lo, hi, closed)
     out.append((CUT, arc_rep, net.arc_from[arc_rep], np.full(len(t0), SINK), t0,
@@ -203,7 +213,9 @@ def _leg_candidates(exp: Expansion, leg: Leg, e: np.ndarray, lt: np.ndarray) -> 
         return np.arange(max(k_lo, e[place]), min(lt[place], n) + 1)
 
     ks = window(leg.origin, e_start)
-    out.append((START, None, SOURCE, leg.origin, ks, ks, exp.start_cost(li, ks)))
+    arrive = ks if leg.dwell_steps == 0 else np.minimum(ks + leg.dwell_steps, n)
+    cost = exp.start_cost(li, ks) + exp.dwell_cost(li, ks)
+    out.append((START, None, SOURCE, leg.origin, ks, arrive, cost))
     ks = window(leg.dest, 0)
     out.append((COMPLETE, None, leg.dest, SINK, ks, ks, np.zeros(len(ks))))
     # a train still standing somewhere at the plan's end leaves with rho x its

@@ -55,7 +55,8 @@ def plan_tables(exp: Expansion, routes: list[Route]) -> Plan:
         if end_kind != SKIP:
             end = float((n if end_kind in (CUT, HORIZON) else r.end_step) * g)
         leg_rows.append((leg.train, leg.number, LEG_END[end_kind], start, end))
-        moves = [(a, t0, t0 + int(exp.net.arc_steps[a]), False)
+        arc_steps = exp.steps_of(leg.index)  # the leg's train class's durations
+        moves = [(a, t0, t0 + int(arc_steps[a]), False)
                  for a, t0 in zip(r.arcs.tolist(), r.t0.tolist(), strict=True)]  # fmt: skip
         if end_kind == CUT:
             moves.append((r.end_arc, r.end_step, n, True))

@@ -82,8 +82,10 @@ def plan_train(
     rank = np.select([kind == START, kind == COMPLETE, kind == MOVE], [0, 1, 3], 2)
     idx = idx[np.lexsort((rank, leg_no, c.t0[idx]))]
     first_leg = legs[0]
+    # later legs' starts by the step they begin (the arrival: a dwell's start arc
+    # reaches its origin at t1, after the dwell)
     start_of = {
-        (int(c.leg[i]), int(c.t1[i])): int(i)
+        (int(c.leg[i]), int(c.t0[i])): int(i)
         for i in idx
         if c.kind[i] == START and c.leg[i] != first_leg
     }
@@ -140,7 +142,7 @@ def _backtrack(form: Formulation, best: dict, end_at: int, start_of: dict) -> np
         _, pred = best[(c.leg[i], c.src[i], c.t0[i])]
         if pred < 0:  # reached a later leg's start through its predecessor's completion
             done = -pred - 1
-            path.append(start_of[(int(c.leg[i]), int(c.t0[i]))])
+            path.append(start_of[(int(c.leg[i]), int(c.t0[done]))])
             path.append(done)
             i = done
         else:

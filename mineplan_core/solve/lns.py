@@ -288,12 +288,14 @@ def _blocked_candidates(ts, occ: Occupancy) -> np.ndarray:
     """Candidates the booked trains block outright (a move that would not fit)."""
     c = ts.cand
     out = np.zeros(len(c), dtype=bool)
+    cls_of = np.array([leg.cls for leg in ts.legs], dtype=np.int64)
     for kind, cut in ((MOVE, False), (CUT, True)):
-        idx = np.flatnonzero(c.kind == kind)
-        if len(idx) == 0:
-            continue
-        arcs, pos = np.unique(c.arc[idx], return_inverse=True)
-        out[idx] = occ.blocked(arcs, cut=cut)[pos, c.t0[idx]]
+        for cls in np.unique(cls_of):  # a move lasts its train class's steps
+            idx = np.flatnonzero((c.kind == kind) & (cls_of[c.leg] == cls))
+            if len(idx) == 0:
+                continue
+            arcs, pos = np.unique(c.arc[idx], return_inverse=True)
+            out[idx] = occ.blocked(arcs, cut=cut, cls=int(cls))[pos, c.t0[idx]]
     starts = np.flatnonzero((c.kind == START) & np.array(
         [ts.legs[int(leg)].is_first for leg in c.leg], dtype=bool))  # fmt: skip
     for i in starts:

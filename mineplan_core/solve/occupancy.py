@@ -13,6 +13,9 @@ its movements:
 * track capacity: a move holds each resource of its arc over (t0, t1];
 * direction: on a link of capacity > 1, opposing moves (siding waits included)
   never share a step.
+
+A move lasts its leg's train class's steps (`Expansion.steps_of`); a dwell is a
+route's explicit waits, counted as any wait.
 """
 
 from __future__ import annotations
@@ -58,8 +61,9 @@ class Occupancy:
         exp = self.exp
         if exp.legs[r.leg].is_first:
             self.grp[self.place_group[exp.legs[r.leg].origin], r.start] += sign
+        arc_steps = exp.steps_of(r.leg)
         for a, t0 in zip(r.arcs.tolist(), r.t0.tolist(), strict=True):
-            self._hold(a, t0, t0 + int(exp.net.arc_steps[a]), sign, arrives=True)
+            self._hold(a, t0, t0 + int(arc_steps[a]), sign, arrives=True)
         if r.end == CUT:
             self._hold(r.end_arc, r.end_step, self.n, sign, arrives=False)
         elif r.end == CANCEL:  # it stands at its station, on its track, to the end
@@ -106,20 +110,22 @@ class Occupancy:
         prefix=None,
         upto: int | None = None,
         since: int = 0,
+        cls: int = 0,
     ) -> np.ndarray:
         """(len(arcs), upto + 1 - since): the move on arc a started at step t0 would not
         fit (cut=True: the move the plan's end cuts off, held up to step n); start steps
         since .. upto (default: the whole plan). A train asks only from its own earliest
-        start: the work is its journey's, not the day's up to it."""
+        start: the work is its journey's, not the day's up to it. Moves last train
+        class `cls`'s steps (0: no class)."""
         exp, n = self.exp, self.n
         net = exp.net
         res_p, grp_full, grp_p, fwd_p, back_p = prefix or self.full_prefix()
         upto = n if upto is None else upto
         t0 = np.arange(since, upto + 1)[None, :]
-        d = net.arc_steps[arcs][:, None]
+        d = net.steps_for(cls)[arcs][:, None]
         t1 = np.minimum(t0 + d, n) if cut else np.minimum(t0 + d, n + 1)
         lo, hi = t0 + 1, t1 + 1  # steps (t0, t1] as prefix indices [t0 + 1, t1 + 1)
-        out = exp.closed[arcs, since : upto + 1].copy()
+        out = exp.closed_for(cls)[arcs, since : upto + 1].copy()
         for k in range(self.arc_res.shape[1]):
             res = self.arc_res[arcs, k]
             has = res >= 0

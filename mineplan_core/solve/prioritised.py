@@ -9,6 +9,11 @@ which counts exactly as the formulation's rows do). The search is a shortest
 path in C (scipy's Dijkstra) over a graph built with numpy, so a whole shift
 plans in well under a second and needs no model: the trust region is built
 around its result, not the other way round.
+
+Train classes, holds and priorities (issue 21): a train's moves last its class's
+steps and cost its own weights; no run leaves a held stop before its hold; a leg
+with a dwell is entered `dwell` steps after its predecessor arrives, through that
+many waits at the stop (written into its route, as `Expansion.dwell_waits`).
 """
 
 from __future__ import annotations
@@ -40,11 +45,12 @@ def trains_of(exp: Expansion) -> list[list[int]]:
 
 
 def departure_order(exp: Expansion, rng: np.random.Generator | None = None) -> list[list[int]]:
-    """Trains by requested departure (first come, first served); ties in file order, or
-    shuffled by `rng`."""
+    """Trains by requested departure (first come, first served); ties by delay weight
+    (the heavier first), then in file order, or shuffled by `rng`."""
     trains = trains_of(exp)
     ties = rng.random(len(trains)) if rng is not None else np.arange(len(trains))
-    keys = [(exp.legs[t[0]].depart_min, ties[i]) for i, t in enumerate(trains)]
+    keys = [(exp.legs[t[0]].depart_min, -exp.legs[t[0]].weight, ties[i])
+            for i, t in enumerate(trains)]  # fmt: skip
     return [trains[i] for i in sorted(range(len(trains)), key=keys.__getitem__)]
 
 
@@ -112,9 +118,12 @@ def _plan_train(exp, legs, occ, windows=None, step_costs=None, hint: int = 0) ->
     congested order waited about as long: fewer widenings, the same answer)."""
     n = exp.n_steps
     first = int(exp.e_start[legs[0]])
-    costs = exp.step_cost if step_costs is None else step_costs
+    costs = None if step_costs is None else step_costs
     w = exp.scenario.weights
-    c_min = min(float(costs.min(initial=np.inf)), w.beta * exp.scenario.time_step_min)
+    each = [exp.step_cost_of(li) if costs is None else costs for li in legs]
+    beta = min(exp.legs[li].weight for li in legs) * w.beta
+    c_min = min(min(float(c.min(initial=np.inf)) for c in each),
+                beta * exp.scenario.time_step_min)  # fmt: skip
     run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
     span = max(int(3 * run + 30), hint)
     full = occ.full_prefix()  # the counts do not change while one train is planned
@@ -152,15 +161,18 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         arcs = np.flatnonzero(exp.allowed[li])
         if len(arcs) == 0 and leg.origin != leg.dest:
             continue
-        d = net.arc_steps[arcs]
+        d = net.steps_for(leg.cls)[arcs]
         u, v = net.arc_from[arcs], net.arc_to[arcs]
         t = np.arange(base, cap + 1)[None, :]
-        cost = base_cost[arcs] * d
+        cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
         on_siding = np.array([p.kind == "siding" for p in net.places])[np.r_[u, v]].reshape(2, -1)
         tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
         # moves inside the plan
         inside = (t >= lo[u][:, None]) & (t <= hi[u][:, None])
-        ok = ~occ.blocked(arcs, prefix=full, upto=cap, since=base) & inside
+        held = exp.arc_lo(li, arcs)
+        if held is not None:  # no run out of a held stop before its hold
+            inside &= t >= held[:, None]
+        ok = ~occ.blocked(arcs, prefix=full, upto=cap, since=base, cls=leg.cls) & inside
         ok &= t + d[:, None] <= hi[v][:, None]
         ai, ti = np.nonzero(ok)
         ti += base
@@ -171,7 +183,8 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         cut_from = max(base, n - int(d.max(initial=1)) + 1)
         if at_end and cut_from <= n - 1:
             tc = t[:, cut_from - base : n - base]
-            ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from)
+            ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from,
+                              cls=leg.cls)  # fmt: skip
             ok &= inside[:, cut_from - base : n - base] & (tc + d[:, None] > n)
             ai, ti = np.nonzero(ok)
             ti += cut_from
@@ -196,8 +209,11 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
             nhi = np.minimum(nhi, cap)
             origin = exp.legs[nxt].origin
             ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
-            e.add(node(k, leg.dest, ks), node(k + 1, origin, ks), 0.0, COMPLETE, li, -1, ks,
-                  leg.dest)  # fmt: skip
+            enter, cost = ks, 0.0
+            if exp.legs[nxt].dwell_steps:  # the next leg stands its dwell first
+                ks, enter, cost = _dwell_entries(exp, occ, full, nxt, ks, nhi, base, cap)
+            e.add(node(k, leg.dest, ks), node(k + 1, origin, enter), cost, COMPLETE, li, -1,
+                  ks, leg.dest)  # fmt: skip
         else:
             e.add(node(k, leg.dest, ks), sink, 0.0, COMPLETE, li, -1, ks, leg.dest)
     first = legs[0]
@@ -208,6 +224,27 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
     e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
     return _shortest_routes(exp, legs, e, source, sink, len(legs) * per_leg + 2)
+
+
+def _dwell_entries(exp, occ, full, leg: int, ks, hi, base: int, cap: int):
+    """(arrivals, entry steps, costs): a leg with a dwell, its predecessor arriving at
+    `ks`, is entered at min(k + dwell, n) after a wait at its origin in every step
+    between, each inside its window and not blocked (the waits its route writes)."""
+    lg, n = exp.legs[leg], exp.n_steps
+    origin = lg.origin
+    enter = np.minimum(ks + lg.dwell_steps, n)
+    wait = exp.dwell_waits(leg, int(ks[0]))[0] if len(ks) and ks[0] < n else None
+    if wait is None:
+        keep = enter == ks
+    else:
+        bad = occ.blocked(wait[:1], prefix=full, upto=cap, since=base)[0].astype(np.int64)
+        bad |= np.arange(base, cap + 1) + 1 > hi[origin]
+        run = np.r_[0, np.cumsum(bad)]  # blocked waits among steps base .. k - 1
+        reach = (enter <= cap) & (enter <= hi[origin])
+        lo_i, hi_i = ks - base, np.minimum(enter, cap) - base
+        keep = reach & (run[hi_i] - run[lo_i] == 0)
+    ks, enter = ks[keep], enter[keep]
+    return ks, enter, exp.dwell_cost(leg, ks)
 
 
 def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
@@ -221,7 +258,7 @@ def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
 def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: int):
     """Dijkstra from source to sink; the edges on the path, read back into routes."""
     eu, ev, ecost = edges.arrays()
-    pick = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes)
+    pick = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes, exp.legs[legs[0]].cls)
     u, v = eu[pick], ev[pick]
     g = csr_matrix((ecost[pick], (u, v)), shape=(n_nodes, n_nodes))
     g.sort_indices()  # the order Dijkstra meets equal paths in: by (u, v), as always
@@ -238,10 +275,10 @@ def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: 
     position[np.array(nodes[::-1], dtype=np.int64)] = np.arange(len(nodes))
     on_path = np.flatnonzero((position[v] > 0) & (pred[v] == u))
     chosen = pick[on_path[np.argsort(position[v[on_path]])]]
-    return _routes(legs, edges.info(chosen)), float(dist[sink])
+    return _routes(exp, legs, edges.info(chosen)), float(dist[sink])
 
 
-def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int) -> np.ndarray:
+def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int, cls: int = 0) -> np.ndarray:
     """Edge indices with one edge per (u, v), the cheapest (the first of equals).
 
     Pairs repeat only into the sink (completing, cancelling, standing at the plan's
@@ -250,7 +287,7 @@ def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int) -> np.ndarray:
     shortest path itself).
     """
     net = exp.net
-    shape = np.stack([net.arc_from, net.arc_to, net.arc_steps])
+    shape = np.stack([net.arc_from, net.arc_to, net.steps_for(cls)])
     if np.unique(shape, axis=1).shape[1] < net.n_arcs:
         maybe = np.ones(len(u), dtype=bool)
     else:
@@ -265,8 +302,9 @@ def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
-def _routes(legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
-    """The path's edges (kind, leg, arc, t0, place), in order, as one route per leg."""
+def _routes(exp, legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
+    """The path's edges (kind, leg, arc, t0, place), in order, as one route per leg (a
+    leg with a dwell: its dwell's waits first)."""
     by_leg: dict[int, dict] = {li: {"start": None, "arcs": [], "t0": [], "end": None}
                                for li in legs}  # fmt: skip
     for kind, li, arc, t0, place in path:
@@ -289,8 +327,11 @@ def _routes(legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
             plan.append(Route.skipped(li))
             continue
         kind, place, t0, arc = rec["end"]
-        plan.append(Route(li, rec["start"], np.array(rec["arcs"], dtype=np.int64),
-                          np.array(rec["t0"], dtype=np.int64), kind, place, t0,
+        arcs, starts = np.array(rec["arcs"], dtype=np.int64), np.array(rec["t0"], dtype=np.int64)
+        if exp.legs[li].dwell_steps:
+            waits, at = exp.dwell_waits(li, rec["start"])
+            arcs, starts = np.concatenate([waits, arcs]), np.concatenate([at, starts])
+        plan.append(Route(li, rec["start"], arcs, starts, kind, place, t0,
                           arc if kind == CUT else -1))  # fmt: skip
     return plan
 
