@@ -195,21 +195,26 @@ def _requested(local: Local, k: int) -> float:
     return local.exp.legs[local.trains[k][0]].depart_min
 
 
+def _weight(local: Local, k: int) -> float:
+    """Train k's delay weight (priority x its class's delay_weight)."""
+    return local.exp.legs[local.trains[k][0]].weight
+
+
 def recreate_order(local: Local, chosen: list[int], rng: np.random.Generator, how: str,
                    alone: np.ndarray) -> list[int]:  # fmt: skip
     """The order to put taken-out trains back."""
     if how == "random":
         return [chosen[i] for i in rng.permutation(len(chosen))]
-    if how == "departure":
-        return sorted(chosen, key=lambda k: (_requested(local, k), k))
+    if how == "departure":  # ties: the heavier delay weight (priority x class) first
+        return sorted(chosen, key=lambda k: (_requested(local, k), -_weight(local, k), k))
     if how == "current":
         starts = start_steps(local)
         return sorted(chosen, key=lambda k: (starts[k], k))
     if how == "shortest":  # the train that costs least on its own first
         return sorted(chosen, key=lambda k: (alone[k], k))
-    if how == "delayed":  # the most delayed train first
+    if how == "delayed":  # the most (weighted) delay first
         late = delays(local, alone)
-        return sorted(chosen, key=lambda k: (-late[k], k))
+        return sorted(chosen, key=lambda k: (-late[k] * _weight(local, k), k))
     if how == "weighted":  # requested departure plus some of the train's own length
         w = float(rng.choice([0.25, 0.5, 1.0, 2.0]))
         return sorted(chosen, key=lambda k: (_requested(local, k) + w * alone[k], k))

@@ -99,12 +99,17 @@ def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
     soon frees the line for everybody: shortest-job-first, the rule that minimises
     total time on one machine), departure plus some of the journey's own length,
     and trains from one place in batches of k (a batch running one way behind each
-    other crosses the opposing trains once instead of once per train).
+    other crosses the opposing trains once instead of once per train). Where trains'
+    delay weights differ (priorities, classes: issue 21), the heaviest first (by
+    departure within a weight) leads.
     """
     trains = trains_of(exp)
     dep = np.array([exp.legs[t[0]].depart_min for t in trains])
     idx = np.arange(len(trains))
     orders = []
+    weight = np.array([exp.legs[t[0]].weight for t in trains])
+    if len(trains) and weight.min() < weight.max():
+        orders.append(np.lexsort((idx, dep, -weight)))
     for span in (120.0, 240.0, 60.0):
         orders.append(np.lexsort((idx, alone, dep // span)))
     for w in (0.5, 0.25, 1.0, 2.0):
