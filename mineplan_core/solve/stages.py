@@ -170,6 +170,8 @@ def neighbourhoods(
     """
     p = ctx.params
     exp = ctx.exp
+    if inc.plan is None:  # no plan validated yet (nothing to search around): the fallback
+        return
     local = Local(exp, inc.plan)
     lo, hi = p.lns_trains
     size = lo
@@ -234,7 +236,9 @@ class WholeModel:
         self.form = build_formulation(self.ts)
         self.result: SolveResult | None = None
 
-    def warm(self, plan: Plan) -> np.ndarray | None:
+    def warm(self, plan: Plan | None) -> np.ndarray | None:
+        if plan is None:  # no plan validated yet: a cold start
+            return None
         x = CandidateLookup(self.ts).vector(plan)
         if x is None:
             return None
