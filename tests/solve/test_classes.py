@@ -294,14 +294,15 @@ def test_a_class_that_changes_nothing_plans_as_before(s):
 
 @pytest.mark.parametrize("k", [1, 2, 3, 4])
 def test_paper_cases_with_a_neutral_class_have_the_same_optimum(k):
-    """The paper's cases by the whole MIP: the same objective and rows with every train
-    in a neutral class as without (the objectives of Tables 2-5 as the model finds them)."""
+    """The paper's cases by the whole MIP: the same optimum and the same rows with
+    every train in a neutral class as without."""
     s = load_scenario(ROOT_DATA / f"paper_case{k}.json")
-    assert plan(with_neutral_class(s), "mip").equals(plan(s, "mip"))
-    exp = expand(s)
-    ts = build_timespace(s, expansion=exp)
-    res = solve_mip(build_formulation(ts), HighsOptions(time_limit_s=30))
-    same = with_neutral_class(s)
-    ts2 = build_timespace(same)
-    res2 = solve_mip(build_formulation(ts2), HighsOptions(time_limit_s=30))
-    assert res.objective == pytest.approx(res2.objective)
+    out = []
+    for case in (s, with_neutral_class(s)):
+        exp = expand(case)
+        ts = build_timespace(case, expansion=exp)
+        res = solve_mip(build_formulation(ts), HighsOptions(time_limit_s=30))
+        assert res.status == "optimal"
+        out.append((res.objective, plan_tables(exp, routes_from_vector(ts, res.x)).schedule))
+    assert out[0][0] == pytest.approx(out[1][0])
+    pd.testing.assert_frame_equal(out[0][1], out[1][1])
