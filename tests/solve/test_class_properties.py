@@ -7,7 +7,8 @@ planning and the MIP — must run every main-line link in the class's own steps,
 in the class's own steps, leave no held stop before its hold, stand every dwell,
 satisfy the validator (less its `run_too_long` on a class's slower time, which it
 does not know yet), and cost what the model says; the prioritised plan, dwell waits
-written out, must be a feasible point of the whole model at the same cost.
+written out, must be a feasible point of the whole model at the same cost. So must the
+model's own greedy plan.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from mineplan_core.model.timespace import build_timespace
 from mineplan_core.results.plan import plan_tables
 from mineplan_core.results.validate import validate
 from mineplan_core.solve.backends.highs import HighsOptions, solve_mip
+from mineplan_core.solve.greedy import greedy_plan
 from mineplan_core.solve.prioritised import prioritised_plan
 
 
@@ -108,8 +110,17 @@ def test_drawn_classes_and_holds_are_honoured(seed):
     assert ((ax >= form.row_lo - 1e-6) & (ax <= form.row_hi + 1e-6)).all()
     assert form.cost @ x == pytest.approx(plan_cost(exp, heuristic))
     banded = build_timespace(s, band_min=60, expansion=exp)
-    res = solve_mip(build_formulation(banded), HighsOptions(time_limit_s=20))
+    form = build_formulation(banded)
+    res = solve_mip(form, HighsOptions(time_limit_s=20))
     assert res.x is not None
     routes = routes_from_vector(banded, res.x)
     assert plan_cost(exp, routes) == pytest.approx(res.objective)
+    assert problems(s, exp, routes) == []
+    # the model's own greedy (LP-guided planning, the online warm start): its chained
+    # search reads a dwell's start arc (arrival t0, standing until t1)
+    x = greedy_plan(form)
+    ax = form.matrix @ x
+    assert ((ax >= form.row_lo - 1e-6) & (ax <= form.row_hi + 1e-6)).all()
+    routes = routes_from_vector(banded, x)
+    assert plan_cost(exp, routes) == pytest.approx(form.cost @ x)
     assert problems(s, exp, routes) == []
