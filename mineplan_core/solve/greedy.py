@@ -152,14 +152,20 @@ def _backtrack(form: Formulation, best: dict, end_at: int, start_of: dict) -> np
 
 
 def train_order(form: Formulation, seed: int | None = None) -> list[list[int]]:
-    """Trains as lists of their leg indices, by scheduled departure (shuffled ties by seed)."""
+    """Trains as lists of their leg indices, by scheduled departure; ties by delay weight
+    (the heavier first), then shuffled by seed."""
     by_train: dict[str, list[int]] = {}
     for leg in form.ts.legs:
         by_train.setdefault(leg.train, []).append(leg.index)
     trains = list(by_train.values())
     rng = np.random.default_rng(seed)
     keys = [
-        (form.ts.legs[t[0]].start_step, rng.random() if seed is not None else 0.0) for t in trains
+        (
+            form.ts.legs[t[0]].start_step,
+            -form.ts.legs[t[0]].weight,
+            rng.random() if seed is not None else 0.0,
+        )
+        for t in trains
     ]
     return [trains[i] for i in sorted(range(len(trains)), key=keys.__getitem__)]
 
