@@ -82,8 +82,10 @@ def plan_train(
     rank = np.select([kind == START, kind == COMPLETE, kind == MOVE], [0, 1, 3], 2)
     idx = idx[np.lexsort((rank, leg_no, c.t0[idx]))]
     first_leg = legs[0]
+    # later legs' starts by the step they begin (the arrival: a dwell's start arc
+    # reaches its origin at t1, after the dwell)
     start_of = {
-        (int(c.leg[i]), int(c.t1[i])): int(i)
+        (int(c.leg[i]), int(c.t0[i])): int(i)
         for i in idx
         if c.kind[i] == START and c.leg[i] != first_leg
     }
@@ -140,7 +142,7 @@ def _backtrack(form: Formulation, best: dict, end_at: int, start_of: dict) -> np
         _, pred = best[(c.leg[i], c.src[i], c.t0[i])]
         if pred < 0:  # reached a later leg's start through its predecessor's completion
             done = -pred - 1
-            path.append(start_of[(int(c.leg[i]), int(c.t0[i]))])
+            path.append(start_of[(int(c.leg[i]), int(c.t0[done]))])
             path.append(done)
             i = done
         else:
@@ -150,14 +152,20 @@ def _backtrack(form: Formulation, best: dict, end_at: int, start_of: dict) -> np
 
 
 def train_order(form: Formulation, seed: int | None = None) -> list[list[int]]:
-    """Trains as lists of their leg indices, by scheduled departure (shuffled ties by seed)."""
+    """Trains as lists of their leg indices, by scheduled departure; ties by delay weight
+    (the heavier first), then shuffled by seed."""
     by_train: dict[str, list[int]] = {}
     for leg in form.ts.legs:
         by_train.setdefault(leg.train, []).append(leg.index)
     trains = list(by_train.values())
     rng = np.random.default_rng(seed)
     keys = [
-        (form.ts.legs[t[0]].start_step, rng.random() if seed is not None else 0.0) for t in trains
+        (
+            form.ts.legs[t[0]].start_step,
+            -form.ts.legs[t[0]].weight,
+            rng.random() if seed is not None else 0.0,
+        )
+        for t in trains
     ]
     return [trains[i] for i in sorted(range(len(trains)), key=keys.__getitem__)]
 

@@ -195,21 +195,26 @@ def _requested(local: Local, k: int) -> float:
     return local.exp.legs[local.trains[k][0]].depart_min
 
 
+def _weight(local: Local, k: int) -> float:
+    """Train k's delay weight (priority x its class's delay_weight)."""
+    return local.exp.legs[local.trains[k][0]].weight
+
+
 def recreate_order(local: Local, chosen: list[int], rng: np.random.Generator, how: str,
                    alone: np.ndarray) -> list[int]:  # fmt: skip
     """The order to put taken-out trains back."""
     if how == "random":
         return [chosen[i] for i in rng.permutation(len(chosen))]
-    if how == "departure":
-        return sorted(chosen, key=lambda k: (_requested(local, k), k))
+    if how == "departure":  # ties: the heavier delay weight (priority x class) first
+        return sorted(chosen, key=lambda k: (_requested(local, k), -_weight(local, k), k))
     if how == "current":
         starts = start_steps(local)
         return sorted(chosen, key=lambda k: (starts[k], k))
     if how == "shortest":  # the train that costs least on its own first
         return sorted(chosen, key=lambda k: (alone[k], k))
-    if how == "delayed":  # the most delayed train first
+    if how == "delayed":  # the most (weighted) delay first
         late = delays(local, alone)
-        return sorted(chosen, key=lambda k: (-late[k], k))
+        return sorted(chosen, key=lambda k: (-late[k] * _weight(local, k), k))
     if how == "weighted":  # requested departure plus some of the train's own length
         w = float(rng.choice([0.25, 0.5, 1.0, 2.0]))
         return sorted(chosen, key=lambda k: (_requested(local, k) + w * alone[k], k))
@@ -288,12 +293,14 @@ def _blocked_candidates(ts, occ: Occupancy) -> np.ndarray:
     """Candidates the booked trains block outright (a move that would not fit)."""
     c = ts.cand
     out = np.zeros(len(c), dtype=bool)
+    cls_of = np.array([leg.cls for leg in ts.legs], dtype=np.int64)
     for kind, cut in ((MOVE, False), (CUT, True)):
-        idx = np.flatnonzero(c.kind == kind)
-        if len(idx) == 0:
-            continue
-        arcs, pos = np.unique(c.arc[idx], return_inverse=True)
-        out[idx] = occ.blocked(arcs, cut=cut)[pos, c.t0[idx]]
+        for cls in np.unique(cls_of):  # a move lasts its train class's steps
+            idx = np.flatnonzero((c.kind == kind) & (cls_of[c.leg] == cls))
+            if len(idx) == 0:
+                continue
+            arcs, pos = np.unique(c.arc[idx], return_inverse=True)
+            out[idx] = occ.blocked(arcs, cut=cut, cls=int(cls))[pos, c.t0[idx]]
     starts = np.flatnonzero((c.kind == START) & np.array(
         [ts.legs[int(leg)].is_first for leg in c.leg], dtype=bool))  # fmt: skip
     for i in starts:
