@@ -115,8 +115,50 @@ def _mixed(b: _Build) -> None:
 
 
 @st.composite
-def railways(draw, max_trains: int = 4, shapes: tuple[str, ...] = SHAPES) -> dict:
-    """A scenario dict on a railway of one of the shapes, with trains and possessions."""
+def train_classes(draw, links: list[dict]) -> list[dict]:
+    """One or two train classes: a run factor (faster or slower than the links' own
+    times), sometimes a link of their own (a climb), a loading factor, a delay weight."""
+    classes = []
+    for k in range(draw(st.integers(1, 2))):
+        own = []
+        if links and draw(st.booleans()):
+            link = draw(st.sampled_from(links))
+            back = draw(st.one_of(st.none(), st.integers(1, 20).map(float)))
+            own.append({"link": link["id"], "run_min": float(draw(st.integers(1, 20))),
+                        "run_min_back": back})  # fmt: skip
+        classes.append({
+            "id": f"C{k + 1}",
+            "run_factor": draw(st.sampled_from([0.5, 1.0, 1.4, 2.0])),
+            "loading_factor": draw(st.sampled_from([0.5, 1.0, 1.5])),
+            "delay_weight": draw(st.sampled_from([1.0, 2.0, 0.5])),
+            "links": own,
+        })  # fmt: skip
+    return classes
+
+
+def _with_classes(draw, data: dict) -> dict:
+    """`data` with train classes, per-train classes and priorities, and holds (an
+    earliest departure, a dwell) at some intermediate stops."""
+    classes = draw(train_classes(data["links"]))
+    horizon = int(data["horizon_min"])
+    for t in data["trains"]:
+        t["class"] = draw(st.sampled_from([None, *[c["id"] for c in classes]]))
+        t["priority"] = draw(st.sampled_from([1.0, 1.0, 2.0, 0.5]))
+        for j in range(len(t["stops"]) - 1):  # the last stop holds nothing
+            if draw(st.booleans()):
+                earliest = draw(st.one_of(st.none(), st.integers(0, horizon).map(float)))
+                dwell = float(draw(st.integers(0, 10)))
+                t["stops"][j] = {"node": t["stops"][j], "earliest_min": earliest,
+                                 "dwell_min": dwell}  # fmt: skip
+    return {**data, "name": data["name"] + " with classes", "train_classes": classes}
+
+
+@st.composite
+def railways(
+    draw, max_trains: int = 4, shapes: tuple[str, ...] = SHAPES, classes: bool = False
+) -> dict:
+    """A scenario dict on a railway of one of the shapes, with trains and possessions;
+    with `classes`, also train classes, priorities and holds at intermediate stops."""
     b = _Build(draw)
     shape = draw(st.sampled_from(shapes))
     {"line": _line, "double": _double, "branches": _branches, "mixed": _mixed}[shape](b)
@@ -140,7 +182,7 @@ def railways(draw, max_trains: int = 4, shapes: tuple[str, ...] = SHAPES) -> dic
         lo = float(draw(st.integers(0, int(horizon))))
         possessions.append({"link": link, "start_min": lo,
                             "end_min": lo + draw(st.integers(1, 30))})  # fmt: skip
-    return {
+    data = {
         "name": f"generated {shape}",
         "time_step_min": float(step),
         "horizon_min": horizon,
@@ -150,6 +192,7 @@ def railways(draw, max_trains: int = 4, shapes: tuple[str, ...] = SHAPES) -> dic
         "possessions": possessions,
         "solver": {"time_limit_s": 5, "threads": 1, "parallel": False},
     }
+    return _with_classes(draw, data) if classes else data
 
 
 @st.composite
