@@ -67,67 +67,13 @@ def test_a_valid_plan_is_executed_exactly_on_any_railway(data):
     _solve_and_execute(parse_scenario(data), method="heuristic")
 
 
-def _planner_honours_classes() -> bool:
-    """Does the planner plan each train in its class's times yet (issue 21's model part,
-    branch clsmodel)? A class running A-B in 2x the link's time, planned, run to its
-    stop and valid."""
-    s = parse_scenario({
-        "time_step_min": 5, "horizon_min": 60,
-        "nodes": [{"id": "A", "kind": "station"}, {"id": "B", "kind": "station"}],
-        "links": [{"id": "A-B", "from": "A", "to": "B", "run_min": 10}],
-        "train_classes": [{"id": "slow", "run_factor": 2}],
-        "trains": [{"id": "T1", "class": "slow", "depart_node": "A", "stops": ["B"]}],
-    })  # fmt: skip
-    plan = plan_scenario(s, method="heuristic")
-    return plan.validation.ok and list(plan.trains["status"]) == ["completed"]
-
-
-@st.composite
-def classed(draw, timed: bool = True) -> dict:
-    """A property railway whose trains have classes (slower runs and loading on some),
-    priorities, and holds (earliest leaving, dwell) at their intermediate stops.
-    `timed` False: classes that only weigh delays, no holds (what a planner that does not
-    honour class times yet plans validly)."""
-    data = draw(railways())
-    factors = [1.2, 1.5, 2.0] if timed else [1.0]
-    data["train_classes"] = [
-        {"id": "loaded", "run_factor": draw(st.sampled_from(factors)),
-         "loading_factor": draw(st.sampled_from([1.0, 2.0] if timed else [1.0]))},
-        {"id": "empty", "delay_weight": draw(st.sampled_from([0.5, 1.0, 3.0]))},
-    ]  # fmt: skip
-    for t in data["trains"]:
-        cls = draw(st.sampled_from([None, "loaded", "empty"]))
-        if cls is not None:
-            t["class"] = cls
-        t["priority"] = draw(st.sampled_from([1, 2]))
-        stops = []
-        for k, node in enumerate(t["stops"]):
-            if timed and k < len(t["stops"]) - 1 and draw(st.booleans()):  # not the last
-                earliest = draw(st.one_of(st.none(), st.integers(0, int(data["horizon_min"]))))
-                node = {"node": node, "earliest_min": earliest,
-                        "dwell_min": draw(st.sampled_from([0, 1, 3, 5]))}  # fmt: skip
-            stops.append(node)
-        t["stops"] = stops
-    return data
-
-
-@pytest.mark.skipif(
-    not _planner_honours_classes(),
-    reason="needs the planner to honour train classes (branch clsmodel)",
-)
 @SLOW
-@given(classed())
+@given(railways(classes=True))
 def test_a_valid_plan_with_classes_and_holds_is_executed_exactly(data):
-    """Trains of their own classes, priorities and holds: the simulator executes the
-    plan in each train's times and releases it at its holds exactly as planned."""
-    _solve_and_execute(parse_scenario(data), method="heuristic")
-
-
-@SLOW
-@given(classed(timed=False))
-def test_a_valid_plan_with_weighted_classes_is_executed_exactly(data):
-    """Classes and priorities that weigh delays only: the simulator, reading each train's
-    class, still executes the plan exactly."""
+    """Trains of their own classes (faster or slower runs and loadings, a link of their
+    own), priorities and holds (`tests.shapes.railways(classes=True)`): the simulator
+    executes the plan in each train's times and releases it at its holds exactly as
+    planned."""
     _solve_and_execute(parse_scenario(data), method="heuristic")
 
 

@@ -5,10 +5,9 @@ gives its trains random classes (run and loading factors, a per-link time, a del
 weight), priorities and holds/dwells at their load-outs. Both plans — prioritised
 planning and the MIP — must run every main-line link in the class's own steps, load
 in the class's own steps, leave no held stop before its hold, stand every dwell,
-satisfy the validator (less its `run_too_long` on a class's slower time, which it
-does not know yet), and cost what the model says; the prioritised plan, dwell waits
-written out, must be a feasible point of the whole model at the same cost. So must the
-model's own greedy plan.
+satisfy the validator (which reads each train's class on its own), and cost what
+the model says; the prioritised plan, dwell waits written out, must be a feasible
+point of the whole model at the same cost. So must the model's own greedy plan.
 """
 
 from __future__ import annotations
@@ -68,8 +67,7 @@ def problems(s: Scenario, exp, routes) -> list:
     def up(minutes: float) -> float:
         return math.ceil(minutes / g - 1e-9) * g
 
-    out = [v.message for v in validate(s, sch, tables.trains).violations
-           if not (v.kind == "run_too_long" and s.train_class(v.train) is not None)]  # fmt: skip
+    out = [v.message for v in validate(s, sch, tables.trains).violations]
     for train in s.trains:
         rows = sch[sch["train"] == train.id].sort_values(["leg", "seq"])
         for r in rows.itertuples():

@@ -2,9 +2,8 @@
 
 Every plan is made twice, by the whole MIP and by prioritised planning, and checked
 twice: its schedule rows must show the times by hand (a slow class's run takes its
-class's minutes, a held train leaves at its hold, ...) and the validator must find
-nothing wrong with it but what it does not know yet: until it reads train classes it
-calls a slow class's run `run_too_long` (only that, and only on the class's own time).
+class's minutes, a held train leaves at its hold, ...) and the validator, which
+reads each train's class, holds and dwells on its own, must find nothing wrong with it.
 """
 
 from __future__ import annotations
@@ -68,16 +67,9 @@ def plan(s: Scenario, method: str) -> pd.DataFrame:
 
 
 def _check_valid(s: Scenario, schedule: pd.DataFrame, trains: pd.DataFrame) -> None:
-    """The validator's verdict, less its `run_too_long` on a class's own slower time."""
-    left = []
-    for v in validate(s, schedule, trains).violations:
-        if v.kind == "run_too_long" and s.train_class(v.train) is not None:
-            link = s.link(v.resource)
-            back = not any(link.from_ == r.from_node for r in _rows(schedule, v))
-            if v.end_min - v.start_min == pytest.approx(s.run_min(v.train, link.id, not back)):
-                continue
-        left.append(v)
-    assert not left, [v.message for v in left]
+    """The validator finds nothing wrong (it reads each train's class times itself)."""
+    report = validate(s, schedule, trains)
+    assert report.ok, [v.message for v in report.violations]
 
 
 def _rows(schedule: pd.DataFrame, v) -> list:
