@@ -56,10 +56,11 @@ def test_score_of_any_valid_plan_is_at_least_the_bound(data, rnd):
 
 
 @CHEAP
-@given(railways(max_trains=4))
+@given(st.booleans().flatmap(lambda classes: railways(max_trains=4, classes=classes)))
 def test_score_of_the_products_plan_is_its_objective(data):
     """The product's own plan, scored from its files, costs what summary.json reports,
-    and the summary's objective_parts are the score's parts."""
+    and the summary's objective_parts are the score's parts; also with train classes,
+    priorities and holds (a dwell's waits are priced once: found here)."""
     s = parse_scenario(data)
     result = plan_scenario(s, time_limit_s=1)
     score = score_schedule(s, result.schedule, result.trains)

@@ -10,7 +10,7 @@ network; it stops at the first row the new candidates cannot reproduce.
 from __future__ import annotations
 
 from collections import defaultdict
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ...model.network import LOAD, WAIT
 from ...model.timespace import COMPLETE, HORIZON, MOVING, START, TimeSpace
@@ -110,6 +110,11 @@ def map_rows(ix: CandidateIndex, train: str, begin: Mapped, rows: list[Move]) ->
             break
         leg = legs[out.leg_pos]
         got: list[int] | None = []
+        if m.activity == "wait" and m.start < out.t:
+            # a wait inside a dwell the start arc already stands: only the rest is waiting
+            if m.end <= out.t:
+                continue
+            m = replace(m, start=out.t)
         if m.start > out.t:
             got = stand(ix, leg, out.place, out.t, m.start)
         elif m.start < out.t:
@@ -160,6 +165,9 @@ def _leg_ends(ix: CandidateIndex, train: str, out: Mapped) -> None:
             out.ok = False
             return
         out.chosen.append(nxt)
+        # a leg with a dwell starts by standing it: its start arc reaches the origin at
+        # arrival + dwell (model/timespace.py), and the rows' waits until then are in it
+        out.t = int(ix.ts.cand.t1[nxt])
 
 
 def begin_pending(ix: CandidateIndex, train: str, node: str, start: int) -> Mapped:

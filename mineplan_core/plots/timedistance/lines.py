@@ -82,7 +82,7 @@ def _run_points(scenario, row, pos, lines: dict, waits: dict, lane: int, text, l
     ya = pos.get(a)
     other = link.to if a == link.from_ else link.from_
     y_other = pos.get(z or other)
-    nominal = run_time_min(scenario, link.id, a)
+    nominal = run_time_min(scenario, link.id, a, train=row.train)  # in its class's time
     line, wait = lines[lane], waits[lane]
     if lane:
         lines[0].add(t0, ya, text)
@@ -102,7 +102,7 @@ def _run_points(scenario, row, pos, lines: dict, waits: dict, lane: int, text, l
     elif (
         is_siding
         and z is None
-        and dur >= (half := run_time_min(scenario, link.id, a, to_middle=True))
+        and dur >= (half := run_time_min(scenario, link.id, a, to_middle=True, train=row.train))
     ):
         line.add(t0 + half, mid, text)  # stands on the siding at the horizon
         line.add(t1, mid, text)
