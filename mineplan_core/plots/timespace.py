@@ -34,8 +34,12 @@ def _node(value) -> str | None:
     return None if value is None or (isinstance(value, float) and math.isnan(value)) else value
 
 
-def _run_chain(net: PlaceNetwork, li: int, direction: int, start: int, end: int | None, dur: float):
-    """Space arcs a run takes from place `start` to `end` (None: as far as `dur` allows)."""
+def _run_chain(
+    net: PlaceNetwork, li: int, direction: int, start: int, end: int | None, dur: float,
+    arc_steps: np.ndarray,
+):  # fmt: skip
+    """Space arcs a run takes from place `start` to `end` (None: as far as `dur` allows),
+    each taking `arc_steps` (the train's class's steps)."""
     arcs = np.flatnonzero((net.arc_link == li) & (net.arc_kind == RUN) & (net.arc_dir == direction))
     chain, cur, used = [], start, 0.0
     for _ in range(len(arcs)):
@@ -47,11 +51,11 @@ def _run_chain(net: PlaceNetwork, li: int, direction: int, start: int, end: int 
         a = int(nxt[0])
         if end is None and (
             net.places[net.arc_to[a]].node is not None  # cut off before the far end
-            or used + net.arc_steps[a] * net.step_min > dur + 1e-9
+            or used + arc_steps[a] * net.step_min > dur + 1e-9
         ):
             break
         chain.append(a)
-        used += net.arc_steps[a] * net.step_min
+        used += arc_steps[a] * net.step_min
         cur = int(net.arc_to[a])
     return chain
 
@@ -66,6 +70,8 @@ def train_place_path(
     train = next((t for t in scenario.trains if first is not None and t.id == first.train), None)
     # a train starts at its departure node's exit (loaded and ready, at a load-out)
     cur: int | None = net.departure_place(train.depart_node) if train else None
+    # the train's own steps on every arc (its class's run and loading times)
+    arc_steps = net.steps_for(net.class_index(train.class_ if train else None))
 
     def add(t: float, p: int) -> None:
         if p >= 0 and (not pts or pts[-1] != (t, p)):
@@ -87,8 +93,8 @@ def train_place_path(
             direction = 1 if a == link.from_ else -1
             start = net.departure_place(a)
             end = net.arrival_place(z) if z is not None else None
-            chain = _run_chain(net, link_index[link.id], direction, start, end, t1 - t0)
-            nominal = sum(float(net.arc_steps[c]) * net.step_min for c in chain)
+            chain = _run_chain(net, link_index[link.id], direction, start, end, t1 - t0, arc_steps)
+            nominal = sum(float(arc_steps[c]) * net.step_min for c in chain)
             excess = max(0.0, (t1 - t0) - nominal)
             waits = [i for i, c in enumerate(chain[:-1]) if net.places[net.arc_to[c]].can_wait]
             fits = (waits and excess > 0) or z is None or nominal == 0
@@ -96,7 +102,7 @@ def train_place_path(
             t = t0
             add(t, start)
             for i, c in enumerate(chain):
-                t += float(net.arc_steps[c]) * net.step_min * stretch
+                t += float(arc_steps[c]) * net.step_min * stretch
                 add(t, int(net.arc_to[c]))
                 if waits and i == waits[0]:
                     t += excess

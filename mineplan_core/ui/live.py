@@ -23,6 +23,7 @@ CAUSE_WORDS = MappingProxyType(
         "loadout_queue": "another train loading",
         "room": "no room at the next stop",
         "possession": "a closed link",
+        "hold": "its stop's hold or dwell",
         "none": "nothing: the plan's choice",
     }
 )
