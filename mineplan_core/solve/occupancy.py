@@ -118,13 +118,18 @@ class Occupancy:
         t0 = np.arange(since, upto + 1)[None, :]
         d = net.arc_steps[arcs][:, None]
         t1 = np.minimum(t0 + d, n) if cut else np.minimum(t0 + d, n + 1)
-        lo, hi = t0 + 1, t1 + 1  # steps (t0, t1] as prefix indices [t0 + 1, t1 + 1)
+        # prefix columns since + 1 .. the last step a move started at `upto` holds: only
+        # those are gathered per arc (gathering whole-day rows per arc made every train
+        # pay for the whole horizon, however short its look-out)
+        first = since + 1
+        top = int(t1.max(initial=since)) + 2
+        lo, hi = t0 + 1 - first, t1 + 1 - first  # steps (t0, t1] as prefix indices
         out = exp.closed[arcs, since : upto + 1].copy()
         for k in range(self.arc_res.shape[1]):
             res = self.arc_res[arcs, k]
             has = res >= 0
             if has.any():
-                rows = res_p[np.maximum(res, 0)]
+                rows = res_p[np.maximum(res, 0), first:top]
                 hit = np.take_along_axis(rows, hi, 1) - np.take_along_axis(rows, lo, 1) > 0
                 out |= hit & has[:, None]
         if not cut:
@@ -132,16 +137,16 @@ class Occupancy:
             out |= grp_full[dest[:, None], np.minimum(t1, n + 1)]
         loads = self.is_load[arcs]
         if loads.any():
-            rows = grp_p[self.place_group[net.arc_from[arcs]]]
-            inner_hi = hi if cut else t1  # (t0, t1) while loading; (t0, n] when cut off
+            rows = grp_p[self.place_group[net.arc_from[arcs]], first:top]
+            inner_hi = hi if cut else t1 - first  # (t0, t1) while loading; (t0, n] when cut
             hit = np.take_along_axis(rows, inner_hi, 1) - np.take_along_axis(rows, lo, 1) > 0
             out |= hit & loads[:, None]
         link = self.arc_dir_link[arcs]
         directed = link >= 0
         if directed.any():
             side = self.arc_side[arcs]
-            rows = np.where((side == 0)[:, None], fwd_p[np.maximum(link, 0)],
-                            back_p[np.maximum(link, 0)])  # fmt: skip
+            at = np.maximum(link, 0)
+            rows = np.where((side == 0)[:, None], fwd_p[at, first:top], back_p[at, first:top])
             hit = np.take_along_axis(rows, hi, 1) - np.take_along_axis(rows, lo, 1) > 0
             out |= hit & directed[:, None]
         return out
