@@ -121,7 +121,9 @@ def _plan_train(exp, legs, occ, windows=None, step_costs=None, hint: int = 0) ->
     while True:
         cap = min(n, first + span)
         routes, cost = _plan_within(exp, legs, occ, windows, costs, cap, full)
-        if cap >= n or (c_min > 0 and cost <= c_min * (cap - first)):
+        # (before the plan's end the look-out holds only what can still complete in it:
+        # what it left out ends in a cancellation, which costs at least w.cancel)
+        if cap >= n or (c_min > 0 and cost <= c_min * (cap - first) and cost <= w.cancel):
             return routes, span
         span *= 2
 
@@ -145,10 +147,29 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     def node(k: int, place, t):
         return k * per_leg + np.asarray(place) * n1 + (np.asarray(t) - base)
 
+    # Before the plan's end (cap < n) a leg is at place p no later than cap minus the
+    # steps it still needs from p (its own rest, d_to, and every later leg's run): a
+    # train there later cannot complete inside the look-out, only be cancelled, and a
+    # look-out whose best is a cancellation widens anyway (`_plan_train`). The graph
+    # then spans what the journey can use, not every place at every step of the
+    # look-out: on a day of 100 trains that is a large share of its edges.
+    need = np.zeros((len(legs), P))
+    if not at_end:
+        after = 0.0
+        for k in range(len(legs) - 1, -1, -1):
+            need[k] = exp.d_to[legs[k]] + after
+            after += float(exp.d_to[legs[k], exp.legs[legs[k]].origin])
+
+    def window(k: int, li: int) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = _window(exp, windows, li)
+        if at_end:
+            return lo, np.minimum(hi, cap)
+        latest = np.where(np.isfinite(need[k]), cap - np.nan_to_num(need[k], posinf=0), -1)
+        return lo, np.minimum(hi, latest.astype(np.int64))
+
     for k, li in enumerate(legs):
         leg = exp.legs[li]
-        lo, hi = _window(exp, windows, li)
-        hi = np.minimum(hi, cap)
+        lo, hi = window(k, li)
         arcs = np.flatnonzero(exp.allowed[li])
         if len(arcs) == 0 and leg.origin != leg.dest:
             continue
@@ -192,8 +213,7 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
         if k + 1 < len(legs):
             nxt = legs[k + 1]
-            nlo, nhi = _window(exp, windows, nxt)
-            nhi = np.minimum(nhi, cap)
+            nlo, nhi = window(k + 1, nxt)
             origin = exp.legs[nxt].origin
             ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
             e.add(node(k, leg.dest, ks), node(k + 1, origin, ks), 0.0, COMPLETE, li, -1, ks,
