@@ -18,10 +18,16 @@ from ..results.plan import Plan as PlanTables
 from ..results.plan import plan_tables
 from ..results.validate import ValidationReport, validate
 from .backends import relative_gap
+from .pace import Pace
 from .params import BoundKind, bound_words
 
 #: progress callback: (phase, message, objective, bound, gap); values may be nan
 Progress = Callable[[str, str, float, float, float], None]
+
+
+#: what reading out and validating a plan takes per leg before one was timed: 0.23 s
+#: for 162 legs of 100 trains over 24 h, under a load of 5 on 2 cores
+VALIDATE_S_PER_LEG = 0.0015
 
 
 class Incumbent:
@@ -41,14 +47,20 @@ class Incumbent:
         self.tables: PlanTables | None = None  # the plan's tables, as validated
         self.report: ValidationReport | None = None
         self.last_rejected: tuple[str, float, ValidationReport] | None = None
+        #: how long reading out and validating a plan takes: a stage offers a better
+        #: plan only when that still ends in time
+        self.validation = Pace("validation", first_s=VALIDATE_S_PER_LEG * len(exp.legs))
+        #: called with each plan taken (the second core's child writes it out)
+        self.on_plan: Callable[[Plan], None] | None = None
 
     def offer(self, plan: Plan, method: str, cost: float | None = None) -> bool:
         """Take `plan` if it is cheaper and valid; True when it became the incumbent."""
         cost = plan_cost(self.exp, plan) if cost is None else cost
         if cost >= self.objective - 1e-6:
             return False
-        tables = plan_tables(self.exp, plan)
-        report = validate(self.exp.scenario, tables.schedule, tables.trains)
+        with self.validation.timed():
+            tables = plan_tables(self.exp, plan)
+            report = validate(self.exp.scenario, tables.schedule, tables.trains)
         if not report.ok:
             self.rejected += 1
             self.last_rejected = (method, cost, report)  # named in the summary if it mattered
@@ -63,6 +75,8 @@ class Incumbent:
         if self.first_plan_s is None:
             self.first_plan_s = now
         self.say("improve", f"{method}: a better plan", cost, self.bound, self.gap)
+        if self.on_plan is not None:
+            self.on_plan(self.plan)
         return True
 
     def raise_bound(self, bound: float, kind: BoundKind) -> None:

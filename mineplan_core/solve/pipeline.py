@@ -96,6 +96,7 @@ def plan_scenario(
     adjust: Callable[[TimeSpace], Adjustment] | None = None,
     on_progress: Progress | None = None,
     params: SolveParams | None = None,
+    on_plan: Callable[[list[Route]], None] | None = None,
 ) -> PlanResult:
     """Solve a scenario with its solver settings (arguments override them).
 
@@ -103,7 +104,9 @@ def plan_scenario(
     `warm_start` is a 0/1 vector over that model's variables, or a function
     building one from it (online re-planning maps the last plan); `adjust` may
     add costs to or forbid candidates before the model is built. `params` replaces
-    all of the settings at once (benchmarks and tuning).
+    all of the settings at once (benchmarks and tuning). `on_plan` is called with
+    each better validated plan as it is found (methods auto and heuristic: the second
+    core's search hands its best plan so far to the caller this way).
     """
     t_start = time.perf_counter()
     if params is None:
@@ -114,21 +117,26 @@ def plan_scenario(
     deadline = t_start + params.time_limit_s
     route_based = params.method in (Method.AUTO, Method.HEURISTIC) and params.solver == "highs"
     if route_based and adjust is None and warm_start is None:
-        return _route_based(scenario, params, t_start, deadline, say)
+        return _route_based(scenario, params, t_start, deadline, say, on_plan)
     return _model_based(scenario, params, t_start, deadline, warm_start, adjust, say)
 
 
-def _route_based(scenario, params: SolveParams, t_start, deadline, say) -> PlanResult:
+def _route_based(scenario, params: SolveParams, t_start, deadline, say, on_plan=None) -> PlanResult:
     # the search's own tables are steps x arcs: refuse a shift too long to hold them
     check_size(scenario, 4 * params.trust_region_min)
     say("build", "expanding the network in time", np.nan, np.nan, np.nan)
     exp = expand(scenario)
     build_s = time.perf_counter() - t_start
     inc = Incumbent(exp, say, t_start)
+    inc.on_plan = on_plan
     ctx = Context(exp, params, say, t_start)
     # the stages end a little early: the plan is still to be read out and validated
     # (and the caller writes it) within the limit
-    stages_end = deadline - min(OUTPUT_RESERVE_S, 0.1 * params.time_limit_s)
+    reserve = min(OUTPUT_RESERVE_S, 0.1 * params.time_limit_s)
+    stages_end = deadline - reserve
+    # a better plan found just before the stages' end may still be validated in the
+    # reserve (the final plan is not validated again): half of it, the rest is output
+    ctx.grace_s = 0.5 * reserve
     run_stages(ctx, inc, stages_end)
     t_extract = time.perf_counter()
     routes = inc.plan

@@ -23,6 +23,7 @@ from .backends.highs import HighsOptions, solve_lp, solve_mip
 from .incumbent import Incumbent, Progress
 from .lns import Local, Operators, neighbourhood, neighbourhood_mip, recreate_order
 from .occupancy import Occupancy
+from .pace import Clock, Pace
 from .params import BoundKind, SolveParams, StageRecord
 from .prioritised import plan_train, prioritised_plan, trains_of
 from .region import region_windows
@@ -49,6 +50,14 @@ class Context:
     timings: dict = field(default_factory=lambda: dict.fromkeys(
         ("heuristic_s", "lp_s", "handoff_s", "solve_s"), 0.0))  # fmt: skip
     records: list[StageRecord] = field(default_factory=list)
+    #: the clock every stage's deadline is read on (a test may give its own)
+    clock: Clock = time.perf_counter
+    #: how far past a stage's deadline a better plan may still be validated and taken
+    #: (the pipeline's output reserve: the final plan is not validated again)
+    grace_s: float = 0.0
+    #: how long each kind of work takes (`pace.py`): work that would end past the
+    #: deadline is not started
+    paces: dict[str, Pace] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.params.seed)
@@ -63,7 +72,13 @@ class Context:
     def left(self, deadline: float) -> float:
         if interrupt.requested():  # the user's Ctrl-C: no time left for any stage
             return 0.0
-        return deadline - time.perf_counter()
+        return deadline - self.clock()
+
+    def pace(self, name: str, first_s: float = 0.0) -> Pace:
+        """The solve's one estimate of how long `name` work takes (made on first use)."""
+        if name not in self.paces:
+            self.paces[name] = Pace(name, first_s, self.clock)
+        return self.paces[name]
 
     def done(self, deadline: float) -> bool:
         return self.stop.is_set() or self.left(deadline) <= 0.0
@@ -76,20 +91,41 @@ FIRST_PLAN_MIN_S = 0.4
 def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Prioritised planning in departure order: the first plan, and every train's cost
     alone (the uncoupled bound, and how much each train is delayed by the others)."""
-    t0 = time.perf_counter()
+    t0 = ctx.clock()
     ctx.say("heuristic", "prioritised planning: trains one at a time", np.nan, np.nan, np.nan)
     # every method promises at least this plan (issue 17): under a limit shorter than
     # FIRST_PLAN_MIN_S it still gets that long, so a tiny limit is not "everyone cancelled"
     # on a line whose first plan takes a few hundredths of a second
-    until = max(deadline, ctx.t_start + FIRST_PLAN_MIN_S)
-    inc.offer(prioritised_plan(ctx.exp, deadline=until), "heuristic (prioritised planning)")
-    empty = Occupancy(ctx.exp)
-    if not ctx.done(deadline):  # past it, no time for a bound: the plan goes out now
-        ctx.alone = np.array([plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty))
-                              for legs in trains_of(ctx.exp)])  # fmt: skip
-        inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
+    # it ends early enough for its plan to be validated by the deadline
+    until = max(deadline - inc.validation.estimate_s, ctx.t_start + FIRST_PLAN_MIN_S)
+    trains = trains_of(ctx.exp)
+    # the pass is timed per train placed: other priority orders cost about as much
+    with ctx.pace("pass").timed():
+        plan = prioritised_plan(ctx.exp, deadline=until)
+    placed = sum(r.start is not None for r in plan)  # legs: a pass cut short places fewer
+    ctx.pace("train").record(ctx.clock() - t0, max(1, placed * len(trains) / len(plan)))
+    inc.offer(plan, "heuristic (prioritised planning)")
+    _uncoupled(ctx, inc, deadline, trains)
     ctx.best_objective = inc.objective
-    ctx.timings["heuristic_s"] += time.perf_counter() - t0
+    ctx.timings["heuristic_s"] += ctx.clock() - t0
+
+
+def _uncoupled(ctx: Context, inc: Incumbent, deadline: float, trains) -> None:
+    """Every train alone (`ctx.alone`) and their sum, the uncoupled bound: as much work
+    again as the first plan, done train by train while a train still fits before the
+    deadline; the bound is raised only when every train was planned (a partial sum is
+    not a bound of the whole: the plan goes out without one)."""
+    empty = Occupancy(ctx.exp)
+    alone = ctx.pace("alone", first_s=ctx.pace("train").estimate_s)
+    costs = []
+    for legs in trains:
+        if ctx.done(deadline) or not alone.fits(deadline):
+            break
+        with alone.timed():
+            costs.append(plan_cost(ctx.exp, plan_train(ctx.exp, legs, empty)))
+    ctx.alone[: len(costs)] = costs
+    if len(costs) == len(trains):
+        inc.raise_bound(float(ctx.alone.sum()), BoundKind.UNCOUPLED)
 
 
 def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
@@ -125,6 +161,10 @@ def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
     return [[trains[int(k)] for k in order] for order in orders]
 
 
+#: a neighbourhood MIP's expected time before one was timed (its build and HiGHS), until the
+#: first one is timed (0.85 s measured for 2 of 100 trains over 24 h under a load of 4)
+MIP_FIRST_S = 0.5
+
 #: the share of the time left that other priority orders may take (the most promising
 #: come first; 100 trains over 24 h: about 1 s of work each, 16 orders)
 ORDERS_SHARE = 0.25
@@ -139,15 +179,19 @@ def better_orders(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Prioritised planning again in other priority orders (`priority_orders`), for at
     most `ORDERS_SHARE` of the time left: on a whole day each order costs as much as
     the first plan, and the search gains more from the rest."""
-    t0 = time.perf_counter()
+    t0 = ctx.clock()
     deadline = min(deadline, t0 + ORDERS_SHARE * ctx.left(deadline))
+    passes = ctx.pace("pass")
     for order in priority_orders(ctx.exp, ctx.alone):
-        if ctx.done(deadline):
+        # a pass cut short by the deadline cancels the trains it did not place: worse
+        # than the plan in hand, so one that would not end in time is not begun
+        if ctx.done(deadline) or not passes.fits(deadline):
             break
-        inc.offer(prioritised_plan(ctx.exp, order, deadline=deadline),
-                  "prioritised planning, another order")  # fmt: skip
+        with passes.timed():
+            inc.offer(prioritised_plan(ctx.exp, order, deadline=deadline),
+                      "prioritised planning, another order")  # fmt: skip
     ctx.best_objective = inc.objective
-    ctx.timings["heuristic_s"] += time.perf_counter() - t0
+    ctx.timings["heuristic_s"] += ctx.clock() - t0
 
 
 def neighbourhoods(
@@ -176,6 +220,9 @@ def neighbourhoods(
         return total < local.cost - 1e-6 or total <= inc.objective * (1 + slack)
 
     ops = Operators(ctx.rng)
+    # what a move costs, learnt from the moves before it: a move that would end past
+    # the deadline is not begun (the search ends there: a prefix of a longer search)
+    train, mip = ctx.pace("train"), ctx.pace("neighbourhood MIP", first_s=MIP_FIRST_S)
     while not ctx.done(deadline) and not ctx.proven(inc.objective):
         if p.max_moves is not None and moves >= p.max_moves:
             break
@@ -184,19 +231,30 @@ def neighbourhoods(
         destroy, repair = ops.pairs[op]
         chosen = neighbourhood(local, ctx.rng, size, ctx.alone, destroy)
         before = local.cost
+        t0 = ctx.clock()
         if ctx.rng.random() >= mip_rate:
             order = recreate_order(local, chosen, ctx.rng, repair, ctx.alone)
-            kept = local.replan(chosen, order, accept, deadline)
+            if not train.fits(deadline):
+                break
+            # no train is begun that would end past the deadline: the move is given up
+            kept = local.replan(chosen, order, accept, deadline - train.estimate_s)
+            train.record(ctx.clock() - t0, len(order))
         else:
             # a few trains: a neighbourhood MIP grows fast with every train set free
-            t0 = time.perf_counter()
+            if not mip.fits(deadline):
+                break
             kept = neighbourhood_mip(local, chosen[: p.mip_trains], delta, p,
                                      min(p.sub_mip_time_s, ctx.left(deadline)))  # fmt: skip
-            ctx.timings["solve_s"] += time.perf_counter() - t0
+            mip.record(ctx.clock() - t0)
+            ctx.timings["solve_s"] += ctx.clock() - t0
             mip_rate = min(0.5, mip_rate * 1.5) if kept else max(0.01, mip_rate * 0.9)
         improved = local.cost < before - 1e-6
-        best = local.cost < inc.objective - 1e-6 and inc.offer(
-            local.plan, "large-neighbourhood search", local.cost)  # fmt: skip
+        better = local.cost < inc.objective - 1e-6
+        # a better plan is taken only validated: if that would end too late, the search
+        # ends here with the best plan validated so far
+        if better and not inc.validation.fits(deadline + ctx.grace_s):
+            break
+        best = better and inc.offer(local.plan, "large-neighbourhood search", local.cost)
         ctx.best_objective = inc.objective
         ops.reward(op, 3.0 if best else 1.0 if improved else 0.3 if kept else 0.0)
         since_best = 0 if best else since_best + 1

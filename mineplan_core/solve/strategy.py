@@ -12,8 +12,11 @@ Method auto, read top to bottom:
    * a small whole model (at most `whole_model_vars` candidates): HiGHS on it from
      the best plan — it proves the optimum;
    * a shift whose plan is already near its uncoupled bound (an easy shift):
-     HiGHS on the trust region around the plan — a proof there holds in the region;
+     HiGHS on the trust region around the plan, in a process of its own — a proof
+     there holds in the region;
    * a congested shift: a second search with another seed, in its own process.
+   At the deadline the second core is told to stop and is not waited for: what it
+   has handed back by then is taken (validated), the rest dropped.
    Without a second core, a small whole model follows the search as soon as the
    search stops finding better plans (at half the time at the latest).
 
@@ -24,18 +27,17 @@ worse than after a shorter one (same seed).
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 
-import numpy as np
-
+from ..model.routes import Plan
 from .backends import relative_gap
 from .elsewhere import Elsewhere
 from .incumbent import Incumbent
-from .params import Method, StageRecord
+from .params import BoundKind, Method, StageRecord
 from .stages import (
     Context,
-    RegionModel,
     WholeModel,
     better_orders,
     exact_size,
@@ -51,6 +53,12 @@ from .stages import (
 EASY_GAP = 0.10
 #: a second search process needs about this long to start (imports) before it helps
 PROCESS_START_S = 4.0
+#: a child told to stop at the deadline gets this long to write what it has before it
+#: is ended (its plan is then validated here, within the output reserve)
+STOP_GRACE_S = 0.1
+#: the child is asked to end this much before the stages' deadline, so that its plan is
+#: written and read back by then
+CHILD_EARLY_S = 0.3
 
 
 def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
@@ -74,10 +82,12 @@ def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
     beside = None
     if ctx.params.parallel:
         if small:
-            beside = _MipBeside(ctx, inc, deadline, whole=True)
+            beside = _MipBeside(ctx, inc, deadline)
+        elif ctx.left(deadline) < PROCESS_START_S:
+            beside = None
         elif relative_gap(inc.objective, inc.bound) <= EASY_GAP:
-            beside = _MipBeside(ctx, inc, deadline, whole=False)
-        elif ctx.left(deadline) >= PROCESS_START_S:
+            beside = _RegionBeside(ctx, inc, deadline)
+        else:
             beside = _SearchBeside(ctx, deadline)
     _stage(ctx, inc, deadline, neighbourhoods)
     if beside is not None:
@@ -94,19 +104,15 @@ def _stage(ctx: Context, inc: Incumbent, deadline: float, stage) -> None:
 
 
 class _MipBeside:
-    """HiGHS on the whole model or the trust region, from the best plan, in a thread
-    (highspy releases the interpreter while it solves); a proof stops the search."""
+    """HiGHS on the (small) whole model, from the best plan, in a thread (highspy
+    releases the interpreter while it solves); a proof stops the search."""
 
-    def __init__(self, ctx: Context, inc: Incumbent, deadline: float, whole: bool):
-        self.ctx, self.whole, self.done, self.deadline = ctx, whole, [], deadline
+    def __init__(self, ctx: Context, inc: Incumbent, deadline: float):
+        self.ctx, self.done, self.deadline = ctx, [], deadline
         plan = inc.plan
         # built here, before the search starts: the thread then only runs HiGHS, which
         # releases the interpreter (building it beside the search would wait on it)
-        if whole:
-            self.model = WholeModel(ctx)
-        else:
-            delta = np.full(len(ctx.exp.legs), ctx.base_delta, dtype=np.int64)
-            self.model = RegionModel(ctx, plan, delta)
+        self.model = WholeModel(ctx)
         ctx.model = (self.model.ts, self.model.form)
 
         def work() -> None:
@@ -115,7 +121,10 @@ class _MipBeside:
             if self.model.result is not None and self.model.result.status == "optimal":
                 ctx.stop.set()
 
-        self.thread = threading.Thread(target=work, name="mineplan-second-core", daemon=True)
+        # not a daemon: a HiGHS still running when the interpreter exits aborts the
+        # process ("terminate called without an active exception", exit 134), so the
+        # interpreter waits for it at exit — after the output is written
+        self.thread = threading.Thread(target=work, name="mineplan-second-core")
         self.thread.start()
 
     def join(self, inc: Incumbent) -> None:
@@ -131,16 +140,17 @@ class _MipBeside:
                                                 inc.objective))  # fmt: skip
             return
         # HiGHS has the deadline as its time limit but may overrun it (its root node is
-        # not interruptible): at the deadline it is told to stop, then waited for
+        # not interruptible): at the deadline it is told to stop and is not waited for
+        # (its answer, if it comes, is dropped: the plan goes out on time)
         self.thread.join(timeout=max(0.0, self.deadline - time.perf_counter()))
         if self.thread.is_alive():
             self.model.cancel()
-            self.thread.join()
-        for model in self.done:
+            self.thread.join(timeout=STOP_GRACE_S)
+        for model in list(self.done):
             model.offer_to(inc)
             self.ctx.model = (model.ts, model.form)
-        name = "whole model" if self.whole else "trust region"
-        self.ctx.records.append(StageRecord(f"second core: MIP on the {name}",
+        late = "" if self.done else " (not done by the deadline: dropped)"
+        self.ctx.records.append(StageRecord(f"second core: MIP on the whole model{late}",
                                             round(time.perf_counter() - self.ctx.t_start, 3),
                                             inc.objective))  # fmt: skip
 
@@ -148,19 +158,67 @@ class _MipBeside:
 class _SearchBeside:
     """A second search (another seed) in its own process, for the second core."""
 
-    def __init__(self, ctx: Context, deadline: float):
+    label = "large-neighbourhood search (second core, another seed)"
+
+    name = "second core: search with another seed"
+
+    def __init__(self, ctx: Context, deadline: float, region: Plan | None = None):
         self.ctx, self.deadline = ctx, deadline
         p = ctx.params
-        until = time.time() + ctx.left(deadline) - 0.3  # back in time to be offered
+        # asked to end early enough to be written, read back and validated in time
+        until = time.time() + ctx.left(deadline) - CHILD_EARLY_S
         child = p.replace(seed=p.seed + 1, parallel=False)
-        self.child = Elsewhere(ctx.exp.scenario.to_json(), child, until)
+        self.child = Elsewhere(ctx.exp.scenario.to_json(), child, until, region=region)
 
     def join(self, inc: Incumbent) -> None:
-        # waited for only until the deadline (it was asked to end before it): a child
-        # that overran is stopped, the search's plan goes out on time
-        routes = self.child.result(timeout=max(0.1, self.deadline + 0.2 - time.perf_counter()))
-        if routes is not None:
-            inc.offer(routes, "large-neighbourhood search (second core, another seed)")
-        self.ctx.records.append(StageRecord("second core: search with another seed",
+        # waited for only until the deadline (it was asked to end before it), then told
+        # to stop; a child that has not written its plan by then is ended and dropped
+        wait = self.deadline - STOP_GRACE_S - time.perf_counter()
+        routes = self.child.result(timeout=wait, grace=STOP_GRACE_S)
+        taken = ""
+        if routes is None:
+            taken = " (nothing handed back by the deadline)"
+        elif inc.validation.fits(self.deadline + self.ctx.grace_s):
+            self.offer(inc, routes)
+        else:
+            taken = " (no time left to validate its plan: dropped)"
+        self.ctx.records.append(StageRecord(self.name + taken,
                                             round(time.perf_counter() - self.ctx.t_start, 3),
                                             inc.objective))  # fmt: skip
+
+    def offer(self, inc: Incumbent, routes) -> None:
+        inc.offer(routes, self.label)
+
+
+class _RegionBeside(_SearchBeside):
+    """HiGHS on the trust region around the best plan, in a process of its own (it can
+    be ended at the deadline, where HiGHS in a thread runs on for seconds); a proof
+    stops the search."""
+
+    label = "mip (HiGHS, trust region, second core)"
+    name = "second core: MIP on the trust region"
+
+    def __init__(self, ctx: Context, inc: Incumbent, deadline: float):
+        super().__init__(ctx, deadline, region=inc.plan)
+        # a proof in the region ends the search (as the thread's did): watched from a
+        # thread that only waits on the child
+        self.watch = threading.Thread(target=self._watch, name="mineplan-region-watch",
+                                      daemon=True)  # fmt: skip
+        self.watch.start()
+
+    def _watch(self) -> None:
+        self.child.proc.wait()
+        try:
+            answer = json.loads(self.child.out.read_text())
+        except (OSError, ValueError):
+            return
+        if answer.get("optimal"):
+            self.ctx.stop.set()
+
+    def offer(self, inc: Incumbent, routes) -> None:
+        answer = self.child.answer
+        if answer.get("lp_bound") is not None:
+            inc.raise_bound(float(answer["lp_bound"]), BoundKind.REGION)
+        inc.offer(routes, self.label)
+        if answer.get("region_bound") is not None:
+            inc.raise_bound(float(answer["region_bound"]), BoundKind.REGION)
