@@ -31,7 +31,7 @@ import json
 import threading
 import time
 
-from ..model.routes import Plan
+from ..model.routes import Plan, plan_cost
 from .backends import relative_gap
 from .elsewhere import Elsewhere
 from .incumbent import Incumbent
@@ -173,11 +173,17 @@ class _SearchBeside:
     def join(self, inc: Incumbent) -> None:
         # waited for only until the deadline (it was asked to end before it), then told
         # to stop; a child that has not written its plan by then is ended and dropped
-        wait = self.deadline - STOP_GRACE_S - time.perf_counter()
-        routes = self.child.result(timeout=wait, grace=STOP_GRACE_S)
+        # (early enough that a better plan it hands back can still be validated here)
+        end = self.deadline + self.ctx.grace_s - inc.validation.estimate_s
+        routes = self.child.result(timeout=end - STOP_GRACE_S - time.perf_counter(),
+                                   grace=STOP_GRACE_S)  # fmt: skip
         taken = ""
+        if routes is not None:
+            self.bounds(inc)
         if routes is None:
             taken = " (nothing handed back by the deadline)"
+        elif plan_cost(self.ctx.exp, routes) >= inc.objective - 1e-6:
+            taken = " (no better plan)"
         elif inc.validation.fits(self.deadline + self.ctx.grace_s):
             self.offer(inc, routes)
         else:
@@ -188,6 +194,9 @@ class _SearchBeside:
 
     def offer(self, inc: Incumbent, routes) -> None:
         inc.offer(routes, self.label)
+
+    def bounds(self, inc: Incumbent) -> None:
+        """Bounds the child handed back (a search has none)."""
 
 
 class _RegionBeside(_SearchBeside):
@@ -215,10 +224,8 @@ class _RegionBeside(_SearchBeside):
         if answer.get("optimal"):
             self.ctx.stop.set()
 
-    def offer(self, inc: Incumbent, routes) -> None:
-        answer = self.child.answer
-        if answer.get("lp_bound") is not None:
-            inc.raise_bound(float(answer["lp_bound"]), BoundKind.REGION)
-        inc.offer(routes, self.label)
-        if answer.get("region_bound") is not None:
-            inc.raise_bound(float(answer["region_bound"]), BoundKind.REGION)
+    def bounds(self, inc: Incumbent) -> None:
+        # the region's bounds hold in the region only: kept apart (`region_bound`)
+        for key in ("lp_bound", "region_bound"):
+            if self.child.answer.get(key) is not None:
+                inc.raise_bound(float(self.child.answer[key]), BoundKind.REGION)
