@@ -26,8 +26,9 @@ Progress = Callable[[str, str, float, float, float], None]
 
 
 #: what reading out and validating a plan takes per leg before one was timed: 0.23 s
-#: for 162 legs of 100 trains over 24 h, under a load of 5 on 2 cores
-VALIDATE_S_PER_LEG = 0.0015
+#: for 162 legs of 100 trains over 24 h under a load of 5 on 2 cores, 0.5 s for 120
+#: legs under a load of 5.5
+VALIDATE_S_PER_LEG = 0.0025
 
 
 class Incumbent:

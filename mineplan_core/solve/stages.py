@@ -161,9 +161,10 @@ def priority_orders(exp: Expansion, alone: np.ndarray) -> list[list[list[int]]]:
     return [[trains[int(k)] for k in order] for order in orders]
 
 
-#: a neighbourhood MIP's expected time before one was timed (its build and HiGHS), until the
-#: first one is timed (0.85 s measured for 2 of 100 trains over 24 h under a load of 4)
-MIP_FIRST_S = 0.5
+#: a neighbourhood MIP's expected time (its build and HiGHS) until the first one is timed:
+#: measured 0.85 s for 2 of 100 trains over 24 h under a load of 4, and 5 s for one of
+#: 60 trains (3 s of them HiGHS's time limit) under a load of 5.5
+MIP_FIRST_S = 1.0
 
 #: the share of the time left that other priority orders may take (the most promising
 #: come first; 100 trains over 24 h: about 1 s of work each, 16 orders)
@@ -243,8 +244,12 @@ def neighbourhoods(
             # a few trains: a neighbourhood MIP grows fast with every train set free
             if not mip.fits(deadline):
                 break
+            # HiGHS gets the time left less what the move's build took before (a whole
+            # move's time: the build's is in it); it stops on its node limit first
+            # unless time is short, so the search stays the same for a seed
+            left = ctx.left(deadline) - mip.estimate_s
             kept = neighbourhood_mip(local, chosen[: p.mip_trains], delta, p,
-                                     min(p.sub_mip_time_s, ctx.left(deadline)))  # fmt: skip
+                                     min(p.sub_mip_time_s, left))  # fmt: skip
             mip.record(ctx.clock() - t0)
             ctx.timings["solve_s"] += ctx.clock() - t0
             mip_rate = min(0.5, mip_rate * 1.5) if kept else max(0.01, mip_rate * 0.9)
