@@ -103,7 +103,7 @@ def first_plan(ctx: Context, inc: Incumbent, deadline: float) -> None:
     with ctx.pace("pass").timed():
         plan = prioritised_plan(ctx.exp, deadline=until)
     placed = sum(r.start is not None for r in plan)  # legs: a pass cut short places fewer
-    ctx.pace("train").record(ctx.clock() - t0, max(1, placed * len(trains) / len(plan)))
+    ctx.pace("train").record(ctx.clock() - t0, max(1, placed * len(trains) / max(1, len(plan))))
     inc.offer(plan, "heuristic (prioritised planning)")
     _uncoupled(ctx, inc, deadline, trains)
     ctx.best_objective = inc.objective
