@@ -20,6 +20,7 @@ import pytest
 
 from mineplan_core.model.expansion import expand
 from mineplan_core.model.generate import generate_scenario
+from mineplan_core.model.routes import plan_cost
 from mineplan_core.solve import plan_scenario, stages
 from mineplan_core.solve.elsewhere import Elsewhere, routes_json
 from mineplan_core.solve.incumbent import Incumbent
@@ -224,3 +225,21 @@ def test_a_day_too_big_for_its_limit_returns_the_plan_it_has_on_time():
     assert len(r.trains) == 100
     last = r.summary["stages"][-1]["end_s"]
     assert last <= r.summary["total_s"]
+
+
+def test_the_trust_region_child_hands_back_a_valid_plan_and_its_bound():
+    """HiGHS on the trust region runs in a child process (it can be ended at the
+    deadline): on an easy shift it hands back a plan no worse than the one it started
+    from, valid, with the region's bound below it."""
+    s = generate_scenario(trains=5, hours=4, step_min=1, loops=3, loadouts=2, seed=1,
+                          interval_min=5)  # fmt: skip
+    exp = expand(s)
+    start = prioritised_plan(exp)
+    p = SolveParams.from_scenario(s, time_limit_s=60).replace(parallel=False)
+    child = Elsewhere(s.to_json(), p, time.time() + 120, region=start)
+    routes = child.result(timeout=120.0, grace=10.0)
+    assert routes is not None and child.proc.returncode == 0
+    inc = Incumbent(exp, lambda *_a: None, time.perf_counter())
+    assert inc.offer(routes, "trust region") and inc.report.ok
+    assert inc.objective <= plan_cost(exp, start) + 1e-6
+    assert child.answer["region_bound"] <= inc.objective + 1e-6
