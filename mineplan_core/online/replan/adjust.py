@@ -36,6 +36,7 @@ from ..publish.stability import Reference, stability_costs
 from .cycle_model import CycleModel, Entry
 from .pathmap import CandidateIndex, Mapped, begin_pending, begin_portal, map_rows
 from .pins import pin_forbids
+from .terminal import held_costs
 
 
 @dataclass
@@ -156,6 +157,10 @@ def _whole_hops(ts: TimeSpace, ix: CandidateIndex, model: CycleModel, committed)
     committed up to the plan's end is left as its commitments leave it.
     """
     c, net = ts.cand, ts.net
+    if model.origin + ts.n_steps >= model.shift_end:
+        # the plan's end is the shift's: a hop cut off there is authorised (the train is
+        # on its way when the shift ends, as in the shift solve) and nothing lies beyond
+        return np.zeros(len(c), dtype=bool)
     hold = np.array([p.kind in HOLD_PLACES for p in net.places] + [True])
     partial = (c.kind == CUT) | ((c.kind == HORIZON) & ~hold[c.src])
     busy = [e.train for e in model.entries.values() if e.free_at >= ts.n_steps]
@@ -193,6 +198,7 @@ def cycle_adjustment(
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
         _never_vanish(ts, ix, model, forbid, extra)
+        extra += held_costs(ts, ix, model)
         return Adjustment(extra_cost=extra, forbid=forbid | kept | pinned)
 
     return adjust

@@ -12,7 +12,7 @@ executed so far plus the new plan against the shift scenario.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -21,7 +21,7 @@ from ...results.columns import SCHEDULE_COLUMNS, TRAINS_COLUMNS
 from ...results.plan import Plan
 from ...results.validate import ValidationReport, validate
 from ...solve import PlanResult, plan_scenario
-from ..publish.stability import plan_changes, reference
+from ..publish.stability import Reference, plan_changes, reference
 from ..state import (
     Action,
     Move,
@@ -156,7 +156,7 @@ def plan_cycle(
         shift, state, to_steps(lookahead.used_min, g), possessions=possessions, solver=solver
     )
     old = previous.actions if previous is not None else {}
-    refs = {t: reference(a) for t, a in old.items() if a}
+    refs = _unprotected(model, {t: reference(a) for t, a in old.items() if a})
     notes = AdjustNotes()
     weights = (settings.stability_shift, settings.stability_route)
     until = previous.until if previous is not None else 0
@@ -214,6 +214,21 @@ def plan_cycle(
     return CycleOutcome(
         published, result, model, solve_s, changes, report, notes, seen.get("objective"), info
     )
+
+
+def _unprotected(model: CycleModel, refs: dict[str, Reference]) -> dict[str, Reference]:
+    """The stability references without the first departure of a train overdue at its
+    origin: a departure the last plan pushed past its time is not protected (moving it
+    earlier is what the shift wants; later, beta charges every minute already)."""
+    out = dict(refs)
+    for t, ref in refs.items():
+        e = model.entries.get(t)
+        if e is None or e.kind != "pending" or e.forced or e.due > model.back:
+            continue
+        first = model.shift_leg(t, 1)
+        deps = {k: v for k, v in ref.departures.items() if k != (first, e.node)}
+        out[t] = replace(ref, departures=deps)
+    return out
 
 
 def _nothing_to_plan(model: CycleModel) -> PlanResult:

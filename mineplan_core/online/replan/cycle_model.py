@@ -52,6 +52,9 @@ class Entry:
     #: (node, lo, hi): no other train may newly arrive at node during steps lo..hi (the
     #: train really arrives there at hi, after the model has finished its journey)
     held_arrivals: list[tuple[str, int, int]] = field(default_factory=list)
+    #: pending: when it was due to leave (its scheduled departure, later once reported
+    #: late; before `now` for a train overdue)
+    due: int = 0
 
     @property
     def on_railway(self) -> bool:
@@ -74,6 +77,8 @@ class CycleModel:
     #: trains committed past the plan's end: not planned, but what their reserved
     #: movements hold is kept clear all the same
     beyond: list[Entry] = field(default_factory=list)
+    #: the shift's last step (absolute): a cycle whose plan reaches it plans the shift's end
+    shift_end: int = 0
 
     @property
     def origin(self) -> int:
@@ -231,7 +236,13 @@ def _entry(
         arrive = last.end
         ns = _next_stop(spec, ts.next_stop, reserved)
         if node is None:
-            return None
+            # on a run the shift's end cuts off: never planned again, but what it
+            # holds stays reserved (`CycleModel.beyond`: it arrives after the plan)
+            d = origin
+            held = [Action(a.kind, a.leg, a.node, [_shift(m, d) for m in a.moves])
+                    for a in reserved]  # fmt: skip
+            return Entry(ts.train, "portal", last.node, plan_end - d + 1, [], 0,
+                         reserved=held, free_at=plan_end - d + 1)  # fmt: skip
     elif ts.since is None:  # not departed before now (its first hop may start now)
         ns, node, arrive = 0, spec.depart_node, max(ts.ready, now)
     else:
@@ -281,6 +292,7 @@ def _entry(
             for a in [*reserved, *reserved_loads, *slowed]
         ],
         ready=max(ts.ready, now, later, *[a.end for a in slowed]) - d,
+        due=ts.ready - d,
     )
     ends = forced_actions and forced_actions[-1] in slowed
     if ends and _next_stop(spec, ns, forced_actions) == len(spec.stop_nodes):
@@ -362,4 +374,6 @@ def build_cycle_model(
     data["horizon_min"] = n * g
     data["name"] = f"{shift.name} — cycle at {now * g:g} min"
     data["solver"] = {**data.get("solver", {}), **(solver or {})}
-    return CycleModel(parse_scenario(data, internal=True), now, back, entries, g, beyond)
+    return CycleModel(
+        parse_scenario(data, internal=True), now, back, entries, g, beyond, shift.n_steps
+    )
