@@ -89,9 +89,10 @@ def repaired_warm_start(
     # cycle and is held again, cycle after cycle (issue 18); the cheaper plan wins
     overdue = [t for t in order if _overdue(model, t)]
     if overdue:
-        # without the old plan's hold: a train it held is then planned to leave as soon
-        # as it can around the trains already laid
-        fresh = {t: map_rows(ix, t, begin(ix, model.entries[t]), []) for t in overdue}
+        # without the old plan's hold: a train it held past now is then planned to leave
+        # as soon as it can around the trains already laid (one it sends now keeps it)
+        held = [t for t in overdue if _held(previous.get(t, []), model.now)]
+        fresh = {t: map_rows(ix, t, begin(ix, model.entries[t]), []) for t in held}
         fresh = {**prefixes, **{t: m for t, m in fresh.items() if m.ok}}
         overdue.sort(key=lambda t: (model.entries[t].due, t))
         committed = [t for t in order if model.entries[t].forced and t not in overdue]
@@ -108,6 +109,11 @@ def _overdue(model: CycleModel, train: str) -> bool:
     committed to leave?"""
     e = model.entries.get(train)
     return e is not None and e.kind == "pending" and not e.forced and e.due <= model.back
+
+
+def _held(actions: list[Action], now: int) -> bool:
+    """Does the last plan keep the train at its origin past `now` (or not send it)?"""
+    return not actions or actions[0].start > now
 
 
 def _passes(form, model, ix, order, prefixes, present) -> tuple[np.ndarray, float]:
