@@ -32,7 +32,9 @@ from .simulate import events as ev
 from .simulate.simulator import ShiftSimulator
 from .state import to_steps
 
-CYCLE_COLUMNS = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done"]
+#: trains_not_departed: the trains already due with no executed departure at the cycle
+CYCLE_COLUMNS = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done",
+                 "trains_not_departed"]  # fmt: skip
 log = logging.getLogger(__name__)
 
 
@@ -47,6 +49,7 @@ class CycleRecord:
     trains_changed: int
     loads_done: int
     outcome: CycleOutcome
+    trains_not_departed: int = 0
 
     def row(self) -> list:
         return [getattr(self, k) for k in CYCLE_COLUMNS]
@@ -164,7 +167,7 @@ class ReplaySession:
         trains_changed = len({c["train"] for c in outcome.changes})
         record = CycleRecord(
             len(self.records), now * self.g, round(outcome.solve_s, 3), gap, trains_changed,
-            loads, outcome,
+            loads, outcome, len(self.never_departed()),
         )  # fmt: skip
         self.records.append(record)
         log.info(

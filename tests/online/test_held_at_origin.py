@@ -55,3 +55,6 @@ def test_every_train_departs_when_the_last_hop_runs_past_the_shift_end():
     assert status == {"T1": "completed", "T2": "completed", "T3": "en_route"}
     assert validate(session.sim.executed_scenario(), ex, session.sim.trains_table(),
                     runs_may_be_slow=True).ok  # fmt: skip
+    # cycles.csv's count at each cycle (0, 10, ..., 50 min) of the trains due by then with
+    # no departure yet: T2 due at 5 leaves at 25, T3 due at 10 leaves at 50 (not yet run)
+    assert session.cycles_table()["trains_not_departed"].tolist() == [0, 1, 2, 1, 1, 1]

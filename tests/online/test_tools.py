@@ -114,8 +114,10 @@ def test_replay_cli_writes_its_files(tmp_path, line):
     ])  # fmt: skip
     assert code == 0
     cycles = pd.read_csv(out / "cycles.csv")
-    cols = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done"]
+    cols = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done",
+            "trains_not_departed"]  # fmt: skip
     assert list(cycles.columns) == cols
+    assert (cycles["trains_not_departed"] >= 0).all()
     assert len(cycles) >= 5
     for n in range(len(cycles)):
         sched = pd.read_csv(out / "cycles" / f"{n:03d}" / "schedule.csv")

@@ -6,7 +6,8 @@ DIR/cycles/NNN/schedule.csv      the plan published at cycle NNN (schedule.csv c
 DIR/cycles/NNN/authorities.csv   its movement authorities (and .json, `authority.py`)
 DIR/cycles/NNN/waits.csv         why each train waits in it (`explain.py`)
 DIR/cycles/NNN/summary.json      the cycle's solve, changes and validation
-DIR/cycles.csv                   cycle, now_min, solve_s, gap, trains_changed, loads_done
+DIR/cycles.csv                   cycle, now_min, solve_s, gap, trains_changed, loads_done,
+                                 trains_not_departed
 DIR/executed.csv                 what actually happened (schedule.csv columns)
 DIR/trains.csv                   train, status, finish_min
 DIR/held_back.csv                the movements started later than planned, and why
@@ -39,6 +40,7 @@ def cycle_summary(rec: CycleRecord) -> dict:
         "trains_changed": rec.trains_changed,
         "changes": o.changes,
         "loads_done": rec.loads_done,
+        "trains_not_departed": rec.trains_not_departed,
         "cycle_scenario": {"back_steps": o.model.back, "trains": len(o.model.entries)},
         "not_forced": o.notes.unforced,
         "pin_notes": o.notes.pins,
