@@ -9,6 +9,8 @@ whole hops only, so it never departed. Hand-checkable: 3 trains, 12 steps.
 
 from __future__ import annotations
 
+import numpy as np
+
 from mineplan_core.model.scenario import parse_scenario
 from mineplan_core.online import OnlineSettings, run_replay
 from mineplan_core.results.validate import validate
@@ -58,3 +60,43 @@ def test_every_train_departs_when_the_last_hop_runs_past_the_shift_end():
     # cycles.csv's count at each cycle (0, 10, ..., 50 min) of the trains due by then with
     # no departure yet: T2 due at 5 leaves at 25, T3 due at 10 leaves at 50 (not yet run)
     assert session.cycles_table()["trains_not_departed"].tolist() == [0, 1, 2, 1, 1, 1]
+
+
+def _hold_cost(now: int, lookahead: int) -> tuple[float, float, float]:
+    """T3 (due at 10) still at A at step `now`: (the shift's last step minus the plan's
+    end in minutes, the extra cost of T3 standing at A at the plan's end, its skip cost)."""
+    from mineplan_core.model.timespace import HORIZON, SKIP, build_timespace
+    from mineplan_core.online.replan.cycle_model import build_cycle_model
+    from mineplan_core.online.replan.pathmap import CandidateIndex
+    from mineplan_core.online.replan.terminal import held_costs
+    from mineplan_core.online.state import RailwayState, TrainState
+
+    s = _line()
+    state = RailwayState(now, {"T3": TrainState("T3", "pending", "A", None, 0, 2)}, [])
+    model = build_cycle_model(s, state, lookahead)
+    ts = build_timespace(model.scenario)
+    ix = CandidateIndex(ts)
+    extra = held_costs(ts, ix, model)
+    c, leg = ts.cand, ix.by_train["T3"][0]
+    hold = np.flatnonzero((c.leg == leg) & (c.kind == HORIZON) & (c.src == ts.legs[leg].origin))
+    skip = np.flatnonzero((c.leg == leg) & (c.kind == SKIP))
+    assert len(hold) == 1 and len(skip) == 1
+    rest = (s.n_steps - model.origin - ts.n_steps) * s.time_step_min
+    return rest, float(extra[hold[0]]), float(c.cost[hold[0]] + extra[hold[0]] - c.cost[skip[0]])
+
+
+def test_a_train_held_past_the_plan_pays_its_lateness_to_the_shift_end():
+    """Plan ends at 35 min of a 60-min shift: holding T3 there costs beta x 25 more."""
+    rest, extra, _ = _hold_cost(now=2, lookahead=5)
+    assert rest == 25.0 and extra == 25.0  # beta = 1 per minute
+
+
+def test_a_train_held_to_the_shift_end_costs_just_under_cancelling_it():
+    """Plan reaches the shift's end: standing at A to the end costs the horizon arc M - 1
+    less its waiting allowance, so the whole hold (start + waits + horizon) < M = skip."""
+    rest, extra, versus_skip = _hold_cost(now=2, lookahead=20)
+    assert rest == 0.0
+    assert extra > 9000  # M = 10 000: the shift scores a train never departed so
+    waits = 1.0 * (12 - 2) * 5  # at most max(alpha, beta) per minute from now to the end
+    assert versus_skip + waits < 0  # still cheaper than cancelling it
+    assert versus_skip + waits >= -1 - 1e-9
