@@ -157,10 +157,6 @@ def _whole_hops(ts: TimeSpace, ix: CandidateIndex, model: CycleModel, committed)
     committed up to the plan's end is left as its commitments leave it.
     """
     c, net = ts.cand, ts.net
-    if model.origin + ts.n_steps >= model.shift_end:
-        # the plan's end is the shift's: a hop cut off there is authorised (the train is
-        # on its way when the shift ends, as in the shift solve) and nothing lies beyond
-        return np.zeros(len(c), dtype=bool)
     hold = np.array([p.kind in HOLD_PLACES for p in net.places] + [True])
     partial = (c.kind == CUT) | ((c.kind == HORIZON) & ~hold[c.src])
     busy = [e.train for e in model.entries.values() if e.free_at >= ts.n_steps]
@@ -194,9 +190,18 @@ def cycle_adjustment(
         # aside), but committed movements were booked by the interlocking against
         # the reserved ones exactly: they stay (else their train would be skipped)
         kept[committed] = False
-        forbid |= _whole_hops(ts, ix, model, committed)
+        partial = _whole_hops(ts, ix, model, committed)
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
+        if model.origin + ts.n_steps >= model.shift_end:
+            # the plan's end is the shift's: a hop cut off there is authorised (the train
+            # is on its way when the shift ends, as in the shift solve) and nothing lies
+            # beyond; one step of running more than standing at a hold point, so that a
+            # train that can finish its hop does (at unit weights the two tie)
+            w = model.scenario.weights
+            extra[partial] += w.gamma * ts.scenario.time_step_min
+        else:
+            forbid |= partial
         _never_vanish(ts, ix, model, forbid, extra)
         extra += held_costs(ts, ix, model)
         return Adjustment(extra_cost=extra, forbid=forbid | kept | pinned)
