@@ -82,45 +82,9 @@ def repaired_warm_start(
 
     order = sorted(prefixes, key=key)
     order += [t for t in ix.by_train if t not in prefixes]
-    present = [t for t, e in model.entries.items() if e.on_railway]
-    best, best_cost = _passes(form, model, ix, order, prefixes, present)
-    # the trains overdue at their origin first (the most overdue first): laid after the
-    # others, a train the last plan held finds the line taken at every step of a dense
-    # cycle and is held again, cycle after cycle (issue 18); the cheaper plan wins
-    overdue = [t for t in order if _overdue(model, t)]
-    if overdue:
-        # without the old plan's hold: a train it held past now is then planned to leave
-        # as soon as it can around the trains already laid (one it sends now keeps it)
-        held = [t for t in overdue if _held(previous.get(t, []), model.now)]
-        fresh = {t: map_rows(ix, t, begin(ix, model.entries[t]), []) for t in held}
-        fresh = {**prefixes, **{t: m for t, m in fresh.items() if m.ok}}
-        overdue.sort(key=lambda t: (model.entries[t].due, t))
-        committed = [t for t in order if model.entries[t].forced and t not in overdue]
-        first = committed + overdue
-        x, cost = _passes(form, model, ix, first + [t for t in order if t not in first],
-                          fresh, present)  # fmt: skip
-        if cost < best_cost:
-            best, best_cost = x, cost
-    return best
-
-
-def _overdue(model: CycleModel, train: str) -> bool:
-    """Is the train still at its origin at `now`, past its departure time, and not
-    committed to leave?"""
-    e = model.entries.get(train)
-    return e is not None and e.kind == "pending" and not e.forced and e.due <= model.back
-
-
-def _held(actions: list[Action], now: int) -> bool:
-    """Does the last plan keep the train at its origin past `now` (or not send it)?"""
-    return not actions or actions[0].start > now
-
-
-def _passes(form, model, ix, order, prefixes, present) -> tuple[np.ndarray, float]:
-    """Prioritised planning in `order`, repeated with the trains it lost first; the
-    cheapest pass."""
     best, best_cost = None, np.inf
     standing: dict[str, np.ndarray] = {}
+    present = [t for t, e in model.entries.items() if e.on_railway]
     for _ in range(3 + len(present)):  # a train left without a plan goes first next time
         x, lost = _lay(form, ix, order, prefixes, standing)
         cost = float(form.cost @ x)  # dropping a train on the line costs most (adjust.py)
@@ -137,7 +101,7 @@ def _passes(form, model, ix, order, prefixes, present) -> tuple[np.ndarray, floa
             if path is not None:
                 standing[t] = path
         order = lost + [t for t in order if t not in lost]
-    return best, best_cost
+    return best
 
 
 def _standing(form: Formulation, model: CycleModel, ix: CandidateIndex, train: str):
