@@ -86,17 +86,28 @@ def _hold_cost(now: int, lookahead: int) -> tuple[float, float, float]:
 
 
 def test_a_train_held_past_the_plan_pays_its_lateness_to_the_shift_end():
-    """Plan ends at 35 min of a 60-min shift: holding T3 there costs beta x 25 more."""
+    """T3 due at 10 min, at step 2 (due now) and at step 4 (10 min overdue): plan end at
+    35 and 45 min of a 60-min shift: holding T3 there costs beta x (60 - due) beyond
+    the cycle's own start cost from now to the plan's end, i.e. 25 = 25 + 0 and
+    25 = 15 + 10 (beta = 1 per minute)."""
     rest, extra, _ = _hold_cost(now=2, lookahead=5)
-    assert rest == 25.0 and extra == 25.0  # beta = 1 per minute
+    assert rest == 25.0 and extra == 25.0
+    rest, extra, _ = _hold_cost(now=4, lookahead=5)
+    assert rest == 15.0 and extra == 15.0 + 10.0
 
 
 def test_a_train_held_to_the_shift_end_costs_just_under_cancelling_it():
-    """Plan reaches the shift's end: standing at A to the end costs the horizon arc M - 1
-    less its waiting allowance, so the whole hold (start + waits + horizon) < M = skip."""
-    rest, extra, versus_skip = _hold_cost(now=2, lookahead=20)
-    assert rest == 0.0
-    assert extra > 9000  # M = 10 000: the shift scores a train never departed so
-    waits = 1.0 * (12 - 2) * 5  # at most max(alpha, beta) per minute from now to the end
-    assert versus_skip + waits < 0  # still cheaper than cancelling it
-    assert versus_skip + waits >= -1 - 1e-9
+    """Plan reaches the shift's end: standing at A to the end costs its horizon arc
+    M - 1 - L + l less its waiting allowance (L = beta x 60, l = beta x its minutes
+    overdue), so the whole hold (start + waits + horizon) < M = skip, and holding a
+    train 10 min overdue costs 10 more than holding one due now."""
+    holds = []
+    for now, overdue in ((2, 0.0), (4, 10.0)):
+        rest, extra, versus_skip = _hold_cost(now=now, lookahead=20)
+        assert rest == 0.0
+        assert extra > 9000  # M = 10 000: the shift scores a train never departed so
+        waits = 1.0 * (12 - now) * 5  # at most max(alpha, beta) per minute from now
+        assert versus_skip + waits < 0  # still cheaper than cancelling it
+        assert versus_skip + waits == -1 - 60.0 + overdue
+        holds.append(versus_skip + waits)
+    assert holds[1] - holds[0] == 10.0

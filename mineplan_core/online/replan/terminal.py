@@ -25,15 +25,19 @@ from .pathmap import CandidateIndex
 def held_costs(ts: TimeSpace, ix: CandidateIndex, model: CycleModel) -> np.ndarray:
     """Extra cost per candidate: a pending train standing at its origin at the plan's end.
 
-    With n the plan's end, T the shift's end (absolute steps), d the train's
-    departure in the cycle (when it is ready, not before now), g the step:
+    With n the plan's end, T the shift's end, u the train's due time (its departure,
+    later once reported late), d = max(u, now) its departure in the cycle (the cycle's
+    start cost charges beta from d), g the step (steps absolute, costs in minutes):
 
-        n < T:  beta * (T - n) * g      its late departure accrues to the shift's end
-        n = T:  M - 1 - rho * J - max(alpha, beta) * (n - d) * g   (at least 0)
+        n < T:  beta * (T - n) * g + beta * (now - u)^+ * g
+        n = T:  max(0, M - 1 - rho * J - max(alpha, beta) * (n - d) * g - L + l)
 
-    so that at the shift's end holding it costs just under M, whatever it did
-    before, and still less than cancelling it (SKIP, M): a train the plan leaves
-    at its origin then is one the shift scores as never departed.
+    with J its whole journey, L = beta * T * g and l = min(L, beta * (now - u)^+ * g).
+    Before the shift's end a train held past n is charged as leaving at the shift's end:
+    its whole late departure from u (the cycle sinks the part before now, which would
+    make holding an overdue train cost what holding a newly due one does). At the
+    shift's end it is charged just under M (a train never departed is scored M), still
+    less than cancelling it (SKIP, M), and the more overdue, the dearer to hold.
     """
     c = ts.cand
     extra = np.zeros(len(c))
@@ -47,9 +51,12 @@ def held_costs(ts: TimeSpace, ix: CandidateIndex, model: CycleModel) -> np.ndarr
         hold = (c.leg == first) & (c.kind == HORIZON) & (c.src == ts.legs[first].origin)
         if not hold.any():
             continue
+        overdue = w.beta * max(0, model.back - e.due) * g  # now - u, in minutes x beta
         if end_abs < model.shift_end:
-            extra[hold] += w.beta * (model.shift_end - end_abs) * g
+            extra[hold] += w.beta * (model.shift_end - end_abs) * g + overdue
         else:
             waiting = max(w.alpha, w.beta) * max(0, n - e.arrive) * g
-            extra[hold] += np.maximum(0.0, w.cancel - 1 - c.cost[hold] - waiting)
+            span = w.beta * model.shift_end * g
+            rank = min(span, overdue) - span  # <= 0: the most overdue holds dearest
+            extra[hold] += np.maximum(0.0, w.cancel - 1 - c.cost[hold] - waiting + rank)
     return extra
