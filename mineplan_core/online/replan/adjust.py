@@ -198,8 +198,12 @@ def cycle_adjustment(
             # is on its way when the shift ends, as in the shift solve) and nothing lies
             # beyond; one step of running more than standing at a hold point, so that a
             # train that can finish its hop does (at unit weights the two tie)
+            # (standing at the end inside a passing siding or at a junction stays out: the
+            # next cycle cannot reproduce it as a committed movement)
             w = model.scenario.weights
-            extra[partial] += w.gamma * ts.scenario.time_step_min
+            cut = partial & (ts.cand.kind == CUT)
+            extra[cut] += w.gamma * ts.scenario.time_step_min
+            forbid |= partial & ~cut
         else:
             forbid |= partial
         _never_vanish(ts, ix, model, forbid, extra)
