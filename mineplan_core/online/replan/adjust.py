@@ -36,6 +36,7 @@ from ..publish.stability import Reference, stability_costs
 from .cycle_model import CycleModel, Entry
 from .pathmap import CandidateIndex, Mapped, begin_pending, begin_portal, map_rows
 from .pins import pin_forbids
+from .terminal import held_costs
 
 
 @dataclass
@@ -189,10 +190,24 @@ def cycle_adjustment(
         # aside), but committed movements were booked by the interlocking against
         # the reserved ones exactly: they stay (else their train would be skipped)
         kept[committed] = False
-        forbid |= _whole_hops(ts, ix, model, committed)
+        partial = _whole_hops(ts, ix, model, committed)
         pinned, notes.pins = pin_forbids(ts, model, ix, pins)
         extra = stability_costs(ts, model, refs, weights[0], weights[1], ref_until)
+        if model.origin + ts.n_steps >= model.shift_end:
+            # the plan's end is the shift's: a hop cut off there is authorised (the train
+            # is on its way when the shift ends, as in the shift solve) and nothing lies
+            # beyond; one step of running more than standing at a hold point, so that a
+            # train that can finish its hop does (at unit weights the two tie)
+            # (standing at the end inside a passing siding or at a junction stays out: the
+            # next cycle cannot reproduce it as a committed movement)
+            w = model.scenario.weights
+            cut = partial & (ts.cand.kind == CUT)
+            extra[cut] += w.gamma * ts.scenario.time_step_min
+            forbid |= partial & ~cut
+        else:
+            forbid |= partial
         _never_vanish(ts, ix, model, forbid, extra)
+        extra += held_costs(ts, ix, model)
         return Adjustment(extra_cost=extra, forbid=forbid | kept | pinned)
 
     return adjust
