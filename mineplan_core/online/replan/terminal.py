@@ -38,6 +38,7 @@ def held_costs(ts: TimeSpace, ix: CandidateIndex, model: CycleModel) -> np.ndarr
     make holding an overdue train cost what holding a newly due one does). At the
     shift's end it is charged just under M (a train never departed is scored M), still
     less than cancelling it (SKIP, M), and the more overdue, the dearer to hold.
+    beta and alpha are the train's own (x its delay weight: priority x class weight).
     """
     c = ts.cand
     extra = np.zeros(len(c))
@@ -51,12 +52,14 @@ def held_costs(ts: TimeSpace, ix: CandidateIndex, model: CycleModel) -> np.ndarr
         hold = (c.leg == first) & (c.kind == HORIZON) & (c.src == ts.legs[first].origin)
         if not hold.any():
             continue
-        overdue = w.beta * max(0, model.back - e.due) * g  # now - u, in minutes x beta
+        weight = ts.legs[first].weight  # the train's priority x its class's delay weight
+        beta, alpha = w.beta * weight, w.alpha * weight
+        overdue = beta * max(0, model.back - e.due) * g  # now - u, in minutes x beta
         if end_abs < model.shift_end:
-            extra[hold] += w.beta * (model.shift_end - end_abs) * g + overdue
+            extra[hold] += beta * (model.shift_end - end_abs) * g + overdue
         else:
-            waiting = max(w.alpha, w.beta) * max(0, n - e.arrive) * g
-            span = w.beta * model.shift_end * g
+            waiting = max(alpha, beta) * max(0, n - e.arrive) * g
+            span = beta * model.shift_end * g
             rank = min(span, overdue) - span  # <= 0: the most overdue holds dearest
             extra[hold] += np.maximum(0.0, w.cancel - 1 - c.cost[hold] - waiting + rank)
     return extra
