@@ -72,9 +72,12 @@ def lp_bound(form, solver: str, limit: float) -> tuple[float, float, str]:
     took = time.perf_counter() - t0
     sol = h.getSolution()
     status = h.modelStatusToString(h.getModelStatus())
-    if not sol.dual_valid:
+    duals = np.asarray(sol.row_dual)
+    if len(duals) != form.n_rows:  # nothing returned: any duals bound, but none came
         return -np.inf, took, status
-    bound = safe_dual_bound(form, np.asarray(sol.row_dual))
+    # valid for any duals, so also for those of a run stopped at its limit (HiGHS then
+    # says dual_valid = False: not optimal, but still a bound by the formula above)
+    bound = safe_dual_bound(form, np.nan_to_num(duals))
     return bound, took, status
 
 
