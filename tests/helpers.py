@@ -78,6 +78,21 @@ def renamed_case2(name: str, nodes: dict, links: dict, trains: dict) -> dict:
     return data
 
 
+def abg_line(**keys) -> dict:
+    """The class tests' line: station A (2 tracks) - station B - load-out G (5-min
+    loading), 10-min links, 5-min steps over 120 min; `keys` adds the trains, the
+    train classes and anything else of the scenario file."""
+    return {
+        "time_step_min": 5, "horizon_min": 120,
+        "nodes": [{"id": "A", "kind": "station", "tracks": 2},
+                  {"id": "B", "kind": "station"},
+                  {"id": "G", "kind": "loadout", "loading_min": 5}],
+        "links": [{"id": "A-B", "from": "A", "to": "B", "run_min": 10},
+                  {"id": "B-G", "from": "B", "to": "G", "run_min": 10}],
+        **keys,
+    }  # fmt: skip
+
+
 def runs(schedule, train: str):
     """The run rows of one train, in order."""
     rows = schedule[(schedule["train"] == train) & (schedule["activity"] == "run")]

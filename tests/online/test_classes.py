@@ -26,24 +26,18 @@ from mineplan_core.online.simulate.inputs import InputFileError
 from mineplan_core.online.simulate.simulator import ShiftSimulator
 from mineplan_core.online.state import actions_of, hold_points, moves_of
 from mineplan_core.results.columns import SCHEDULE_COLUMNS
-from tests.helpers import tiny
+from tests.helpers import abg_line, tiny
 
 
 def scenario(hold: dict | None = None) -> Scenario:
     b = {"node": "B", **(hold if hold is not None else {"earliest_min": 30})}
-    return parse_scenario({
-        "time_step_min": 5, "horizon_min": 120,
-        "nodes": [{"id": "A", "kind": "station", "tracks": 2},
-                  {"id": "B", "kind": "station"},
-                  {"id": "G", "kind": "loadout", "loading_min": 5}],
-        "links": [{"id": "A-B", "from": "A", "to": "B", "run_min": 10},
-                  {"id": "B-G", "from": "B", "to": "G", "run_min": 10}],
+    return parse_scenario(abg_line(**{
         "train_classes": [{"id": "loaded", "run_factor": 1.5, "loading_factor": 2}],
         "trains": [{"id": "L", "class": "loaded", "depart_node": "A",
                     "stops": [b, "G", "A"]},
                    {"id": "E", "priority": 2, "depart_node": "G", "depart_min": 90,
                     "stops": ["A"]}],
-    })  # fmt: skip
+    }))  # fmt: skip
 
 
 def schedule(leave_b: float = 30) -> pd.DataFrame:

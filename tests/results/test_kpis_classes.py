@@ -21,17 +21,12 @@ from mineplan_core.results.kpis import NO_CLASS, class_kpis, timetable_objective
 from mineplan_core.results.plan import Plan
 from mineplan_core.results.validate import validate
 from mineplan_core.results.writers import write_plan_files
+from tests.helpers import abg_line
 
 
 def scenario(classes: bool = True) -> Scenario:
     loaded = {"class": "loaded", "priority": 2} if classes else {}
-    return parse_scenario({
-        "time_step_min": 5, "horizon_min": 120,
-        "nodes": [{"id": "A", "kind": "station", "tracks": 2},
-                  {"id": "B", "kind": "station"},
-                  {"id": "G", "kind": "loadout", "loading_min": 5}],
-        "links": [{"id": "A-B", "from": "A", "to": "B", "run_min": 10},
-                  {"id": "B-G", "from": "B", "to": "G", "run_min": 10}],
+    return parse_scenario(abg_line(**{
         "train_classes": [{"id": "empty"},
                           {"id": "loaded", "run_factor": 1.5, "loading_factor": 2,
                            "delay_weight": 1.5}] if classes else [],
@@ -39,7 +34,7 @@ def scenario(classes: bool = True) -> Scenario:
                     **({"class": "empty"} if classes else {})},
                    {"id": "L", "depart_node": "G", "stops": ["A"], **loaded},
                    {"id": "N", "depart_node": "A", "stops": ["B"]}],
-    })  # fmt: skip
+    }))  # fmt: skip
 
 
 def plan() -> Plan:

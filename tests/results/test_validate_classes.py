@@ -12,6 +12,7 @@ import pandas as pd
 
 from mineplan_core.model.scenario import Scenario, parse_scenario
 from mineplan_core.results.validate import SCHEDULE_COLUMNS, validate, validate_file
+from tests.helpers import abg_line
 
 CLASSES = [
     {"id": "loaded", "run_factor": 1.5, "loading_factor": 2},
@@ -20,16 +21,10 @@ CLASSES = [
 
 
 def scenario(*trains: dict) -> Scenario:
-    return parse_scenario({
-        "time_step_min": 5, "horizon_min": 120,
-        "nodes": [{"id": "A", "kind": "station", "tracks": 2},
-                  {"id": "B", "kind": "station"},
-                  {"id": "G", "kind": "loadout", "loading_min": 5}],
-        "links": [{"id": "A-B", "from": "A", "to": "B", "run_min": 10},
-                  {"id": "B-G", "from": "B", "to": "G", "run_min": 10}],
+    return parse_scenario(abg_line(**{
         "train_classes": CLASSES,
         "trains": list(trains),
-    })  # fmt: skip
+    }))  # fmt: skip
 
 
 def train(stops: list, cls: str | None = None, origin: str = "A") -> dict:
