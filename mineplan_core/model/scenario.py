@@ -1,7 +1,9 @@
 """The scenario: the input file contract, validated on construction.
 
 A scenario is one JSON file with the keys documented in the README. The pydantic
-models below are the single source of truth for that format: `load_scenario`
+models here, with the trains' in `trains.py` and the shared building blocks in
+`base.py` (cross-references are checked in `checks.py`), are the single source of
+truth for that format: `load_scenario`
 parses it, `scenario_json_schema` exports it as JSON Schema, and every problem
 in a file is reported as one `ScenarioError` naming each field and its problem.
 """
@@ -10,105 +12,35 @@ from __future__ import annotations
 
 import json
 import math
-import unicodedata
-from collections import deque
 from functools import cached_property
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Annotated, Any, Literal, TypeVar
+from typing import Annotated, Any, Literal
 
-from pydantic import (
-    AfterValidator,
-    BaseModel,
-    ConfigDict,
-    Discriminator,
-    Field,
-    Tag,
-    TypeAdapter,
-    ValidationError,
-    ValidationInfo,
-    model_validator,
+from pydantic import Field, TypeAdapter, ValidationError, model_validator
+
+from .base import (
+    FORMULA_START,
+    Id,
+    LinkKind,
+    NodeKind,
+    NonNegative,
+    ScenarioError,
+    _Frozen,
+    clean_id,
+    end_after_start,
 )
-
+from .checks import cross_check
 from .limits import LimitError, check_data, check_size, check_text
+from .trains import _STOP_TAGS, ClassLink, Stop, StopEntry, Train, TrainClass
 
-NodeKind = Literal["station", "junction", "loadout"]
-LinkKind = Literal["main", "siding", "crossover"]
-NonNegative = Annotated[float, Field(ge=0)]
-
-
-#: what a spreadsheet reads as the start of a formula (OWASP, CSV injection)
-FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
-
-
-def _clean_id(value: str, info: ValidationInfo | None) -> str:
-    """One rule for every id and every reference to one, in every file MinePlan reads.
-
-    Ids are compared exactly (the schedule CSV, the store, the movement authorities
-    all carry them), so an id with edge spaces or a line break would name a
-    different thing in a file that trims it: such ids are refused, not trimmed.
-    An id is normalised to Unicode NFC, so one name typed in two forms (`Züg` with
-    a precomposed or a combining umlaut) is one id; invisible format characters
-    (zero-width spaces and joiners, bidirectional overrides: category Cf) would make
-    two ids look alike, and an id that starts like a formula would run as one in a
-    spreadsheet: both are refused. MinePlan's own scenarios (`internal` in the
-    validation context: the online cycle's portals are `@T1`) may start with "@",
-    which is also why no user's id can clash with them.
-    """
-    if value != value.strip():
-        raise ValueError("must not start or end with spaces")
-    if any(unicodedata.category(ch) == "Cc" for ch in value):
-        raise ValueError("must not contain control characters such as a line break")
-    invisible = [ch for ch in value if unicodedata.category(ch) == "Cf"]
-    if invisible:
-        raise ValueError(
-            f"must not contain invisible format characters (U+{ord(invisible[0]):04X} "
-            f"{unicodedata.name(invisible[0], 'format character')})"
-        )
-    internal = info is not None and bool((info.context or {}).get("internal"))
-    if value.startswith(FORMULA_START) and not (internal and value.startswith("@")):
-        raise ValueError(
-            f"must not start with {value[0]!r}: a spreadsheet would read it as a formula"
-        )
-    return unicodedata.normalize("NFC", value)
-
-
-def clean_id(value: str, field: str) -> str:
-    """`value` as an id (see `_clean_id`), or ValueError naming `field`."""
-    try:
-        return _clean_id(value, None)
-    except ValueError as exc:
-        raise ValueError(f"{field}: {exc}") from None
-
-
-#: an id of a node, link or train, or a reference to one
-Id = Annotated[str, Field(min_length=1), AfterValidator(_clean_id)]
-
-
-class ScenarioError(ValueError):
-    """A scenario is invalid; `problems` lists every `field: problem` found."""
-
-    def __init__(self, problems: list[str]):
-        self.problems = problems
-        super().__init__("; ".join(problems))
-
-
-M = TypeVar("M", bound=BaseModel)
-
-
-def end_after_start(window: M) -> M:
-    """An after-validator for a window model (a possession, a closure): `end_min` after
-    `start_min`."""
-    if window.end_min <= window.start_min:
-        raise ValueError("end_min must be after start_min")
-    return window
-
-
-class _Frozen(BaseModel):
-    # numbers must be finite: 1e400 and Infinity are typing mistakes, not horizons
-    model_config = ConfigDict(
-        frozen=True, extra="forbid", populate_by_name=True, allow_inf_nan=False
-    )
+__all__ = [
+    "FORMULA_START", "ClassLink", "Id", "Link", "Node", "NonNegative", "Possession",
+    "Scenario", "ScenarioError", "SolverSettings", "Stop", "StopEntry", "Train",
+    "TrainClass", "Weights", "clean_id", "cross_check", "end_after_start", "load_scenario",
+    "parse_scenario", "problems_of", "read_text_file", "save_scenario",
+    "scenario_json_schema",
+]  # fmt: skip
 
 
 class Node(_Frozen):
@@ -136,109 +68,6 @@ class Link(_Frozen):
     @property
     def back_min(self) -> float:
         return self.run_min if self.run_min_back is None else self.run_min_back
-
-
-class Stop(_Frozen):
-    """A stop with a hold: the train may not leave it before `earliest_min` (a crew
-    change, an inspection, a timetable slot) and stands there at least `dwell_min`
-    minutes (a load-out's loading counts towards it)."""
-
-    node: Id
-    earliest_min: NonNegative | None = Field(
-        default=None, description="The train may not leave this stop before this minute."
-    )
-    dwell_min: NonNegative = Field(
-        default=0, description="Minimum minutes standing at this stop (loading counts)."
-    )
-
-    @property
-    def holds(self) -> bool:
-        return self.earliest_min is not None or self.dwell_min > 0
-
-
-#: the tags of a stop's two forms; `_field_path` leaves them out of a field's name
-_STOP_TAGS = ("node id", "stop object")
-
-
-def _stop_form(value: Any) -> str:
-    return _STOP_TAGS[1] if isinstance(value, dict | Stop) else _STOP_TAGS[0]
-
-
-#: a stop: a node id, or an object with the node and its hold
-StopEntry = Annotated[
-    Annotated[Id, Tag(_STOP_TAGS[0])] | Annotated[Stop, Tag(_STOP_TAGS[1])],
-    Discriminator(_stop_form),
-]
-
-
-class Train(_Frozen):
-    """A real train: departs `depart_node` no earlier than `depart_min`, visits `stops`.
-
-    A stop is a node id, or `{"node": ..., "earliest_min": ..., "dwell_min": ...}` for a
-    stop with a hold; `stop_nodes` and `stop_rules` read both forms alike. `class`
-    names one of the scenario's `train_classes` (its run, loading and delay weights);
-    `priority` multiplies the train's late-departure, waiting and remaining-time terms.
-    """
-
-    id: Id
-    depart_node: Id
-    depart_min: NonNegative = 0
-    stops: list[StopEntry] = Field(min_length=1)
-    class_: Id | None = Field(
-        default=None, alias="class", description="A train class id (train_classes); none: "
-        "the links' own times."
-    )  # fmt: skip
-    priority: float = Field(
-        default=1, gt=0, description="Weight factor on this train's late departure, "
-        "waiting and remaining-time terms (2 = each of its minutes counts twice)."
-    )  # fmt: skip
-
-    @property
-    def stop_nodes(self) -> list[str]:
-        """The stops' node ids, in order."""
-        return [_node_of(x) for x in self.stops]
-
-    @property
-    def stop_rules(self) -> list[Stop]:
-        """Every stop as a `Stop` (a plain id: no hold)."""
-        return [x if isinstance(x, Stop) else Stop(node=x) for x in self.stops]
-
-
-def _node_of(stop: Any) -> Any:
-    """A stop's node id, from either form (None where a lenient part failed)."""
-    if isinstance(stop, Stop | SimpleNamespace):
-        return getattr(stop, "node", None)
-    return stop
-
-
-class ClassLink(_Frozen):
-    """A class's own run times on one link (a loaded train on the climb)."""
-
-    link: Id
-    run_min: float = Field(gt=0, description="Minutes from `from` to `to` for this class.")
-    run_min_back: float | None = Field(
-        default=None, gt=0, description="Minutes back; none: the same as run_min."
-    )
-
-
-class TrainClass(_Frozen):
-    """A kind of train: how fast it runs and loads, and how much its delay counts.
-
-    On a link the class runs `links`' own minutes where it names the link, else the
-    link's minutes x `run_factor`; it loads in `loading_min` x `loading_factor`;
-    `delay_weight` multiplies its trains' late-departure, waiting and remaining-time
-    terms (with each train's `priority`).
-    """
-
-    id: Id
-    run_factor: float = Field(default=1, gt=0, description="Run time x this on every link.")
-    loading_factor: float = Field(default=1, gt=0, description="Loading time x this.")
-    delay_weight: float = Field(
-        default=1, gt=0, description="Weight factor on the class's delay terms."
-    )
-    links: list[ClassLink] = Field(
-        default_factory=list, description="Per-link run times of this class."
-    )
 
 
 class Possession(_Frozen):
@@ -424,133 +253,6 @@ class Scenario(_Frozen):
 
     def to_json(self) -> str:
         return self.model_dump_json(by_alias=True, indent=2)
-
-
-def _duplicates(ids: list[str]) -> set[str]:
-    seen: set[str] = set()
-    return {i for i in ids if i in seen or seen.add(i)}
-
-
-def cross_check(s: Scenario | SimpleNamespace) -> list[str]:
-    """Every cross-reference problem of a scenario, each as `field: problem`.
-
-    On a file with field errors this runs on `_lenient` parts: an item that failed
-    its own validation is a partial one whose bad fields are None. Its id still
-    counts (a node with `tracks: 0` is still the node a link names), and checks
-    that need a missing field are skipped, so only real problems are reported.
-    """
-    problems: list[str] = []
-    known = s.horizon_min is not None and s.time_step_min is not None
-    if known and s.horizon_min < s.time_step_min:
-        problems.append(
-            f"horizon_min: {s.horizon_min:g} is shorter than one time step ({s.time_step_min:g})"
-        )
-    nodes = [(i, n) for i, n in enumerate(s.nodes) if n is not None and n.id is not None]
-    links = [(i, x) for i, x in enumerate(s.links) if x is not None and x.id is not None]
-    trains = [(i, t) for i, t in enumerate(s.trains) if t is not None and t.id is not None]
-    for dup in sorted(_duplicates([n.id for _, n in nodes])):
-        problems.append(f"nodes: duplicate id {dup!r}")
-    for dup in sorted(_duplicates([x.id for _, x in links])):
-        problems.append(f"links: duplicate id {dup!r}")
-    for dup in sorted(_duplicates([t.id for _, t in trains])):
-        problems.append(f"trains: duplicate id {dup!r}")
-    kinds = {n.id: n.kind for _, n in nodes}
-    for i, link in links:
-        for key, end in (("from", link.from_), ("to", link.to)):
-            if end is not None and end not in kinds:
-                problems.append(f"links[{i}].{key}: unknown node {end!r} (link {link.id!r})")
-        if link.from_ is not None and link.from_ == link.to:
-            problems.append(f"links[{i}]: link {link.id!r} joins node {link.from_!r} to itself")
-    for i, node in nodes:
-        if node.kind == "loadout" and node.loading_min is not None and node.loading_min <= 0:
-            problems.append(
-                f"nodes[{i}].loading_min: load-out {node.id!r} needs a loading time > 0"
-            )
-    link_ids = {x.id for _, x in links}
-    for i, p in enumerate(s.possessions):
-        if p is not None and p.link is not None and p.link not in link_ids:
-            problems.append(f"possessions[{i}].link: unknown link {p.link!r}")
-    adjacency: dict[str, set[str]] = {n: set() for n in kinds}
-    for _, link in links:
-        if link.from_ in kinds and link.to in kinds:
-            adjacency[link.from_].add(link.to)
-            adjacency[link.to].add(link.from_)
-    classes = [
-        (i, c) for i, c in enumerate(getattr(s, "train_classes", []) or [])
-        if c is not None and c.id is not None
-    ]  # fmt: skip
-    for dup in sorted(_duplicates([c.id for _, c in classes])):
-        problems.append(f"train_classes: duplicate id {dup!r}")
-    for i, c in classes:
-        seen: set[str] = set()
-        for j, own in enumerate(c.links or []):
-            if own is None or own.link is None:
-                continue
-            if own.link not in link_ids:
-                problems.append(f"train_classes[{i}].links[{j}].link: unknown link {own.link!r}")
-            elif own.link in seen:
-                problems.append(
-                    f"train_classes[{i}].links[{j}].link: link {own.link!r} is named twice "
-                    f"in class {c.id!r}"
-                )
-            seen.add(own.link)
-    class_ids = {c.id for _, c in classes}
-    for i, t in trains:
-        problems.extend(_train_problems(i, t, kinds, adjacency, s.horizon_min))
-        cls = getattr(t, "class_", None)
-        if cls is not None and cls not in class_ids:
-            problems.append(f"trains[{i}].class: unknown train class {cls!r} (train {t.id!r})")
-    return problems
-
-
-def _train_problems(i: int, t: Train, kinds, adjacency, horizon) -> list[str]:
-    problems = []
-    stops = list(t.stops or [])
-    places = [t.depart_node, *(_node_of(x) for x in stops)]
-    fields = ["depart_node"] + [
-        f"stops[{j}].node" if isinstance(x, Stop | SimpleNamespace) else f"stops[{j}]"
-        for j, x in enumerate(stops)
-    ]
-    if stops and isinstance(stops[-1], Stop) and stops[-1].holds:
-        problems.append(
-            f"trains[{i}].stops[{len(stops) - 1}]: a hold (earliest_min, dwell_min) on the "
-            f"last stop means nothing: the train's plan ends on arrival there (train {t.id!r})"
-        )
-    for fld, place in zip(fields, places, strict=True):
-        if place is None:
-            continue
-        if place not in kinds:
-            problems.append(f"trains[{i}].{fld}: unknown node {place!r} (train {t.id!r})")
-        elif kinds[place] == "junction":
-            problems.append(
-                f"trains[{i}].{fld}: {place!r} is a junction; trains start and stop "
-                "only at stations and load-outs"
-            )
-    for j, (a, b) in enumerate(zip(places, places[1:], strict=False)):
-        if a is None or b is None:
-            continue
-        if a == b:
-            problems.append(f"trains[{i}].stops[{j}]: stop {b!r} repeats the previous place")
-        elif a in kinds and b in kinds and b not in _reachable(adjacency, a):
-            problems.append(
-                f"trains[{i}].stops[{j}]: {b!r} is not reachable from {a!r} (train {t.id!r})"
-            )
-    if horizon is not None and t.depart_min is not None and t.depart_min > horizon:
-        problems.append(
-            f"trains[{i}].depart_min: {t.depart_min:g} is after the horizon "
-            f"({horizon:g}) (train {t.id!r})"
-        )
-    return problems
-
-
-def _reachable(adjacency: dict[str, set[str]], start: str) -> set[str]:
-    seen, queue = {start}, deque([start])
-    while queue:
-        for nxt in adjacency[queue.popleft()]:
-            if nxt not in seen:
-                seen.add(nxt)
-                queue.append(nxt)
-    return seen
 
 
 def _field_path(loc: tuple[int | str, ...]) -> str:
