@@ -39,6 +39,8 @@ def bundled() -> dict[str, Path]:
     out = {"Sample network (one train)": DATA / "paper_sample.json"}
     for i in range(1, 5):
         out[f"Paper case {i}"] = DATA / f"paper_case{i}.json"
+    # loaded and empty trains (train classes), holds at the load-outs, priorities
+    out["Ore line with train classes"] = DATA / "ore_line_classes.json"
     return {label: path for label, path in out.items() if path.exists()}
 
 

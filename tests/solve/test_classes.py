@@ -243,9 +243,11 @@ def _scenarios() -> list:
     out = []
     for path in sorted([*DATA.glob("*.json"), *ROOT_DATA.glob("*.json")]):
         try:
-            out.append(pytest.param(load_scenario(path), id=path.stem))
+            s = load_scenario(path)
         except ScenarioError:
             continue  # the files of bad input
+        if not s.has_classes:  # (the bundled ore line has classes of its own)
+            out.append(pytest.param(s, id=path.stem))
     return out
 
 
