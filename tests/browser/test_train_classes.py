@@ -60,10 +60,25 @@ def class_legend(page: Page) -> list[dict]:
     )
 
 
+def _first_row(page, editor_index: int, text: str) -> None:
+    """Type `text` into the first cell of an empty editor. That first edit adds the row,
+    and the app's rerun on the new row can close the cell editor before the text is in
+    (seen in a fresh-clone CI under load): then the row exists, and it is edited again."""
+    for attempt in range(3):
+        try:
+            edit_cell(page, grid(page, editor_index), 0, 0, text)
+            return
+        except AssertionError:
+            if attempt == 2:
+                raise
+            page.keyboard.press("Escape")
+            page.wait_for_timeout(1000)  # the rerun that added the row
+
+
 def test_a_class_a_priority_and_a_hold_are_edited_solved_and_shown_per_class(page):
     # Network: a class "loaded", 1.4x slower, in the empty Classes table
     go(page, "Network")
-    edit_cell(page, grid(page, CLASSES), 0, 0, "loaded")
+    _first_row(page, CLASSES, "loaded")
     type_here(page, "1.4", "ArrowUp", "ArrowRight")  # run factor
     assert cell_text(page, grid(page, CLASSES), 0, 1) == "1.4"
     assert "problem" not in sidebar_text(page)
