@@ -5,7 +5,8 @@ import streamlit as st
 
 from mineplan_core.results.kpis import plan_kpis
 from mineplan_core.ui import shell, state
-from mineplan_core.ui.describe import comparison_rows, plain_verdict, scenario_diff, verdict
+from mineplan_core.ui.changes import scenario_diff
+from mineplan_core.ui.describe import comparison_rows, plain_verdict, verdict
 from mineplan_core.ui.plan_view import plan_label
 from mineplan_core.ui.present import figure_height, same_axes, sized
 from mineplan_core.ui.solving import plan_figure, scenario_of

@@ -14,7 +14,8 @@ import pandas as pd
 
 from ..model.scenario import Scenario
 from ..results.kpis import class_kpis, fmt_time
-from .describe import plan_metrics, scenario_diff
+from .changes import scenario_diff
+from .describe import plan_metrics
 from .solving import scenario_of
 from .text import md
 

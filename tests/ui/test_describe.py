@@ -10,13 +10,13 @@ import plotly.graph_objects as go
 
 from mineplan_core.model.generate import generate_scenario
 from mineplan_core.model.scenario import load_scenario
+from mineplan_core.ui.changes import scenario_diff
 from mineplan_core.ui.describe import (
     branches,
     comparison_rows,
     number_text,
     progress_text,
     route_options,
-    scenario_diff,
     status_label,
     verdict,
 )
