@@ -49,6 +49,9 @@ class Expansion:
     pruned: bool
     #: per class index: `closed` for that class's durations (the no-class one is `closed`)
     closed_by_class: dict[int, np.ndarray] = field(default_factory=dict)
+    #: a caller's adjustment of the candidates (`solve.steer.Steer`; online re-planning):
+    #: every model built from this expansion, prioritised planning and route costs apply it
+    steer: object | None = field(default=None, repr=False)
     _step_costs: dict[float, np.ndarray] = field(default_factory=dict, repr=False)
     _held: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
 

@@ -104,8 +104,11 @@ def route_parts(exp: Expansion, r: Route) -> ObjectiveParts:
 
 
 def route_cost(exp: Expansion, r: Route) -> float:
-    """The objective's cost of one route (the same numbers as its model candidates)."""
-    return route_parts(exp, r).total
+    """The objective's cost of one route (the same numbers as its model candidates),
+    with a caller's adjustment of them when the expansion carries one (`exp.steer`:
+    inf for a route it forbids)."""
+    cost = route_parts(exp, r).total
+    return cost if exp.steer is None else cost + exp.steer.route_extra(r)
 
 
 def plan_parts(exp: Expansion, plan: Plan) -> ObjectiveParts:

@@ -166,7 +166,7 @@ def build_timespace(
     lo = np.maximum(lo, exp.earliest)  # never earlier than a leg can be there
     chosen = exp.legs if legs is None else [exp.legs[i] for i in legs]
     parts = [_leg_candidates(exp, leg, lo[leg.index], hi[leg.index]) for leg in chosen]
-    return TimeSpace(
+    ts = TimeSpace(
         scenario=s,
         net=exp.net,
         legs=exp.legs,
@@ -178,6 +178,9 @@ def build_timespace(
         band_steps=band if windows is None else None,
         expansion=exp,
     )
+    # a caller's adjustment travels with the expansion (`solve.steer`): every model
+    # built from it has the same candidates forbidden and the same extra costs
+    return ts if exp.steer is None else exp.steer.apply(ts)
 
 
 def _leg_candidates(exp: Expansion, leg: Leg, e: np.ndarray, lt: np.ndarray) -> tuple:

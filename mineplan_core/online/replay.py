@@ -34,7 +34,7 @@ from .state import to_steps
 
 #: trains_not_departed: the trains already due with no executed departure at the cycle
 CYCLE_COLUMNS = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done",
-                 "trains_not_departed"]  # fmt: skip
+                 "trains_not_departed", "budget_used", "bound_kind", "method"]  # fmt: skip
 log = logging.getLogger(__name__)
 
 
@@ -50,6 +50,11 @@ class CycleRecord:
     loads_done: int
     outcome: CycleOutcome
     trains_not_departed: int = 0
+    #: the cycle's time (`solve_s`) as a share of its budget (1: all of it)
+    budget_used: float = 0.0
+    #: what `gap` is measured to (`solve.params.BoundKind`), and what found the plan
+    bound_kind: str = ""
+    method: str = ""
 
     def row(self) -> list:
         return [getattr(self, k) for k in CYCLE_COLUMNS]
@@ -168,6 +173,9 @@ class ReplaySession:
         record = CycleRecord(
             len(self.records), now * self.g, round(outcome.solve_s, 3), gap, trains_changed,
             loads, outcome, len(self.never_departed()),
+            round(outcome.solve_s / self.settings.budget, 3),
+            str(outcome.result.summary.get("bound_kind", "")),
+            str(outcome.result.summary.get("method", "")),
         )  # fmt: skip
         self.records.append(record)
         log.info(

@@ -155,8 +155,8 @@ def first_plan_vector(
         options.append(full)
     if warm is not None:
         options.append(np.asarray(warm, dtype=float))
-    feasible = [x for x in options if _feasible(form, x)]
-    return min(feasible, key=lambda x: float(form.cost @ x))
+    ok = [x for x in options if feasible(form, x)]
+    return min(ok, key=lambda x: float(form.cost @ x))
 
 
 def _not_worse(
@@ -228,7 +228,7 @@ def _needs_wider_band(ts: TimeSpace, plan: Plan, x: np.ndarray) -> bool:
     return bool(np.any((c.t1[moves] >= edge) & (edge < ts.n_steps)))
 
 
-def _feasible(form: Formulation, x: np.ndarray, tol: float = 1e-6) -> bool:
+def feasible(form: Formulation, x: np.ndarray, tol: float = 1e-6) -> bool:
     """Does 0/1 vector x satisfy every row? (A caller's warm start may not.)"""
     if len(x) != form.n_vars:
         return False

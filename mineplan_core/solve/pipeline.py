@@ -3,9 +3,10 @@
 `plan_scenario` is the one entry point the CLI, the dashboard, the online loop
 and the experiments call. Methods auto and heuristic run the route-based
 strategy (`strategy.py`): prioritised planning, better orders, then search on a
-model that follows the plan. Methods mip and lp_guided, other solvers, and
-callers that adjust the model's candidates (online re-planning) solve the model
-of record on its own candidates (`model_path.py`). Either way the plan goes
+model that follows the plan; a caller that adjusts the candidates (online
+re-planning) steers that same search (`steer.py`) and offers its warm start as
+the first plan. Methods mip and lp_guided and other solvers solve the model of
+record on its own candidates (`model_path.py`). Either way the plan goes
 through the independent validator, and a plan it rejects is never the answer.
 """
 
@@ -35,10 +36,12 @@ from .params import (
     SolveParams,
     SolveStatus,
     SolveSummary,
+    StageRecord,
     bound_words,
 )
 from .prioritised import prioritised_plan, uncoupled_bound
 from .stages import Context
+from .steer import steered_start
 from .strategy import run_stages
 
 
@@ -116,20 +119,28 @@ def plan_scenario(
     say = on_progress or _noop
     deadline = t_start + params.time_limit_s
     route_based = params.method in (Method.AUTO, Method.HEURISTIC) and params.solver == "highs"
-    if route_based and adjust is None and warm_start is None:
-        return _route_based(scenario, params, t_start, deadline, say, on_plan)
+    if route_based:
+        return _route_based(scenario, params, t_start, deadline, say, on_plan, adjust,
+                            warm_start)  # fmt: skip
     return _model_based(scenario, params, t_start, deadline, warm_start, adjust, say)
 
 
-def _route_based(scenario, params: SolveParams, t_start, deadline, say, on_plan=None) -> PlanResult:
+def _route_based(scenario, params: SolveParams, t_start, deadline, say, on_plan=None,
+                 adjust=None, warm_start=None) -> PlanResult:  # fmt: skip
     # the search's own tables are steps x arcs: refuse a shift too long to hold them
     check_size(scenario, 4 * params.trust_region_min)
     say("build", "expanding the network in time", np.nan, np.nan, np.nan)
     exp = expand(scenario)
-    build_s = time.perf_counter() - t_start
     inc = Incumbent(exp, say, t_start)
     inc.on_plan = on_plan
     ctx = Context(exp, params, say, t_start)
+    if adjust is not None or warm_start is not None:
+        # a caller's adjustment (online re-planning) steers the same search; its warm
+        # start is the first plan offered
+        steered_start(ctx, inc, adjust, warm_start)
+        ctx.records.append(StageRecord("warm_start", round(time.perf_counter() - t_start, 3),
+                                       inc.objective, int(inc.plan is not None)))  # fmt: skip
+    build_s = time.perf_counter() - t_start
     # the stages end a little early: the plan is still to be read out and validated
     # (and the caller writes it) within the limit
     reserve = min(OUTPUT_RESERVE_S, 0.1 * params.time_limit_s)

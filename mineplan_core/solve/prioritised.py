@@ -243,7 +243,37 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     ks = ks[~occ.start_blocked(origin)[ks]]
     e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
     e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
+    if exp.steer is not None:
+        e = _steered(exp, legs, e)
     return _shortest_routes(exp, legs, e, source, sink, len(legs) * per_leg + 2)
+
+
+def _steered(exp, legs: list[int], e: _Edges) -> _Edges:
+    """The edges with a caller's adjustment (`solve.steer`): each edge's candidate's
+    extra cost added and forbidden ones left out. An edge completing a leg into the
+    next is both the completion and the next leg's start (at the arrival step, which
+    its dwell, if any, follows), so it carries both candidates' adjustments."""
+    steer = exp.steer
+    nxt = dict(zip(legs[:-1], legs[1:], strict=True))
+    out = _Edges()
+    for (kind, leg, arc, t0, place), size, u, v, cost in zip(
+        e.blocks, e.sizes, e.u, e.v, e.cost, strict=True
+    ):
+        where = arc if kind in (MOVE, CUT) else place
+        start = exp.e_start[leg] if kind == SKIP else t0
+        keys = np.broadcast_to(steer.keys(leg, kind, where, start), (size,))
+        extra, forbidden = steer.look_up(keys)
+        if kind == COMPLETE and leg in nxt:
+            k = nxt[leg]
+            more, no = steer.look_up(np.broadcast_to(
+                steer.keys(k, START, exp.legs[k].origin, t0), (size,)))  # fmt: skip
+            extra, forbidden = extra + more, forbidden | no
+        keep = ~forbidden
+        if not keep.any():
+            continue
+        pick = [np.broadcast_to(x, (size,))[keep] for x in (arc, t0, place)]
+        out.add(u[keep], v[keep], cost[keep] + extra[keep], kind, leg, *pick)
+    return out
 
 
 def _dwell_entries(exp, occ, full, leg: int, ks, hi, base: int, cap: int):

@@ -47,6 +47,8 @@ class Context:
     #: the search's best objective so far, for the second core to see it is proven
     best_objective: float = float("inf")
     model: tuple[TimeSpace, Formulation] | None = None  # the last model built
+    #: the whole model, when it was built before the stages (a caller's adjustment)
+    whole: tuple[TimeSpace, Formulation] | None = None
     timings: dict = field(default_factory=lambda: dict.fromkeys(
         ("heuristic_s", "lp_s", "handoff_s", "solve_s"), 0.0))  # fmt: skip
     records: list[StageRecord] = field(default_factory=list)
@@ -58,6 +60,9 @@ class Context:
     #: how long each kind of work takes (`pace.py`): work that would end past the
     #: deadline is not started
     paces: dict[str, Pace] = field(default_factory=dict)
+    #: the whole model's MIP runs beside the search from its start (a caller's plan:
+    #: online), so the search leaves MIPs to it and only ruins and recreates
+    whole_mip_beside: bool = False
 
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.params.seed)
@@ -221,7 +226,8 @@ def neighbourhoods(
     lo, hi = p.lns_trains
     size = lo
     delta = np.full(len(exp.legs), ctx.base_delta, dtype=np.int64)
-    fails, mip_rate, since_best, moves = 0, p.lns_mip_rate, 0, 0
+    fails, since_best, moves = 0, 0, 0
+    mip_rate = 0.0 if ctx.whole_mip_beside else p.lns_mip_rate
 
     def accept(total: float) -> bool:
         slack = p.lns_threshold * 0.5 ** (moves / p.lns_half_life)
@@ -295,8 +301,11 @@ class WholeModel:
 
     def __init__(self, ctx: Context):
         self.ctx = ctx
-        self.ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
-        self.form = build_formulation(self.ts)
+        if ctx.whole is not None:
+            self.ts, self.form = ctx.whole
+        else:
+            self.ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
+            self.form = build_formulation(self.ts)
         self.result: SolveResult | None = None
 
     def warm(self, plan: Plan | None) -> np.ndarray | None:
@@ -390,9 +399,13 @@ class RegionModel(WholeModel):
 
 def lp_bound(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """The LP relaxation of a small whole model: a global bound in milliseconds."""
-    ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
+    if ctx.whole is not None:
+        form = ctx.whole[1]
+    else:
+        form = build_formulation(build_timespace(ctx.exp.scenario, band_min=None,
+                                                 expansion=ctx.exp))  # fmt: skip
     opts = HighsOptions(time_limit_s=max(0.05, ctx.left(deadline)), threads=ctx.params.threads)
-    lp = solve_lp(build_formulation(ts), opts)
+    lp = solve_lp(form, opts)
     ctx.timings["lp_s"] += lp.solve_s
     if lp.status == "optimal":
         inc.raise_bound(lp.objective, BoundKind.LP)

@@ -63,26 +63,45 @@ CHILD_EARLY_S = 0.3
 
 def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """Run the method's stages into `inc` until `deadline` (the route-based path)."""
+    small = exact_size(ctx.exp) <= ctx.params.whole_model_vars
+    early = None
+    if (inc.plan is not None and small and ctx.params.parallel
+            and ctx.params.method != Method.HEURISTIC):  # fmt: skip
+        # a caller's plan is there before the first stage (online: the last plan,
+        # repaired): the whole model's MIP starts from it on the second core at once,
+        # while the search runs here (a cycle's budget is a second or two)
+        early = _MipBeside(ctx, inc, deadline)
+        ctx.whole_mip_beside = True
+    beside = _search(ctx, inc, deadline, small, early)
+    if beside is not None:  # whichever way the search ended
+        beside.join(inc)
+
+
+def _search(ctx: Context, inc: Incumbent, deadline: float, small: bool, early):
+    """The stages on this core; the second core's work to collect at the end."""
     _stage(ctx, inc, deadline, first_plan)
     if ctx.params.method == Method.HEURISTIC:
-        return
-    small = exact_size(ctx.exp) <= ctx.params.whole_model_vars
-    if small:  # the whole model's LP bound: often a proof at once, in milliseconds
+        return early
+    if small and early is None:  # the whole model's LP bound: often a proof at once
         _stage(ctx, inc, deadline, lp_bound)
     if ctx.done(deadline) or inc.proven(ctx.params.mip_rel_gap):
-        return
+        return early
     _stage(ctx, inc, deadline, better_orders)
     if ctx.done(deadline) or inc.proven(ctx.params.mip_rel_gap):
-        return
+        return early
     if small and not ctx.params.parallel:
         half = time.perf_counter() + 0.5 * ctx.left(deadline)
         _stage(ctx, inc, half, neighbourhoods_until_stuck)
         _stage(ctx, inc, deadline, whole_model)
-        return
-    beside = None
-    if ctx.params.parallel:
+        return None
+    beside = early
+    if ctx.params.parallel and early is None:
         if small:
             beside = _MipBeside(ctx, inc, deadline)
+        elif ctx.exp.steer is not None:
+            # a process of its own would read the scenario without the caller's
+            # adjustment (online: commitments, reservations, stability)
+            beside = None
         elif ctx.left(deadline) < PROCESS_START_S:
             beside = None
         elif relative_gap(inc.objective, inc.bound) <= EASY_GAP:
@@ -90,8 +109,7 @@ def run_stages(ctx: Context, inc: Incumbent, deadline: float) -> None:
         else:
             beside = _SearchBeside(ctx, deadline)
     _stage(ctx, inc, deadline, neighbourhoods)
-    if beside is not None:
-        beside.join(inc)
+    return beside
 
 
 def _stage(ctx: Context, inc: Incumbent, deadline: float, stage) -> None:

@@ -48,6 +48,15 @@ def why_table(waits: pd.DataFrame, shift_start: datetime | None = None) -> pd.Da
     )
 
 
+#: the cycles table's short name for what each cycle's gap is measured to
+_GAP_TO = {"uncoupled": "every train alone", "lp": "LP relaxation", "mip": "MIP bound",
+           "trust region": "trust region", "none": "no bound", "": ""}  # fmt: skip
+
+
+def bound_label(kind: str) -> str:
+    return _GAP_TO.get(str(kind), str(kind))
+
+
 def cycles_view(cycles: pd.DataFrame, shift_start: datetime | None = None) -> pd.DataFrame:
     """`cycles.csv` rows: each re-planning cycle's clock time, solve time, gap, changes."""
     gap = 100 * cycles["gap"].where(cycles["gap"] < 1e9)
@@ -56,7 +65,9 @@ def cycles_view(cycles: pd.DataFrame, shift_start: datetime | None = None) -> pd
             "Cycle": cycles["cycle"],
             "At": _clock(cycles["now_min"], shift_start),
             "Solve time (s)": cycles["solve_s"].astype(float).round(2),
+            "Budget used (%)": (100 * cycles["budget_used"].astype(float)).round(0),
             "Gap (%)": gap.astype(float).round(2),
+            "Gap to": cycles["bound_kind"].map(bound_label),
             "Trains changed": cycles["trains_changed"],
             "Loads done": cycles["loads_done"],
         }

@@ -115,9 +115,13 @@ def test_replay_cli_writes_its_files(tmp_path, line):
     assert code == 0
     cycles = pd.read_csv(out / "cycles.csv")
     cols = ["cycle", "now_min", "solve_s", "gap", "trains_changed", "loads_done",
-            "trains_not_departed"]  # fmt: skip
+            "trains_not_departed", "budget_used", "bound_kind", "method"]  # fmt: skip
     assert list(cycles.columns) == cols
     assert (cycles["trains_not_departed"] >= 0).all()
+    # each cycle's share of its 2-s budget, measured as solve_s / 2 (the whole cycle)
+    assert ((cycles["budget_used"] - cycles["solve_s"] / 2).abs() < 0.01).all()
+    assert set(cycles["bound_kind"]) <= {"uncoupled", "lp", "mip", "none"}
+    assert cycles["method"].notna().all()
     assert len(cycles) >= 5
     for n in range(len(cycles)):
         sched = pd.read_csv(out / "cycles" / f"{n:03d}" / "schedule.csv")

@@ -7,7 +7,8 @@ DIR/cycles/NNN/authorities.csv   its movement authorities (and .json, `authority
 DIR/cycles/NNN/waits.csv         why each train waits in it (`explain.py`)
 DIR/cycles/NNN/summary.json      the cycle's solve, changes and validation
 DIR/cycles.csv                   cycle, now_min, solve_s, gap, trains_changed, loads_done,
-                                 trains_not_departed
+                                 trains_not_departed, budget_used (solve_s / budget),
+                                 bound_kind (what gap is to), method
 DIR/executed.csv                 what actually happened (schedule.csv columns)
 DIR/trains.csv                   train, status, finish_min
 DIR/held_back.csv                the movements started later than planned, and why
