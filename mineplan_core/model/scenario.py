@@ -127,7 +127,8 @@ class SolverSettings(_Frozen):
     )
     parallel: bool = Field(
         default=True,
-        description="Use the second core: LP beside the heuristics, a raced MIP portfolio. "
+        description="Use the second core: the whole model's MIP (small shifts) or a second "
+        "search (large ones) beside the first. "
         "Sweeps running one variant per core turn it off.",
     )
     seed: int = Field(

@@ -10,11 +10,11 @@ the strategy, every step starting from the best plan so far (so never worse):
 2. prioritised planning guided by the LP values (`greedy.lp_guided_greedy`);
 3. on large models, train-group re-planning again and time-window
    decomposition (`windows.improve_by_windows`);
-4. method "auto": the full MIP with reduced-cost fixing (an arc whose reduced
-   cost exceeds incumbent - bound cannot be in a better plan), a portfolio of
-   two HiGHS settings raced on the two cores, while the gap is above target;
-   method "lp_guided": instead a MIP over the LP's support, the plan and the
-   lowest-reduced-cost arcs only.
+4. a MIP over the LP's support, the plan and the lowest-reduced-cost arcs only.
+
+This is method lp_guided (`model_path.py`). Method auto once ended here with the full
+MIP raced by two HiGHS settings; it now runs the route-based search, online cycles
+included (issue 18), and that stage went with it.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import numpy as np
 from .. import interrupt
 from ..model.formulation import Formulation
 from .backends import SolveResult, relative_gap
-from .backends.highs import HighsOptions, RaceRun, race_highs, solve_lp, solve_mip
+from .backends.highs import HighsOptions, solve_lp, solve_mip
 from .greedy import lp_guided_greedy, uncoupled_bound
 from .windows import improve_by_trains, improve_by_windows
 
@@ -114,7 +114,7 @@ class _Run:
         self.timings["solve_s"] += res.solve_s
 
 
-def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, full_mip=True):
+def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say):
     """Improve warm start `x0` until `deadline`; returns (result, method, timings).
 
     The stages, in order; each starts from the best plan so far and only offers
@@ -130,7 +130,7 @@ def improve(form: Formulation, x0: np.ndarray, deadline: float, settings, say, f
         # measured (bench/run.py): on large models the full MIP finds nothing in a
         # minute, so the neighbourhoods do the work; on smaller ones they only delay it
         stages += [train_groups, time_windows]
-    stages.append(full_model_mip if full_mip else lp_support_mip)
+    stages.append(lp_support_mip)
     for stage in stages:
         if run.left() <= 0.05 or (run.lp is not None and run.lp.x is None):
             break
@@ -206,59 +206,6 @@ def lp_support_mip(run: _Run) -> None:
     run.spent(sub)
     if sub.has_solution:
         best.offer(sub.x, "lp_guided (MIP over the LP's support)")
-
-
-#: the portfolio raced on the two cores: HiGHS from scratch (fastest to a proven
-#: optimum at 30 legs in bench/run.py) and HiGHS from the best plan with restarts
-#: off (the fastest warm-started setting in bench/tune.py)
-PORTFOLIO = (
-    {"seed": 0, "warm": False},
-    {"seed": 1, "warm": True, "options": {"mip_allow_restart": False}},
-)
-
-
-def full_model_mip(run: _Run) -> None:
-    """The full MIP from the best plan with reduced-cost fixing (an arc whose reduced
-    cost exceeds incumbent - bound cannot be in a better plan); a portfolio of two
-    HiGHS settings raced on the two cores."""
-    if not run.open(0.5):
-        return
-    form, best, settings = run.form, run.best, run.settings
-    bound = best.bound
-    exact = (run.reduced_costs > best.objective - bound + 1e-6) & (best.x < 0.5)
-    exact[form.n_x :] = False
-    run.say(
-        "mip",
-        f"full MIP from the best plan ({int(exact.sum())} arcs fixed by reduced cost)",
-        best.objective,
-        bound,
-        np.nan,
-    )
-    portfolio = PORTFOLIO if settings.parallel else PORTFOLIO[1:]
-    runs = [
-        RaceRun(
-            seed=v["seed"] + settings.seed,
-            extra=v.get("options", {}),
-            warm_start=best.x if v["warm"] else None,
-        )
-        for v in portfolio
-    ]
-    opts = HighsOptions(
-        time_limit_s=run.left(), mip_rel_gap=settings.mip_rel_gap, threads=settings.threads
-    )
-    full = race_highs(
-        form,
-        runs,
-        opts,
-        fix_zero=exact,
-        on_progress=lambda p, o, b, g: run.say(p, "MIP incumbent improved", o, max(b, bound), g),
-    )
-    run.spent(full)
-    if full.has_solution:
-        best.offer(full.x, "mip (HiGHS portfolio: from scratch and from the best plan)")
-    if np.isfinite(full.bound):
-        # the restricted model's bound holds for the full one: fixed arcs cannot help
-        best.bound = max(bound, min(full.bound, best.objective))
 
 
 def _neighbourhood(form: Formulation, x_lp, rc, x0, factor: float = 30.0) -> np.ndarray:

@@ -1,5 +1,6 @@
 """The model of record, solved on its own candidates: methods mip and lp_guided, other
-solvers through Pyomo, and callers that adjust the candidates (online re-planning).
+solvers through Pyomo, with a caller's adjustment of the candidates when it asks for
+one of them (online re-planning with `OnlineSettings(method="mip")`).
 
 The model is built with the scenario's delay band (widened while prioritised
 planning has to cancel a train inside it), the caller's adjustment applied,
@@ -131,9 +132,8 @@ def _run(form: Formulation, params: SolveParams, deadline: float, warm, say,
         )
         timings.update(handoff_s=res.handoff_s, solve_s=res.solve_s)
         return (*_not_worse(form, res, base, "mip"), timings)
-    if params.method == Method.HEURISTIC:
-        return base, "heuristic (prioritised planning)", timings
-    res, used, t_more = improve(form, x0, deadline, params, say, full_mip=(method == "auto"))
+    # (methods auto and heuristic on highs run the route-based search: never here)
+    res, used, t_more = improve(form, x0, deadline, params, say)
     for key, value in t_more.items():
         timings[key] += value
     return res, used, timings

@@ -72,7 +72,7 @@ def test_lp_guided_never_worse_than_its_warm_start(shift):
     s, ts, form = shift
     x0 = greedy_plan(form)
     settings = SolverSettings(mip_rel_gap=0.0)
-    res, method, _ = improve(form, x0, time.perf_counter() + 120, settings, _quiet, full_mip=False)
+    res, method, _ = improve(form, x0, time.perf_counter() + 120, settings, _quiet)
     assert res.objective <= form.cost @ x0 + 1e-9
     assert res.bound <= res.objective + 1e-6
     assert _rows_ok(form, res.x)
@@ -121,18 +121,6 @@ def test_time_limit_returns_best_plan_with_bound_and_gap(shift):
     assert result.summary["objective"] >= result.summary["bound"] - 1e-6 or not np.isfinite(
         result.summary["bound"]
     )
-
-
-def test_race_of_two_seeds_returns_the_optimum_with_a_valid_bound(shift):
-    """Two seeded HiGHS runs raced in threads agree with a single run's optimum."""
-    from mineplan_core.solve.backends.highs import RaceRun, race_highs
-
-    _, _, form = shift
-    single = solve_mip(form, HighsOptions(time_limit_s=300))
-    raced = race_highs(form, [RaceRun(seed=0), RaceRun(seed=1)], HighsOptions(time_limit_s=300))
-    assert raced.status == "optimal"
-    assert raced.objective == pytest.approx(single.objective)
-    assert raced.bound <= raced.objective + 1e-6
 
 
 def test_uncoupled_bound_is_below_the_optimum():

@@ -1,7 +1,7 @@
 """Hand the formulation's arrays straight to highspy (the default, fast path).
 
 Two entry points, `solve_lp` (the LP relaxation) and `solve_mip`, both taking the
-run's settings as one `HighsOptions`; `race_highs` runs a portfolio of MIPs.
+run's settings as one `HighsOptions`.
 """
 
 from __future__ import annotations
@@ -9,11 +9,9 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
-import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 import highspy
 import numpy as np
@@ -67,16 +65,6 @@ class HighsOptions:
     threads: int = 1
     seed: int = 0
     extra: Mapping[str, object] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class RaceRun:
-    """One run of a portfolio: its seed and extra HiGHS options (over the shared
-    ones) and its warm start (None: from scratch)."""
-
-    seed: int = 0
-    extra: Mapping[str, object] = field(default_factory=dict)
-    warm_start: np.ndarray | None = None
 
 
 def solve_lp(form: Formulation, opts: HighsOptions = HighsOptions()) -> SolveResult:
@@ -253,60 +241,3 @@ def _outcome(h: highspy.Highs) -> tuple[str, np.ndarray | None]:
     status = _STATUS.get(h.getModelStatus(), "error")
     has_x = h.getInfo().primal_solution_status == 2  # kSolutionStatusFeasible
     return status, np.asarray(h.getSolution().col_value) if has_x else None
-
-
-def race_highs(
-    form: Formulation,
-    runs: Sequence[RaceRun],
-    opts: HighsOptions = HighsOptions(),
-    *,
-    fix_zero: np.ndarray | None = None,
-    on_progress: Progress | None = None,
-) -> SolveResult:
-    """A portfolio: differently seeded / tuned MIP runs in parallel threads; the first
-    to prove optimality stops the rest.
-
-    HiGHS' run-to-run spread on this model is large (+-25 %), and highspy releases
-    the GIL while it solves, so a race on two cores often halves the time to an
-    optimal plan. Every bound found is valid, so the best one is kept. Each of
-    `runs` overrides the seed, adds HiGHS options to `opts` and brings its warm start.
-    """
-    finished = threading.Event()
-    handles: list[highspy.Highs] = []
-    lock = threading.Lock()
-
-    def register(h: highspy.Highs) -> None:
-        with lock:
-            handles.append(h)
-            if finished.is_set():
-                h.cancelSolve()
-
-    def run(one: RaceRun) -> SolveResult:
-        own = replace(opts, seed=one.seed, extra={**opts.extra, **one.extra})
-        res = solve_mip(
-            form,
-            own,
-            warm_start=one.warm_start,
-            fix_zero=fix_zero,
-            on_progress=on_progress,
-            on_start=register,
-        )
-        if res.status == "optimal":
-            with lock:
-                finished.set()
-                for h in handles:
-                    h.cancelSolve()
-        return res
-
-    with ThreadPoolExecutor(max_workers=len(runs)) as pool:
-        results = list(pool.map(run, runs))
-    found = [r for r in results if r.has_solution]
-    best = min(found, key=lambda r: r.objective) if found else results[0]
-    bound = max(r.bound for r in results)
-    best.bound = min(bound, best.objective) if best.has_solution else bound
-    best.gap = relative_gap(best.objective, best.bound) if best.has_solution else float("inf")
-    if best.has_solution and best.gap <= opts.mip_rel_gap + 1e-9:
-        best.status = "optimal"
-    best.solve_s = max(r.solve_s for r in results)
-    best.backend = f"highs portfolio of {len(runs)}"
-    return best
