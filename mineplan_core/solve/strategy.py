@@ -153,6 +153,11 @@ class _MipBeside:
             # ("terminate called without an active exception", exit 134).
             self.model.cancel()
             self.thread.join()
+            # the bound that proved it is reported with the plan (else its gap would be
+            # measured to the weaker bound the search had)
+            inc.raise_bound(self.ctx.beside_bound, BoundKind.LP)
+            for model in list(self.done):
+                model.offer_to(inc)
             self.ctx.records.append(StageRecord("second core: stopped, the plan is proven",
                                                 round(time.perf_counter() - self.ctx.t_start, 3),
                                                 inc.objective))  # fmt: skip

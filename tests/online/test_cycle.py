@@ -123,3 +123,25 @@ def test_a_pin_that_can_no_longer_be_met_is_set_aside_not_the_train(stations):
         assert status["T1"] != "cancelled"
         assert any("set aside" in note for note in rec.outcome.notes.pins)
     _clean(session)
+
+
+def test_cycles_solve_with_the_offline_search(line):
+    """Issue 18, one engine: every cycle runs the route-based stages (the repaired warm
+    start first, then prioritised planning), and the plan it publishes is a plan of
+    the adjusted model (a cycle's objective is its summary's, priced by the same
+    search) that the validator accepts; method mip still takes the model path."""
+    session = run_replay(line, FAST)
+    for rec in session.records:
+        s = rec.outcome.result.summary
+        if not rec.outcome.model.scenario.trains:
+            continue
+        stages = [r["stage"] for r in s["stages"]]
+        assert stages[:2] == ["warm_start", "first_plan"], stages
+        assert rec.outcome.result.validation.ok
+        assert rec.bound_kind in {"uncoupled", "lp", "mip"}
+        assert 0 < rec.budget_used <= 1.25  # the cycle's share of its budget (+ reserve)
+    mip = run_replay(line, OnlineSettings(budget_s=2, lookahead_min=60, mip_gap=0.0,
+                                          method="mip"))  # fmt: skip
+    methods = {r.method for r in mip.records if r.outcome.model.scenario.trains}
+    assert methods and all(m.startswith(("mip", "heuristic")) for m in methods), methods
+    assert not any(r.outcome.result.summary.get("stages") for r in mip.records)
