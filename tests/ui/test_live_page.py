@@ -89,6 +89,9 @@ def test_every_planned_train_is_in_the_live_legend_and_the_tables_read_clock_tim
     assert list(cycles.columns)[:2] == ["Cycle", "At"] and cycles["At"].tolist() == [
         "06:00", "06:05"
     ]  # fmt: skip
+    # each cycle's share of its budget and what its gap is to, in plain words
+    assert ((cycles["Budget used (%)"] >= 0) & (cycles["Budget used (%)"] <= 150)).all()
+    assert set(cycles["Gap to"]) <= {"every train alone", "LP relaxation", "MIP bound"}
     why = next(f for f in frames if "Because of" in f.columns)
     assert not any(c.endswith("_min") for f in frames for c in map(str, f.columns))
     assert all(":" in t for t in why["From"])
