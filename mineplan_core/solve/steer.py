@@ -47,8 +47,9 @@ class Steer:
         self._forbid = forbid[order]
 
     def keys(self, leg, kind, where, t0) -> np.ndarray:
-        """Candidate keys of (leg, kind, arc or place, start step) (broadcast)."""
-        return _keys(self.whole, leg, kind, where, t0)
+        """Candidate keys of (leg, kind, arc or place, start step) (broadcast; in int64
+        whatever the callers' arrays are: a key outgrows int32 on a big day)."""
+        return _keys(self.whole, *(np.asarray(x, dtype=np.int64) for x in (leg, kind, where, t0)))
 
     def look_up(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(extra cost, forbidden) per key; a key of no candidate is forbidden."""
