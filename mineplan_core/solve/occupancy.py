@@ -20,12 +20,38 @@ route's explicit waits, counted as any wait.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..model.expansion import Expansion
 from ..model.network import LOAD
 from ..model.routes import Route
 from ..model.timespace import CANCEL, CUT
+
+
+class Fullness(NamedTuple):
+    """`Occupancy.fullness`: per resource, loop being loaded in and (directional link,
+    direction) the first full step at or after each step j = since .. n + 2 (column
+    j - since; n + 2 past the last full one; the extra last row is never full: "no such
+    resource"), and per place group where it is full."""
+
+    since: int
+    res: np.ndarray  # (resources + 1, n + 3 - since)
+    grp_full: np.ndarray  # (groups, n + 2): the group is full at that step
+    loads: np.ndarray  # (load-out loops + 1, n + 3 - since): `Occupancy.load_groups`
+    dirs: np.ndarray  # (2 x directional links + 1, n + 3 - since): forward, then backward
+    last_full: np.ndarray  # per group: its last full step up to n (-1: none)
+
+
+def _next_full(full: np.ndarray, since: int) -> np.ndarray:
+    """(rows + 1, n + 3 - since): the first step >= j where `full` (rows, n + 2) holds,
+    for j = since .. n + 2; a step past the plan (n + 2) where there is none."""
+    rows, width = full.shape  # width = n + 2: steps 0 .. n + 1
+    out = np.full((rows + 1, width + 1 - since), width, dtype=np.int64)
+    steps = np.where(full[:, since:], np.arange(since, width), width)
+    out[:rows, :-1] = np.minimum.accumulate(steps[:, ::-1], axis=1)[:, ::-1]
+    return out
 
 
 class Occupancy:
@@ -51,6 +77,15 @@ class Occupancy:
                                      net.arc_link, -1)  # fmt: skip
         self.arc_side = (net.arc_dir < 0).astype(np.int64)  # 0 forward, 1 backward
         self.is_load = net.arc_kind == LOAD
+        # the rows `fullness` reads ahead in, per arc (-1: none, its never-full row):
+        # the loops being loaded in, and each direction of the directional links
+        self.load_groups = np.unique(self.place_group[net.arc_from[self.is_load]])
+        row = np.searchsorted(self.load_groups, self.place_group[net.arc_from])
+        self.arc_load_row = np.where(self.is_load, row, -1)
+        self.dir_links = np.unique(self.arc_dir_link[self.arc_dir_link >= 0])
+        along = np.searchsorted(self.dir_links, self.arc_dir_link)
+        row = self.arc_side * len(self.dir_links) + along
+        self.arc_dir_row = np.where(self.arc_dir_link >= 0, row, -1)
 
     # ---- booking ---------------------------------------------------------------------
 
@@ -89,25 +124,27 @@ class Occupancy:
 
     # ---- what still fits ------------------------------------------------------------------
 
-    def full_prefix(self):
-        """Prefix counts of full steps: P[x, k] = full steps of x among 0 .. k-1 (for
-        `blocked`; compute once per train planned, the counts change only by booking)."""
-
-        def prefix(full):
-            return np.concatenate([np.zeros((full.shape[0], 1), dtype=np.int64),
-                                   np.cumsum(full, axis=1)], axis=1)  # fmt: skip
-
-        res = prefix(self.res >= self.res_cap[:, None])
+    def fullness(self, since: int = 0) -> Fullness:
+        """Where the counts are full, from step `since` on (for `blocked`; compute once
+        per train planned, from its earliest start: the counts change only by booking)."""
         grp_full = self.grp >= self.grp_cap[:, None]
-        grp = prefix(grp_full)
-        opposing = self.dir[:, :, ::-1] > 0  # a move in one direction is blocked by the other
-        return res, grp_full, grp, prefix(opposing[:, :, 0]), prefix(opposing[:, :, 1])
+        g = self.load_groups
+        opposing = self.dir[self.dir_links][:, :, ::-1] > 0  # one direction blocks the other
+        steps = np.arange(self.n + 1)
+        return Fullness(
+            since=since,
+            res=_next_full(self.res >= self.res_cap[:, None], since),
+            grp_full=grp_full,
+            loads=_next_full(grp_full[g], since),
+            dirs=_next_full(np.concatenate([opposing[:, :, 0], opposing[:, :, 1]]), since),
+            last_full=np.where(grp_full[:, : self.n + 1], steps, -1).max(axis=1, initial=-1),
+        )
 
     def blocked(
         self,
         arcs: np.ndarray,
         cut: bool = False,
-        prefix=None,
+        prefix: Fullness | None = None,
         upto: int | None = None,
         since: int = 0,
         cls: int = 0,
@@ -116,46 +153,40 @@ class Occupancy:
         fit (cut=True: the move the plan's end cuts off, held up to step n); start steps
         since .. upto (default: the whole plan). A train asks only from its own earliest
         start: the work is its journey's, not the day's up to it. Moves last train
-        class `cls`'s steps (0: no class)."""
+        class `cls`'s steps (0: no class). `prefix`: `fullness()` from `since` or before.
+
+        A move started at t0 that holds something over steps (t0, t1] is blocked when
+        the first full step of it at or after t0 + 1 is at most t1: per arc that is one
+        row of `Fullness` read over consecutive columns (no per-step gathering)."""
         exp, n = self.exp, self.n
         net = exp.net
-        res_p, grp_full, grp_p, fwd_p, back_p = prefix or self.full_prefix()
+        full = prefix if prefix is not None else self.fullness(since)
+        if since < full.since:
+            raise ValueError(f"blocked from step {since}: the fullness starts at {full.since}")
         upto = n if upto is None else upto
         t0 = np.arange(since, upto + 1)[None, :]
         d = net.steps_for(cls)[arcs][:, None]
         t1 = np.minimum(t0 + d, n) if cut else np.minimum(t0 + d, n + 1)
-        # prefix columns since + 1 .. the last step a move started at `upto` holds: only
-        # those are gathered per arc (gathering whole-day rows per arc made every train
-        # pay for the whole horizon, however short its look-out)
-        first = since + 1
-        top = int(t1.max(initial=since)) + 2
-        lo, hi = t0 + 1 - first, t1 + 1 - first  # steps (t0, t1] as prefix indices
-        out = exp.closed_for(cls)[arcs, since : upto + 1].copy()
+        # columns of steps t0 + 1 in the Fullness rows (a missing row reads as never full)
+        c0, c1 = since + 1 - full.since, upto + 2 - full.since
+        out = exp.closed_for(cls)[arcs, since : upto + 1]
         for k in range(self.arc_res.shape[1]):
-            res = self.arc_res[arcs, k]
-            has = res >= 0
-            if has.any():
-                rows = res_p[np.maximum(res, 0), first:top]
-                hit = np.take_along_axis(rows, hi, 1) - np.take_along_axis(rows, lo, 1) > 0
-                out |= hit & has[:, None]
+            out |= full.res[self.arc_res[arcs, k], c0:c1] <= t1
         if not cut:
             dest = self.place_group[net.arc_to[arcs]]
-            out |= grp_full[dest[:, None], np.minimum(t1, n + 1)]
-        loads = self.is_load[arcs]
-        if loads.any():
-            rows = grp_p[self.place_group[net.arc_from[arcs]], first:top]
-            inner_hi = hi if cut else t1 - first  # (t0, t1) while loading; (t0, n] when cut
-            hit = np.take_along_axis(rows, inner_hi, 1) - np.take_along_axis(rows, lo, 1) > 0
-            out |= hit & loads[:, None]
-        link = self.arc_dir_link[arcs]
-        directed = link >= 0
-        if directed.any():
-            side = self.arc_side[arcs]
-            at = np.maximum(link, 0)
-            rows = np.where((side == 0)[:, None], fwd_p[at, first:top], back_p[at, first:top])
-            hit = np.take_along_axis(rows, hi, 1) - np.take_along_axis(rows, lo, 1) > 0
-            out |= hit & directed[:, None]
+            out |= full.grp_full[dest[:, None], t1]
+        rows = self.arc_load_row[arcs]
+        if (rows >= 0).any():  # (t0, t1) while loading; (t0, n] when cut
+            out |= full.loads[rows, c0:c1] <= (t1 if cut else t1 - 1)
+        rows = self.arc_dir_row[arcs]
+        if (rows >= 0).any():
+            out |= full.dirs[rows, c0:c1] <= t1
         return out
+
+    def cancel_blocked(self, places: np.ndarray, ks: np.ndarray, prefix: Fullness) -> np.ndarray:
+        """Per (place, step) pair: a train standing at the place from that step (at or
+        after `prefix.since`) could not stay there to the plan's end: `stay_blocked`."""
+        return prefix.last_full[self.place_group[places]] > ks
 
     def stay_blocked(self, place: int) -> np.ndarray:
         """(n + 1,): a train standing at `place` from that step could not stay there

@@ -126,7 +126,7 @@ def _plan_train(exp, legs, occ, windows=None, step_costs=None, hint: int = 0) ->
                 beta * exp.scenario.time_step_min)  # fmt: skip
     run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
     span = max(int(3 * run + 30), hint)
-    full = occ.full_prefix()  # the counts do not change while one train is planned
+    full = occ.fullness(first)  # the counts do not change while one train is planned
     while True:
         cap = min(n, first + span)
         routes, cost = _plan_within(exp, legs, occ, windows, costs, cap, full)
