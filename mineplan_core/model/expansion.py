@@ -51,6 +51,8 @@ class Expansion:
     closed_by_class: dict[int, np.ndarray] = field(default_factory=dict)
     _step_costs: dict[float, np.ndarray] = field(default_factory=dict, repr=False)
     _held: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
+    #: what prioritised planning's search reads of the legs, made once (`solve.prioritised`)
+    _search: dict = field(default_factory=dict, repr=False)
 
     def steps_of(self, leg: int) -> np.ndarray:
         """Each space arc's duration in steps for leg `leg` (its train's class)."""

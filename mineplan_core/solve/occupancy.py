@@ -184,17 +184,10 @@ class Occupancy:
         return out
 
     def cancel_blocked(self, places: np.ndarray, ks: np.ndarray, prefix: Fullness) -> np.ndarray:
-        """Per (place, step) pair: a train standing at the place from that step (at or
-        after `prefix.since`) could not stay there to the plan's end: `stay_blocked`."""
+        """Per (place, step) pair: a train standing at the place from that step could not
+        stay there to the plan's end (its group is full at some later step): no
+        cancelling there."""
         return prefix.last_full[self.place_group[places]] > ks
-
-    def stay_blocked(self, place: int) -> np.ndarray:
-        """(n + 1,): a train standing at `place` from that step could not stay there
-        to the plan's end (its group is full at some later step): no cancelling there."""
-        g = self.place_group[place]
-        full = self.grp[g, : self.n + 1] >= self.grp_cap[g]
-        later = np.cumsum(full[::-1])[::-1]  # full steps from k on
-        return np.concatenate([later[1:], [0]]) > 0
 
     def start_blocked(self, place: int) -> np.ndarray:
         """(n + 1,): a first leg could not start at `place` at that step (it is full)."""

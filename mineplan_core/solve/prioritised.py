@@ -179,34 +179,34 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     for k, li in enumerate(legs):
         leg = exp.legs[li]
         lo, hi = window(k, li)
-        arcs = np.flatnonzero(exp.allowed[li])
+        arcs, d, u, v, cost = _moves(exp, li, base_cost)
         if len(arcs) == 0 and leg.origin != leg.dest:
             continue
-        d = net.steps_for(leg.cls)[arcs]
-        u, v = net.arc_from[arcs], net.arc_to[arcs]
-        t = np.arange(base, cap + 1)[None, :]
-        cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
-        on_siding = np.array([p.kind == "siding" for p in net.places])[np.r_[u, v]].reshape(2, -1)
-        tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
-        # moves inside the plan
-        inside = (t >= lo[u][:, None]) & (t <= hi[u][:, None])
+        # a move at t fits the windows when lo[u] <= t <= hi[u] and t + d <= hi[v], and
+        # no run leaves a held stop before its hold: one interval of start steps per arc,
+        # and only the steps some arc may start at are asked about
         held = exp.arc_lo(li, arcs)
-        if held is not None:  # no run out of a held stop before its hold
-            inside &= t >= held[:, None]
-        ok = ~occ.blocked(arcs, prefix=full, upto=cap, since=base, cls=leg.cls) & inside
-        ok &= t + d[:, None] <= hi[v][:, None]
-        ai, ti = np.nonzero(ok)
-        ti += base
-        e.add(node(k, u[ai], ti), node(k, v[ai], ti + d[ai]), cost[ai] + tie[ai] * d[ai], MOVE,
-              li, arcs[ai], ti, u[ai])  # fmt: skip
+        t_lo = lo[u] if held is None else np.maximum(lo[u], held)
+        t_hi = np.minimum(hi[u], hi[v] - d)
+        first_t = max(base, int(t_lo.min(initial=cap + 1)))
+        last_t = min(cap, int(t_hi.max(initial=-1)))
+        if first_t <= last_t:  # moves inside the plan
+            t = np.arange(first_t, last_t + 1)
+            ok = (t >= t_lo[:, None]) & (t <= t_hi[:, None])
+            ok &= ~occ.blocked(arcs, prefix=full, upto=last_t, since=first_t, cls=leg.cls)
+            ai, ti = np.nonzero(ok)
+            ti += first_t
+            at_u = k * per_leg + u * n1 - base  # node(k, u, t) = at_u + t
+            e.add(at_u[ai] + ti, (at_u + (v - u) * n1 + d)[ai] + ti, cost[ai], MOVE, li, arcs[ai],
+                  ti, u[ai])  # fmt: skip
         # moves the plan's end cuts off: started in its last d - 1 steps, so only those
         # steps are asked about (the rest of the look-out cannot hold one)
         cut_from = max(base, n - int(d.max(initial=1)) + 1)
         if at_end and cut_from <= n - 1:
-            tc = t[:, cut_from - base : n - base]
-            ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from,
-                              cls=leg.cls)  # fmt: skip
-            ok &= inside[:, cut_from - base : n - base] & (tc + d[:, None] > n)
+            tc = np.arange(cut_from, n)
+            ok = (tc >= t_lo[:, None]) & (tc <= hi[u][:, None]) & (tc + d[:, None] > n)
+            ok &= ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from,
+                               cls=leg.cls)  # fmt: skip
             ai, ti = np.nonzero(ok)
             ti += cut_from
             e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
@@ -217,11 +217,10 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         if len(places) and at_end:
             e.add(node(k, places, n), sink, exp.horizon_cost(li, places), HORIZON, li, -1, n,
                   places)  # fmt: skip
-        stations = [p for p in np.flatnonzero(exp.reach[li]) if net.places[p].kind == "station"]
-        for p in stations:
-            ks = np.arange(max(lo[p], base), hi[p] + 1)
-            ks = ks[~occ.stay_blocked(p)[ks]]  # it stands there to the plan's end
-            e.add(node(k, p, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, p)
+        at, ks = _steps_at(np.flatnonzero(exp.reach[li] & _stations(exp)), lo, hi, base)
+        keep = ~occ.cancel_blocked(at, ks, full)  # it stands there to the plan's end
+        at, ks = at[keep], ks[keep]
+        e.add(node(k, at, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, at)
         # arriving: the next leg starts where and when this one completes
         ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
         if k + 1 < len(legs):
@@ -265,6 +264,48 @@ def _dwell_entries(exp, occ, full, leg: int, ks, hi, base: int, cap: int):
         keep = reach & (run[hi_i] - run[lo_i] == 0)
     ks, enter = ks[keep], enter[keep]
     return ks, enter, exp.dwell_cost(leg, ks)
+
+
+def _moves(exp: Expansion, li: int, base_cost):
+    """A leg's space arcs and, per arc, its steps, from and to places and the search's
+    cost of a move on it (a tie-break added on waits away from its origin and on
+    sidings); made once per leg when it has its own costs (`base_cost` None)."""
+    key = ("moves", li)
+    if base_cost is None and key in exp._search:
+        return exp._search[key]
+    net, leg = exp.net, exp.legs[li]
+    arcs = np.flatnonzero(exp.allowed[li])
+    d = net.steps_for(leg.cls)[arcs]
+    u, v = net.arc_from[arcs], net.arc_to[arcs]
+    cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
+    on_siding = _sidings(exp)[np.r_[u, v]].reshape(2, -1)
+    tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
+    out = arcs, d, u, v, cost + tie * d
+    if base_cost is None:
+        exp._search[key] = out
+    return out
+
+
+def _sidings(exp: Expansion) -> np.ndarray:
+    if "sidings" not in exp._search:
+        exp._search["sidings"] = np.array([p.kind == "siding" for p in exp.net.places])
+    return exp._search["sidings"]
+
+
+def _stations(exp: Expansion) -> np.ndarray:
+    if "stations" not in exp._search:
+        exp._search["stations"] = np.array([p.kind == "station" for p in exp.net.places])
+    return exp._search["stations"]
+
+
+def _steps_at(places: np.ndarray, lo: np.ndarray, hi: np.ndarray, base: int):
+    """(place, step) pairs: each of `places` at every step from max(lo, base) to hi, in
+    order (place by place)."""
+    first = np.maximum(lo[places], base)
+    count = np.maximum(hi[places] + 1 - first, 0)
+    at = np.repeat(places, count)
+    offsets = np.repeat(first - (np.cumsum(count) - count), count)
+    return at, np.arange(len(at)) + offsets
 
 
 def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
