@@ -83,11 +83,13 @@ class _Edges:
         """(kind, leg, arc, t0, place) of each edge (indices into `arrays`)."""
         offsets = np.cumsum([0, *self.sizes])
         which = np.searchsorted(offsets, edges, side="right") - 1
-        out = []
-        for i, b in zip(edges.tolist(), which.tolist(), strict=True):
-            j = i - int(offsets[b])
-            out.append(tuple(int(x if np.ndim(x) == 0 else x[j]) for x in self.blocks[b]))
-        return out
+        at = edges - offsets[which]  # the index in its block
+        out = np.empty((len(edges), 5), dtype=np.int64)
+        for b in np.unique(which).tolist():  # a path meets few blocks: read per block
+            rows = np.flatnonzero(which == b)
+            for f, x in enumerate(self.blocks[b]):
+                out[rows, f] = x if np.ndim(x) == 0 else np.asarray(x)[at[rows]]
+        return [tuple(r) for r in out.tolist()]
 
 
 def plan_train(
@@ -319,9 +321,12 @@ def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
 def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: int):
     """Dijkstra from source to sink; the edges on the path, read back into routes."""
     eu, ev, ecost = edges.arrays()
-    pick = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes, exp.legs[legs[0]].cls)
-    u, v = eu[pick], ev[pick]
-    g = csr_matrix((ecost[pick], (u, v)), shape=(n_nodes, n_nodes))
+    # one edge per (u, v), the cheapest: the others cost nothing and are summed into it
+    # as the graph is built (x + 0 is x), which costs less than taking them out
+    extra = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes, exp.legs[legs[0]].cls)
+    ecost[extra] = 0.0
+    index = np.int32 if n_nodes < 2**31 else np.int64  # what the graph keeps: no copy
+    g = csr_matrix((ecost, (eu.astype(index), ev.astype(index))), shape=(n_nodes, n_nodes))
     g.sort_indices()  # the order Dijkstra meets equal paths in: by (u, v), as always
     dist, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
     nodes, at = [sink], sink
@@ -330,17 +335,23 @@ def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: 
         if at < 0:
             raise RuntimeError("prioritised planning found no path (the skip arc is missing)")
         nodes.append(at)
-    # the path's edges without sorting them all: (u, v) is on it when v is and u is
-    # v's predecessor (one edge per pair after `_cheapest_parallel`)
-    position = np.full(n_nodes, -1, dtype=np.int64)
-    position[np.array(nodes[::-1], dtype=np.int64)] = np.arange(len(nodes))
-    on_path = np.flatnonzero((position[v] > 0) & (pred[v] == u))
-    chosen = pick[on_path[np.argsort(position[v[on_path]])]]
+    # the path's edges without sorting them all: (u, v) is on it when u is v's
+    # predecessor (an edge of the search's tree) and v is on the path
+    path = np.array(nodes[::-1], dtype=np.int64)
+    tree = np.flatnonzero(pred[ev] == eu)
+    on = np.zeros(n_nodes, dtype=bool)
+    on[path[1:]] = True
+    tree = tree[on[ev[tree]]]
+    tree = tree[~np.isin(tree, extra)]
+    position = np.empty(n_nodes, dtype=np.int64)
+    position[path] = np.arange(len(path))
+    chosen = tree[np.argsort(position[ev[tree]])]
     return _routes(exp, legs, edges.info(chosen)), float(dist[sink])
 
 
 def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int, cls: int = 0) -> np.ndarray:
-    """Edge indices with one edge per (u, v), the cheapest (the first of equals).
+    """The edges that repeat a (u, v) pair: all but the cheapest (the first of equals)
+    of each, as edge indices.
 
     Pairs repeat only into the sink (completing, cancelling, standing at the plan's
     end) and, on a network with parallel arcs of the same length, between moves:
@@ -348,19 +359,16 @@ def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int, cls: int = 0) -
     shortest path itself).
     """
     net = exp.net
-    shape = np.stack([net.arc_from, net.arc_to, net.steps_for(cls)])
-    if np.unique(shape, axis=1).shape[1] < net.n_arcs:
-        maybe = np.ones(len(u), dtype=bool)
-    else:
-        maybe = v == sink
-    idx = np.flatnonzero(maybe)
-    key = u[idx] * n_nodes + v[idx]
-    order = np.lexsort((cost[idx], key))
-    ks = key[order]
-    first = np.r_[True, ks[1:] != ks[:-1]]
-    keep = ~maybe
-    keep[idx[order[first]]] = True
-    return np.flatnonzero(keep)
+    key = ("parallel", cls)
+    if key not in exp._search:
+        shape = np.stack([net.arc_from, net.arc_to, net.steps_for(cls)])
+        exp._search[key] = np.unique(shape, axis=1).shape[1] < net.n_arcs
+    idx = np.arange(len(u)) if exp._search[key] else np.flatnonzero(v == sink)
+    pair = u[idx] * n_nodes + v[idx]
+    order = np.lexsort((cost[idx], pair))
+    ks = pair[order]
+    again = np.r_[False, ks[1:] == ks[:-1]]
+    return idx[order[again]]
 
 
 def _routes(exp, legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
