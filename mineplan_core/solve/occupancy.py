@@ -189,7 +189,10 @@ class Occupancy:
         cancelling there."""
         return prefix.last_full[self.place_group[places]] > ks
 
-    def start_blocked(self, place: int) -> np.ndarray:
-        """(n + 1,): a first leg could not start at `place` at that step (it is full)."""
+    def start_blocked(self, place: int, prefix: Fullness | None = None) -> np.ndarray:
+        """(n + 1,): a first leg could not start at `place` at that step (it is full);
+        read from `prefix` (`fullness()`) when given."""
         g = self.place_group[place]
+        if prefix is not None:
+            return prefix.grp_full[g, : self.n + 1]
         return self.grp[g, : self.n + 1] >= self.grp_cap[g]

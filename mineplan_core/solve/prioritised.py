@@ -24,7 +24,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from ..model.expansion import Expansion
+from ..model.expansion import BIG, Expansion
 from ..model.network import WAIT
 from ..model.routes import Plan, Route, plan_cost
 from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START
@@ -150,13 +150,21 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     base = int(exp.e_start[legs[0]])
     n1 = cap - base + 1
     P = net.n_places
-    per_leg = P * n1
-    source, sink = len(legs) * per_leg, len(legs) * per_leg + 1
+    # a node per step of the look-out at each place a leg can reach, leg by leg and place
+    # by place (the places it cannot reach have none: no edge meets them)
+    reaches = exp.earliest[legs] < BIG
+    rank = np.where(reaches, np.cumsum(reaches, axis=1) - 1, -1)
+    first_node = np.r_[0, np.cumsum(reaches.sum(axis=1) * n1)]
+    source, sink = int(first_node[-1]), int(first_node[-1]) + 1
     e = _Edges()
     at_end = cap >= n  # the plan's end lies inside the look-out
 
     def node(k: int, place, t):
-        return k * per_leg + np.asarray(place) * n1 + (np.asarray(t) - base)
+        r = rank[k][place]
+        at = first_node[k] + r * n1 + (np.asarray(t) - base)
+        if np.size(at) and np.any(r < 0):
+            raise RuntimeError("prioritised planning: an edge at a place its leg cannot reach")
+        return at
 
     # Before the plan's end (cap < n) a leg is at place p no later than cap minus the
     # steps it still needs from p (its own rest, d_to, and every later leg's run): a
@@ -178,9 +186,11 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         latest = np.where(np.isfinite(need[k]), cap - np.nan_to_num(need[k], posinf=0), -1)
         return lo, np.minimum(hi, latest.astype(np.int64))
 
+    windows_of = [window(k, li) for k, li in enumerate(legs)]
     for k, li in enumerate(legs):
         leg = exp.legs[li]
-        lo, hi = window(k, li)
+        lo, hi = windows_of[k]
+        reach = reaches[k]
         arcs, d, u, v, cost = _moves(exp, li, base_cost)
         if len(arcs) == 0 and leg.origin != leg.dest:
             continue
@@ -198,9 +208,8 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
             ok &= ~occ.blocked(arcs, prefix=full, upto=last_t, since=first_t, cls=leg.cls)
             ai, ti = np.nonzero(ok)
             ti += first_t
-            at_u = k * per_leg + u * n1 - base  # node(k, u, t) = at_u + t
-            e.add(at_u[ai] + ti, (at_u + (v - u) * n1 + d)[ai] + ti, cost[ai], MOVE, li, arcs[ai],
-                  ti, u[ai])  # fmt: skip
+            at_u, at_v = node(k, u, 0), node(k, v, d)  # node(k, u, t) = at_u + t
+            e.add(at_u[ai] + ti, at_v[ai] + ti, cost[ai], MOVE, li, arcs[ai], ti, u[ai])
         # moves the plan's end cuts off: started in its last d - 1 steps, so only those
         # steps are asked about (the rest of the look-out cannot hold one)
         cut_from = max(base, n - int(d.max(initial=1)) + 1)
@@ -214,12 +223,12 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
             e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
                   ti, u[ai])  # fmt: skip
         # standing somewhere at the plan's end, or cancelled at a station
-        places = np.flatnonzero(exp.reach[li] & (lo <= n) & (hi >= n))
+        places = np.flatnonzero(reach & (lo <= n) & (hi >= n))
         places = places[places != leg.dest]
         if len(places) and at_end:
             e.add(node(k, places, n), sink, exp.horizon_cost(li, places), HORIZON, li, -1, n,
                   places)  # fmt: skip
-        at, ks = _steps_at(np.flatnonzero(exp.reach[li] & _stations(exp)), lo, hi, base)
+        at, ks = _steps_at(np.flatnonzero(reach & _stations(exp)), lo, hi, base)
         keep = ~occ.cancel_blocked(at, ks, full)  # it stands there to the plan's end
         at, ks = at[keep], ks[keep]
         e.add(node(k, at, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, at)
@@ -227,7 +236,7 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
         if k + 1 < len(legs):
             nxt = legs[k + 1]
-            nlo, nhi = window(k + 1, nxt)
+            nlo, nhi = windows_of[k + 1]
             origin = exp.legs[nxt].origin
             ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
             enter, cost = ks, 0.0
@@ -241,10 +250,10 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     origin = exp.legs[first].origin
     lo0, hi0 = _window(exp, windows, first)
     ks = np.arange(max(int(exp.e_start[first]), lo0[origin]), min(hi0[origin], cap) + 1)
-    ks = ks[~occ.start_blocked(origin)[ks]]
+    ks = ks[~occ.start_blocked(origin, full)[ks]]
     e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
     e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
-    return _shortest_routes(exp, legs, e, source, sink, len(legs) * per_leg + 2)
+    return _shortest_routes(exp, legs, e, source, sink, sink + 1)
 
 
 def _dwell_entries(exp, occ, full, leg: int, ks, hi, base: int, cap: int):
@@ -314,7 +323,7 @@ def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
     """A leg's [lo, hi] per place: the given windows (never before its earliest
     steps), or everything from its earliest steps to the plan's end."""
     if windows is None:
-        return exp.earliest[li], np.where(exp.reach[li], exp.n_steps, -1)
+        return exp.earliest[li], np.where(exp.earliest[li] < BIG, exp.n_steps, -1)
     return np.maximum(windows[0][li], exp.earliest[li]), windows[1][li]
 
 
@@ -326,7 +335,8 @@ def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: 
     extra = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes, exp.legs[legs[0]].cls)
     ecost[extra] = 0.0
     index = np.int32 if n_nodes < 2**31 else np.int64  # what the graph keeps: no copy
-    g = csr_matrix((ecost, (eu.astype(index), ev.astype(index))), shape=(n_nodes, n_nodes))
+    u, v = eu.astype(index), ev.astype(index)
+    g = csr_matrix((ecost, (u, v)), shape=(n_nodes, n_nodes))
     g.sort_indices()  # the order Dijkstra meets equal paths in: by (u, v), as always
     dist, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
     nodes, at = [sink], sink
@@ -338,7 +348,7 @@ def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: 
     # the path's edges without sorting them all: (u, v) is on it when u is v's
     # predecessor (an edge of the search's tree) and v is on the path
     path = np.array(nodes[::-1], dtype=np.int64)
-    tree = np.flatnonzero(pred[ev] == eu)
+    tree = np.flatnonzero(pred[ev] == u)
     on = np.zeros(n_nodes, dtype=bool)
     on[path[1:]] = True
     tree = tree[on[ev[tree]]]
