@@ -67,12 +67,16 @@ class _Edges:
         self.sizes: list[int] = []
 
     def add(self, u, v, cost, kind, leg, arc, t0, place) -> None:
-        m = max(np.size(x) for x in (u, v, cost, arc, t0, place))
-        if m == 0 or any(np.ndim(x) > 0 and np.size(x) == 0 for x in (u, v, cost, arc, t0, place)):
+        given = (u, v, cost, arc, t0, place)
+        sizes = [np.size(x) for x in given]
+        m = max(sizes)
+        if m == 0 or any(k == 0 and np.ndim(x) > 0 for k, x in zip(sizes, given, strict=True)):
             return  # no edges of this kind
-        for name, val, dtype in (("u", u, np.int64), ("v", v, np.int64),
-                                 ("cost", cost, np.float64)):  # fmt: skip
-            getattr(self, name).append(np.broadcast_to(np.asarray(val, dtype=dtype), (m,)))
+        for out, val, dtype in ((self.u, u, np.int64), (self.v, v, np.int64),
+                                (self.cost, cost, np.float64)):  # fmt: skip
+            if not (isinstance(val, np.ndarray) and val.dtype == dtype and val.shape == (m,)):
+                val = np.broadcast_to(np.asarray(val, dtype=dtype), (m,))
+            out.append(val)
         self.blocks.append((kind, leg, arc, t0, place))
         self.sizes.append(m)
 
@@ -210,6 +214,19 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
             ti += first_t
             at_u, at_v = node(k, u, 0), node(k, v, d)  # node(k, u, t) = at_u + t
             e.add(at_u[ai] + ti, at_v[ai] + ti, cost[ai], MOVE, li, arcs[ai], ti, u[ai])
+        # arriving: the next leg starts where and when this one completes (added before
+        # the edges into the sink: each node's edges in the order of where they lead)
+        ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
+        if k + 1 < len(legs):
+            nxt = legs[k + 1]
+            nlo, nhi = windows_of[k + 1]
+            origin = exp.legs[nxt].origin
+            ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
+            enter, cost = ks, 0.0
+            if exp.legs[nxt].dwell_steps:  # the next leg stands its dwell first
+                ks, enter, cost = _dwell_entries(exp, occ, full, nxt, ks, nhi, base, cap)
+            e.add(node(k, leg.dest, ks), node(k + 1, origin, enter), cost, COMPLETE, li, -1,
+                  ks, leg.dest)  # fmt: skip
         # moves the plan's end cuts off: started in its last d - 1 steps, so only those
         # steps are asked about (the rest of the look-out cannot hold one)
         cut_from = max(base, n - int(d.max(initial=1)) + 1)
@@ -232,19 +249,8 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         keep = ~occ.cancel_blocked(at, ks, full)  # it stands there to the plan's end
         at, ks = at[keep], ks[keep]
         e.add(node(k, at, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, at)
-        # arriving: the next leg starts where and when this one completes
-        ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
-        if k + 1 < len(legs):
-            nxt = legs[k + 1]
-            nlo, nhi = windows_of[k + 1]
-            origin = exp.legs[nxt].origin
-            ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
-            enter, cost = ks, 0.0
-            if exp.legs[nxt].dwell_steps:  # the next leg stands its dwell first
-                ks, enter, cost = _dwell_entries(exp, occ, full, nxt, ks, nhi, base, cap)
-            e.add(node(k, leg.dest, ks), node(k + 1, origin, enter), cost, COMPLETE, li, -1,
-                  ks, leg.dest)  # fmt: skip
-        else:
+        if k + 1 == len(legs):  # arriving at the journey's end
+            ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
             e.add(node(k, leg.dest, ks), sink, 0.0, COMPLETE, li, -1, ks, leg.dest)
     first = legs[0]
     origin = exp.legs[first].origin
@@ -286,6 +292,10 @@ def _moves(exp: Expansion, li: int, base_cost):
         return exp._search[key]
     net, leg = exp.net, exp.legs[li]
     arcs = np.flatnonzero(exp.allowed[li])
+    d = net.steps_for(leg.cls)[arcs]
+    # by where they lead, then their steps: a node's moves are then in the order of the
+    # nodes they reach, the graph's order (parallel arcs in the order of their index)
+    arcs = arcs[np.lexsort((arcs, d, net.arc_to[arcs]))]
     d = net.steps_for(leg.cls)[arcs]
     u, v = net.arc_from[arcs], net.arc_to[arcs]
     cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
