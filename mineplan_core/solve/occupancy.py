@@ -41,7 +41,7 @@ class Fullness(NamedTuple):
     grp_full: np.ndarray  # (groups, n + 2): the group is full at that step
     loads: np.ndarray  # (load-out loops + 1, n + 3 - since): `Occupancy.load_groups`
     dirs: np.ndarray  # (2 x directional links + 1, n + 3 - since): forward, then backward
-    last_full: np.ndarray  # per group: its last full step up to n (-1: none)
+    last_full: np.ndarray  # per group: its last full step since .. n (-1: none)
 
 
 def _next_full(full: np.ndarray, since: int) -> np.ndarray:
@@ -130,14 +130,14 @@ class Occupancy:
         grp_full = self.grp >= self.grp_cap[:, None]
         g = self.load_groups
         opposing = self.dir[self.dir_links][:, :, ::-1] > 0  # one direction blocks the other
-        steps = np.arange(self.n + 1)
+        steps = np.arange(since, self.n + 1)  # (a cancellation is asked about from `since`)
         return Fullness(
             since=since,
             res=_next_full(self.res >= self.res_cap[:, None], since),
             grp_full=grp_full,
             loads=_next_full(grp_full[g], since),
             dirs=_next_full(np.concatenate([opposing[:, :, 0], opposing[:, :, 1]]), since),
-            last_full=np.where(grp_full[:, : self.n + 1], steps, -1).max(axis=1, initial=-1),
+            last_full=np.where(grp_full[:, since : self.n + 1], steps, -1).max(axis=1, initial=-1),
         )
 
     def blocked(
@@ -184,9 +184,9 @@ class Occupancy:
         return out
 
     def cancel_blocked(self, places: np.ndarray, ks: np.ndarray, prefix: Fullness) -> np.ndarray:
-        """Per (place, step) pair: a train standing at the place from that step could not
-        stay there to the plan's end (its group is full at some later step): no
-        cancelling there."""
+        """Per (place, step) pair: a train standing at the place from that step (from
+        `prefix.since` on) could not stay there to the plan's end (its group is full at
+        some later step): no cancelling there."""
         return prefix.last_full[self.place_group[places]] > ks
 
     def start_blocked(self, place: int, prefix: Fullness | None = None) -> np.ndarray:

@@ -339,14 +339,15 @@ def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: int):
     """Dijkstra from source to sink; the edges on the path, read back into routes."""
-    eu, ev, ecost = edges.arrays()
+    index = np.int32 if n_nodes < 2**31 else np.int64  # what the graph keeps: no copy
+    u = np.concatenate(edges.u, dtype=index, casting="same_kind")
+    v = np.concatenate(edges.v, dtype=index, casting="same_kind")
+    cost = np.concatenate(edges.cost)
     # one edge per (u, v), the cheapest: the others cost nothing and are summed into it
     # as the graph is built (x + 0 is x), which costs less than taking them out
-    extra = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes, exp.legs[legs[0]].cls)
-    ecost[extra] = 0.0
-    index = np.int32 if n_nodes < 2**31 else np.int64  # what the graph keeps: no copy
-    u, v = eu.astype(index), ev.astype(index)
-    g = csr_matrix((ecost, (u, v)), shape=(n_nodes, n_nodes))
+    extra = _cheapest_parallel(exp, u, v, cost, sink, n_nodes, exp.legs[legs[0]].cls)
+    cost[extra] = 0.0
+    g = csr_matrix((cost, (u, v)), shape=(n_nodes, n_nodes))
     g.sort_indices()  # the order Dijkstra meets equal paths in: by (u, v), as always
     dist, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
     nodes, at = [sink], sink
@@ -355,17 +356,17 @@ def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: 
         if at < 0:
             raise RuntimeError("prioritised planning found no path (the skip arc is missing)")
         nodes.append(at)
-    # the path's edges without sorting them all: (u, v) is on it when u is v's
-    # predecessor (an edge of the search's tree) and v is on the path
+    # the path's edges without sorting them all: (u, v) is on it when v is on the path
+    # and u is v's predecessor
     path = np.array(nodes[::-1], dtype=np.int64)
-    tree = np.flatnonzero(pred[ev] == u)
     on = np.zeros(n_nodes, dtype=bool)
     on[path[1:]] = True
-    tree = tree[on[ev[tree]]]
-    tree = tree[~np.isin(tree, extra)]
+    into = np.flatnonzero(on[v])
+    into = into[pred[v[into]] == u[into]]
+    into = into[~np.isin(into, extra)]
     position = np.empty(n_nodes, dtype=np.int64)
     position[path] = np.arange(len(path))
-    chosen = tree[np.argsort(position[ev[tree]])]
+    chosen = into[np.argsort(position[v[into]])]
     return _routes(exp, legs, edges.info(chosen)), float(dist[sink])
 
 
@@ -384,7 +385,7 @@ def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int, cls: int = 0) -
         shape = np.stack([net.arc_from, net.arc_to, net.steps_for(cls)])
         exp._search[key] = np.unique(shape, axis=1).shape[1] < net.n_arcs
     idx = np.arange(len(u)) if exp._search[key] else np.flatnonzero(v == sink)
-    pair = u[idx] * n_nodes + v[idx]
+    pair = u[idx].astype(np.int64) * n_nodes + v[idx]
     order = np.lexsort((cost[idx], pair))
     ks = pair[order]
     again = np.r_[False, ks[1:] == ks[:-1]]
