@@ -23,6 +23,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from ..model.expansion import Expansion
 from ..model.network import LOAD
@@ -32,24 +33,30 @@ from ..model.timespace import CANCEL, CUT
 
 class Fullness(NamedTuple):
     """`Occupancy.fullness`: per resource, loop being loaded in and (directional link,
-    direction) the first full step at or after each step j = since .. n + 2 (column
-    j - since; n + 2 past the last full one; the extra last row is never full: "no such
-    resource"), and per place group where it is full."""
+    direction) the first full step among j .. until at or after each step j = since ..
+    until + 1 (column j - since; `NEVER` where there is none; the extra last row is
+    never full: "no such resource"), and per place group where it is full."""
 
     since: int
-    res: np.ndarray  # (resources + 1, n + 3 - since)
+    until: int
+    res: np.ndarray  # (resources + 1, until + 2 - since)
     grp_full: np.ndarray  # (groups, n + 2): the group is full at that step
-    loads: np.ndarray  # (load-out loops + 1, n + 3 - since): `Occupancy.load_groups`
-    dirs: np.ndarray  # (2 x directional links + 1, n + 3 - since): forward, then backward
+    grp_ahead: np.ndarray  # (groups, n + 2 + the longest move): step n + 1's beyond it
+    loads: np.ndarray  # (load-out loops + 1, until + 2 - since): `Occupancy.load_groups`
+    dirs: np.ndarray  # (2 x directional links + 1, until + 2 - since): forward, backward
     last_full: np.ndarray  # per group: its last full step since .. n (-1: none)
 
 
-def _next_full(full: np.ndarray, since: int) -> np.ndarray:
-    """(rows + 1, n + 3 - since): the first step >= j where `full` (rows, n + 2) holds,
-    for j = since .. n + 2; a step past the plan (n + 2) where there is none."""
-    rows, width = full.shape  # width = n + 2: steps 0 .. n + 1
-    out = np.full((rows + 1, width + 1 - since), width, dtype=np.int64)
-    steps = np.where(full[:, since:], np.arange(since, width), width)
+#: "no full step ahead": later than any move could end
+NEVER = np.iinfo(np.int64).max // 4
+
+
+def _next_full(full: np.ndarray, since: int, until: int) -> np.ndarray:
+    """(rows + 1, until + 2 - since): the first step among j .. until where `full` (rows,
+    n + 2) holds, for j = since .. until + 1; `NEVER` where there is none."""
+    rows, width = full.shape[0], max(until + 1 - since, 0)  # none: a train after the end
+    out = np.full((rows + 1, width + 1), NEVER, dtype=np.int64)
+    steps = np.where(full[:, since : since + width], np.arange(since, since + width), NEVER)
     out[:rows, :-1] = np.minimum.accumulate(steps[:, ::-1], axis=1)[:, ::-1]
     return out
 
@@ -86,6 +93,7 @@ class Occupancy:
         along = np.searchsorted(self.dir_links, self.arc_dir_link)
         row = self.arc_side * len(self.dir_links) + along
         self.arc_dir_row = np.where(self.arc_dir_link >= 0, row, -1)
+        self.longest = max((int(s.max(initial=1)) for s in net.class_steps), default=1)
 
     # ---- booking ---------------------------------------------------------------------
 
@@ -124,20 +132,26 @@ class Occupancy:
 
     # ---- what still fits ------------------------------------------------------------------
 
-    def fullness(self, since: int = 0) -> Fullness:
+    def fullness(self, since: int = 0, until: int | None = None) -> Fullness:
         """Where the counts are full, from step `since` on (for `blocked`; compute once
-        per train planned, from its earliest start: the counts change only by booking)."""
+        per train planned, from its earliest start: the counts change only by booking).
+        Moves are read ahead up to step `until` (default: the plan's end, n + 1): a
+        train's look-out needs only its own (`blocked` reads further when asked to)."""
+        n = self.n
+        until = n + 1 if until is None else min(until, n + 1)
         grp_full = self.grp >= self.grp_cap[:, None]
-        g = self.load_groups
         opposing = self.dir[self.dir_links][:, :, ::-1] > 0  # one direction blocks the other
-        steps = np.arange(since, self.n + 1)  # (a cancellation is asked about from `since`)
+        later = grp_full[:, since : n + 1][:, ::-1]  # a cancellation is asked about from since
+        last = n - later.argmax(axis=1) if later.shape[1] else -1
         return Fullness(
             since=since,
-            res=_next_full(self.res >= self.res_cap[:, None], since),
+            until=until,
+            res=_next_full(self.res >= self.res_cap[:, None], since, until),
             grp_full=grp_full,
-            loads=_next_full(grp_full[g], since),
-            dirs=_next_full(np.concatenate([opposing[:, :, 0], opposing[:, :, 1]]), since),
-            last_full=np.where(grp_full[:, since : self.n + 1], steps, -1).max(axis=1, initial=-1),
+            grp_ahead=np.concatenate([grp_full, np.repeat(grp_full[:, -1:], self.longest, 1)], 1),
+            loads=_next_full(grp_full[self.load_groups], since, until),
+            dirs=_next_full(np.concatenate([opposing[:, :, 0], opposing[:, :, 1]]), since, until),
+            last_full=np.where(later.any(axis=1), last, -1),
         )
 
     def blocked(
@@ -165,19 +179,27 @@ class Occupancy:
             raise ValueError(f"blocked from step {since}: the fullness starts at {full.since}")
         upto = n if upto is None else upto
         t0 = np.arange(since, upto + 1)[None, :]
-        d = net.steps_for(cls)[arcs][:, None]
-        t1 = np.minimum(t0 + d, n) if cut else np.minimum(t0 + d, n + 1)
+        d = net.steps_for(cls)[arcs]
+        if full.until < min(n + 1, upto + int(d.max(initial=0))):  # asked beyond its reach
+            full = self.fullness(full.since)
+        # held up to step n + 1 at most (n when cut off); no step after n + 1 is ever
+        # full, so a move not cut off is asked about up to t0 + d itself
+        t1 = np.minimum(t0 + d[:, None], n) if cut else t0 + d[:, None]
         # columns of steps t0 + 1 in the Fullness rows (a missing row reads as never full)
         c0, c1 = since + 1 - full.since, upto + 2 - full.since
         out = exp.closed_for(cls)[arcs, since : upto + 1]
+        if upto < since:
+            return out
         for k in range(self.arc_res.shape[1]):
             out |= full.res[self.arc_res[arcs, k], c0:c1] <= t1
-        if not cut:
+        if not cut:  # the place it arrives in is full at t1 (read along its row)
             dest = self.place_group[net.arc_to[arcs]]
-            out |= full.grp_full[dest[:, None], t1]
+            out |= sliding_window_view(full.grp_ahead, upto + 1 - since, axis=1)[dest, since + d]
         rows = self.arc_load_row[arcs]
-        if (rows >= 0).any():  # (t0, t1) while loading; (t0, n] when cut
-            out |= full.loads[rows, c0:c1] <= (t1 if cut else t1 - 1)
+        loads = np.flatnonzero(rows >= 0)
+        if len(loads):  # (t0, t1) while loading; (t0, n] when cut
+            last = t1[loads] if cut else np.minimum(t1[loads], n + 1) - 1
+            out[loads] |= full.loads[rows[loads], c0:c1] <= last
         rows = self.arc_dir_row[arcs]
         if (rows >= 0).any():
             out |= full.dirs[rows, c0:c1] <= t1

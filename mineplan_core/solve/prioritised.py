@@ -132,9 +132,11 @@ def _plan_train(exp, legs, occ, windows=None, step_costs=None, hint: int = 0) ->
                 beta * exp.scenario.time_step_min)  # fmt: skip
     run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
     span = max(int(3 * run + 30), hint)
-    full = occ.fullness(first)  # the counts do not change while one train is planned
+    full = None  # the counts do not change while one train is planned
     while True:
         cap = min(n, first + span)
+        if full is None or full.until < min(n + 1, cap + occ.longest):
+            full = occ.fullness(first, until=cap + occ.longest)  # what its look-out reads
         routes, cost = _plan_within(exp, legs, occ, windows, costs, cap, full)
         # (before the plan's end the look-out holds only what can still complete in it:
         # what it left out ends in a cancellation, which costs at least w.cancel)
