@@ -47,16 +47,18 @@ class Fullness(NamedTuple):
     last_full: np.ndarray  # per group: its last full step since .. n (-1: none)
 
 
-#: "no full step ahead": later than any move could end
-NEVER = np.iinfo(np.int64).max // 4
+#: "no full step ahead": later than any move could end (steps are int32 here: half the
+#: memory a look-out's reads go through)
+NEVER = 2**30
 
 
 def _next_full(full: np.ndarray, since: int, until: int) -> np.ndarray:
     """(rows + 1, until + 2 - since): the first step among j .. until where `full` (rows,
     n + 2) holds, for j = since .. until + 1; `NEVER` where there is none."""
     rows, width = full.shape[0], max(until + 1 - since, 0)  # none: a train after the end
-    out = np.full((rows + 1, width + 1), NEVER, dtype=np.int64)
-    steps = np.where(full[:, since : since + width], np.arange(since, since + width), NEVER)
+    out = np.full((rows + 1, width + 1), NEVER, dtype=np.int32)
+    at = np.arange(since, since + width, dtype=np.int32)
+    steps = np.where(full[:, since : since + width], at, np.int32(NEVER))
     out[:rows, :-1] = np.minimum.accumulate(steps[:, ::-1], axis=1)[:, ::-1]
     return out
 
@@ -66,6 +68,8 @@ class Occupancy:
 
     def __init__(self, exp: Expansion):
         net, n = exp.net, exp.n_steps
+        if n + 2 + max(int(s.max(initial=1)) for s in net.class_steps) >= NEVER:
+            raise ValueError(f"a plan of {n} steps is longer than Occupancy can count")
         self.exp, self.n = exp, n
         self.res_cap = np.array([r.capacity for r in net.resources], dtype=np.int64)
         self.grp_cap = np.array([g.capacity for g in net.groups], dtype=np.int64)
@@ -178,8 +182,8 @@ class Occupancy:
         if since < full.since:
             raise ValueError(f"blocked from step {since}: the fullness starts at {full.since}")
         upto = n if upto is None else upto
-        t0 = np.arange(since, upto + 1)[None, :]
-        d = net.steps_for(cls)[arcs]
+        t0 = np.arange(since, upto + 1, dtype=np.int32)[None, :]
+        d = net.steps_for(cls)[arcs].astype(np.int32)
         if full.until < min(n + 1, upto + int(d.max(initial=0))):  # asked beyond its reach
             full = self.fullness(full.since)
         # held up to step n + 1 at most (n when cut off); no step after n + 1 is ever

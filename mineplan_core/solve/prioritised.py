@@ -214,8 +214,10 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
             ok &= ~occ.blocked(arcs, prefix=full, upto=last_t, since=first_t, cls=leg.cls)
             ai, ti = np.nonzero(ok)
             ti += first_t
-            at_u, at_v = node(k, u, 0), node(k, v, d)  # node(k, u, t) = at_u + t
-            e.add(at_u[ai] + ti, at_v[ai] + ti, cost[ai], MOVE, li, arcs[ai], ti, u[ai])
+            at_u, at_v = node(k, u, 0)[ai], node(k, v, d)[ai]  # node(k, u, t) = at_u + t
+            at_u += ti
+            at_v += ti
+            e.add(at_u, at_v, cost[ai], MOVE, li, arcs[ai], ti, u[ai])
         # arriving: the next leg starts where and when this one completes (added before
         # the edges into the sink: each node's edges in the order of where they lead)
         ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
