@@ -305,7 +305,8 @@ def _moves(exp: Expansion, li: int, base_cost):
     cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
     on_siding = _sidings(exp)[np.r_[u, v]].reshape(2, -1)
     tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
-    out = arcs, d, u, v, cost + tie * d
+    # (int32: what each move's edge records of its arc and place takes half the memory)
+    out = arcs.astype(np.int32), d, u.astype(np.int32), v.astype(np.int32), cost + tie * d
     if base_cost is None:
         exp._search[key] = out
     return out
