@@ -189,6 +189,7 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
     e_start = np.zeros(len(legs), dtype=np.int64)
     allowed_all: list[np.ndarray] = []
     corridors: dict[tuple[int, int, int], np.ndarray] = {}
+    distances: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
     is_wait = net.arc_kind == WAIT
     for leg in legs:
         arc_steps = net.steps_for(leg.cls)
@@ -206,8 +207,13 @@ def expand(s: Scenario, prune: bool = True) -> Expansion:
         if leg.is_first:
             allowed &= ~(is_wait & (net.arc_from == leg.origin))
         allowed &= ~(is_wait & (net.arc_from == leg.dest))
-        d_from = _distances(net, allowed, leg.origin, arc_steps)
-        d_to = _distances(net, allowed, leg.dest, arc_steps, reverse=True)
+        # the runs between origin and destination depend on those and the class alone
+        # (the waits left out above are not runs): one pair of searches per kind of leg
+        key = (leg.origin, leg.dest, leg.cls)
+        if key not in distances:
+            d_from = _distances(net, allowed, leg.origin, arc_steps)
+            distances[key] = d_from, _distances(net, allowed, leg.dest, arc_steps, reverse=True)
+        d_from, d_to = distances[key]
         if prune:
             start = leg.start_step if leg.is_first else int(earliest[leg.pred, legs[leg.pred].dest])
             reach = np.isfinite(d_from) & np.isfinite(d_to)
