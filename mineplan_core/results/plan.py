@@ -109,20 +109,26 @@ def _train_status(exp: Expansion, legs: pd.DataFrame, moved: set[str]) -> pd.Dat
     """Each train's status; `moved`: the trains with schedule rows."""
     out = []
     first_leg = {leg.train: leg.index for leg in reversed(exp.legs)}
+    # each train's legs in order, read as lists (filtering the table once per train was
+    # most of reading out a 100-train day's plan, which is on its first plan's clock)
+    status, end_min = legs["status"].tolist(), legs["end_min"].to_numpy()
+    rows_of: dict[str, list[int]] = {}
+    for i, t in enumerate(legs["train"].tolist()):
+        rows_of.setdefault(t, []).append(i)
     for train in exp.scenario.trains:
-        mine = legs[legs["train"] == train.id]
-        statuses = set(mine["status"])
-        first = mine.iloc[0]["status"] if len(mine) else "not_run"
+        mine = rows_of.get(train.id, [])
+        statuses = {status[i] for i in mine}
+        first = status[mine[0]] if mine else "not_run"
         unreachable = train.id in first_leg and exp.unreachable(first_leg[train.id])
         if first == "not_run" and unreachable:  # departs after the plan's end
-            status, finish = "not_departed", None
+            state, finish = "not_departed", None
         elif "cancelled" in statuses or first == "not_run":
-            status, finish = "cancelled", None
+            state, finish = "cancelled", None
         elif "en_route" in statuses and train.id not in moved:  # held at its origin
-            status, finish = "not_departed", None
+            state, finish = "not_departed", None
         elif "en_route" in statuses:
-            status, finish = "en_route", None
+            state, finish = "en_route", None
         else:
-            status, finish = "completed", mine.iloc[-1]["end_min"]
-        out.append((train.id, status, finish))
+            state, finish = "completed", end_min[mine[-1]]
+        out.append((train.id, state, finish))
     return pd.DataFrame(out, columns=TRAINS_COLUMNS)
