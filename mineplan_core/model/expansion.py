@@ -52,7 +52,7 @@ class Expansion:
     _step_costs: dict[float, np.ndarray] = field(default_factory=dict, repr=False)
     _held: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
     #: what prioritised planning's search reads of the legs, made once (`solve.prioritised`)
-    _search: dict = field(default_factory=dict, repr=False)
+    _search: dict = field(default_factory=dict, repr=False, compare=False)
 
     def steps_of(self, leg: int) -> np.ndarray:
         """Each space arc's duration in steps for leg `leg` (its train's class)."""
