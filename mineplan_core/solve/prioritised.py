@@ -24,7 +24,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from ..model.expansion import Expansion
+from ..model.expansion import BIG, Expansion
 from ..model.network import WAIT
 from ..model.routes import Plan, Route, plan_cost
 from ..model.timespace import CANCEL, COMPLETE, CUT, HORIZON, MOVE, SKIP, START
@@ -67,12 +67,16 @@ class _Edges:
         self.sizes: list[int] = []
 
     def add(self, u, v, cost, kind, leg, arc, t0, place) -> None:
-        m = max(np.size(x) for x in (u, v, cost, arc, t0, place))
-        if m == 0 or any(np.ndim(x) > 0 and np.size(x) == 0 for x in (u, v, cost, arc, t0, place)):
+        given = (u, v, cost, arc, t0, place)
+        sizes = [np.size(x) for x in given]
+        m = max(sizes)
+        if m == 0 or any(k == 0 and np.ndim(x) > 0 for k, x in zip(sizes, given, strict=True)):
             return  # no edges of this kind
-        for name, val, dtype in (("u", u, np.int64), ("v", v, np.int64),
-                                 ("cost", cost, np.float64)):  # fmt: skip
-            getattr(self, name).append(np.broadcast_to(np.asarray(val, dtype=dtype), (m,)))
+        for out, val, dtype in ((self.u, u, np.int64), (self.v, v, np.int64),
+                                (self.cost, cost, np.float64)):  # fmt: skip
+            if not (isinstance(val, np.ndarray) and val.dtype == dtype and val.shape == (m,)):
+                val = np.broadcast_to(np.asarray(val, dtype=dtype), (m,))
+            out.append(val)
         self.blocks.append((kind, leg, arc, t0, place))
         self.sizes.append(m)
 
@@ -83,11 +87,13 @@ class _Edges:
         """(kind, leg, arc, t0, place) of each edge (indices into `arrays`)."""
         offsets = np.cumsum([0, *self.sizes])
         which = np.searchsorted(offsets, edges, side="right") - 1
-        out = []
-        for i, b in zip(edges.tolist(), which.tolist(), strict=True):
-            j = i - int(offsets[b])
-            out.append(tuple(int(x if np.ndim(x) == 0 else x[j]) for x in self.blocks[b]))
-        return out
+        at = edges - offsets[which]  # the index in its block
+        out = np.empty((len(edges), 5), dtype=np.int64)
+        for b in np.unique(which).tolist():  # a path meets few blocks: read per block
+            rows = np.flatnonzero(which == b)
+            for f, x in enumerate(self.blocks[b]):
+                out[rows, f] = x if np.ndim(x) == 0 else np.asarray(x)[at[rows]]
+        return [tuple(r) for r in out.tolist()]
 
 
 def plan_train(
@@ -126,9 +132,11 @@ def _plan_train(exp, legs, occ, windows=None, step_costs=None, hint: int = 0) ->
                 beta * exp.scenario.time_step_min)  # fmt: skip
     run = sum(float(np.nan_to_num(exp.d_to[li, exp.legs[li].origin], posinf=0)) for li in legs)
     span = max(int(3 * run + 30), hint)
-    full = occ.full_prefix()  # the counts do not change while one train is planned
+    full = None  # the counts do not change while one train is planned
     while True:
         cap = min(n, first + span)
+        if full is None or full.until < min(n + 1, cap + occ.longest):
+            full = occ.fullness(first, until=cap + occ.longest)  # what its look-out reads
         routes, cost = _plan_within(exp, legs, occ, windows, costs, cap, full)
         # (before the plan's end the look-out holds only what can still complete in it:
         # what it left out ends in a cancellation, which costs at least w.cancel)
@@ -148,13 +156,21 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
     base = int(exp.e_start[legs[0]])
     n1 = cap - base + 1
     P = net.n_places
-    per_leg = P * n1
-    source, sink = len(legs) * per_leg, len(legs) * per_leg + 1
+    # a node per step of the look-out at each place a leg can reach, leg by leg and place
+    # by place (the places it cannot reach have none: no edge meets them)
+    reaches = exp.earliest[legs] < BIG
+    rank = np.where(reaches, np.cumsum(reaches, axis=1) - 1, -1)
+    first_node = np.r_[0, np.cumsum(reaches.sum(axis=1) * n1)]
+    source, sink = int(first_node[-1]), int(first_node[-1]) + 1
     e = _Edges()
     at_end = cap >= n  # the plan's end lies inside the look-out
 
     def node(k: int, place, t):
-        return k * per_leg + np.asarray(place) * n1 + (np.asarray(t) - base)
+        r = rank[k][place]
+        at = first_node[k] + r * n1 + (np.asarray(t) - base)
+        if np.size(at) and np.any(r < 0):
+            raise RuntimeError("prioritised planning: an edge at a place its leg cannot reach")
+        return at
 
     # Before the plan's end (cap < n) a leg is at place p no later than cap minus the
     # steps it still needs from p (its own rest, d_to, and every later leg's run): a
@@ -176,57 +192,38 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
         latest = np.where(np.isfinite(need[k]), cap - np.nan_to_num(need[k], posinf=0), -1)
         return lo, np.minimum(hi, latest.astype(np.int64))
 
+    windows_of = [window(k, li) for k, li in enumerate(legs)]
     for k, li in enumerate(legs):
         leg = exp.legs[li]
-        lo, hi = window(k, li)
-        arcs = np.flatnonzero(exp.allowed[li])
+        lo, hi = windows_of[k]
+        reach = reaches[k]
+        arcs, d, u, v, cost = _moves(exp, li, base_cost)
         if len(arcs) == 0 and leg.origin != leg.dest:
             continue
-        d = net.steps_for(leg.cls)[arcs]
-        u, v = net.arc_from[arcs], net.arc_to[arcs]
-        t = np.arange(base, cap + 1)[None, :]
-        cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
-        on_siding = np.array([p.kind == "siding" for p in net.places])[np.r_[u, v]].reshape(2, -1)
-        tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
-        # moves inside the plan
-        inside = (t >= lo[u][:, None]) & (t <= hi[u][:, None])
+        # a move at t fits the windows when lo[u] <= t <= hi[u] and t + d <= hi[v], and
+        # no run leaves a held stop before its hold: one interval of start steps per arc,
+        # and only the steps some arc may start at are asked about
         held = exp.arc_lo(li, arcs)
-        if held is not None:  # no run out of a held stop before its hold
-            inside &= t >= held[:, None]
-        ok = ~occ.blocked(arcs, prefix=full, upto=cap, since=base, cls=leg.cls) & inside
-        ok &= t + d[:, None] <= hi[v][:, None]
-        ai, ti = np.nonzero(ok)
-        ti += base
-        e.add(node(k, u[ai], ti), node(k, v[ai], ti + d[ai]), cost[ai] + tie[ai] * d[ai], MOVE,
-              li, arcs[ai], ti, u[ai])  # fmt: skip
-        # moves the plan's end cuts off: started in its last d - 1 steps, so only those
-        # steps are asked about (the rest of the look-out cannot hold one)
-        cut_from = max(base, n - int(d.max(initial=1)) + 1)
-        if at_end and cut_from <= n - 1:
-            tc = t[:, cut_from - base : n - base]
-            ok = ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from,
-                              cls=leg.cls)  # fmt: skip
-            ok &= inside[:, cut_from - base : n - base] & (tc + d[:, None] > n)
+        t_lo = lo[u] if held is None else np.maximum(lo[u], held)
+        t_hi = np.minimum(hi[u], hi[v] - d)
+        first_t = max(base, int(t_lo.min(initial=cap + 1)))
+        last_t = min(cap, int(t_hi.max(initial=-1)))
+        if first_t <= last_t:  # moves inside the plan
+            t = np.arange(first_t, last_t + 1)
+            ok = (t >= t_lo[:, None]) & (t <= t_hi[:, None])
+            ok &= ~occ.blocked(arcs, prefix=full, upto=last_t, since=first_t, cls=leg.cls)
             ai, ti = np.nonzero(ok)
-            ti += cut_from
-            e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
-                  ti, u[ai])  # fmt: skip
-        # standing somewhere at the plan's end, or cancelled at a station
-        places = np.flatnonzero(exp.reach[li] & (lo <= n) & (hi >= n))
-        places = places[places != leg.dest]
-        if len(places) and at_end:
-            e.add(node(k, places, n), sink, exp.horizon_cost(li, places), HORIZON, li, -1, n,
-                  places)  # fmt: skip
-        stations = [p for p in np.flatnonzero(exp.reach[li]) if net.places[p].kind == "station"]
-        for p in stations:
-            ks = np.arange(max(lo[p], base), hi[p] + 1)
-            ks = ks[~occ.stay_blocked(p)[ks]]  # it stands there to the plan's end
-            e.add(node(k, p, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, p)
-        # arriving: the next leg starts where and when this one completes
+            ti += first_t
+            at_u, at_v = node(k, u, 0)[ai], node(k, v, d)[ai]  # node(k, u, t) = at_u + t
+            at_u += ti
+            at_v += ti
+            e.add(at_u, at_v, cost[ai], MOVE, li, arcs[ai], ti, u[ai])
+        # arriving: the next leg starts where and when this one completes (added before
+        # the edges into the sink: each node's edges in the order of where they lead)
         ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
         if k + 1 < len(legs):
             nxt = legs[k + 1]
-            nlo, nhi = window(k + 1, nxt)
+            nlo, nhi = windows_of[k + 1]
             origin = exp.legs[nxt].origin
             ks = ks[(ks >= nlo[origin]) & (ks <= nhi[origin])]
             enter, cost = ks, 0.0
@@ -234,18 +231,41 @@ def _plan_within(exp, legs, occ, windows, base_cost, cap: int, full) -> tuple[Pl
                 ks, enter, cost = _dwell_entries(exp, occ, full, nxt, ks, nhi, base, cap)
             e.add(node(k, leg.dest, ks), node(k + 1, origin, enter), cost, COMPLETE, li, -1,
                   ks, leg.dest)  # fmt: skip
-        else:
+        # moves the plan's end cuts off: started in its last d - 1 steps, so only those
+        # steps are asked about (the rest of the look-out cannot hold one)
+        cut_from = max(base, n - int(d.max(initial=1)) + 1)
+        if at_end and cut_from <= n - 1:
+            tc = np.arange(cut_from, n)
+            ok = (tc >= t_lo[:, None]) & (tc <= hi[u][:, None]) & (tc + d[:, None] > n)
+            ok &= ~occ.blocked(arcs, cut=True, prefix=full, upto=n - 1, since=cut_from,
+                               cls=leg.cls)  # fmt: skip
+            ai, ti = np.nonzero(ok)
+            ti += cut_from
+            e.add(node(k, u[ai], ti), sink, exp.cut_cost(li, arcs[ai], ti), CUT, li, arcs[ai],
+                  ti, u[ai])  # fmt: skip
+        # standing somewhere at the plan's end, or cancelled at a station
+        places = np.flatnonzero(reach & (lo <= n) & (hi >= n))
+        places = places[places != leg.dest]
+        if len(places) and at_end:
+            e.add(node(k, places, n), sink, exp.horizon_cost(li, places), HORIZON, li, -1, n,
+                  places)  # fmt: skip
+        at, ks = _steps_at(np.flatnonzero(reach & _stations(exp)), lo, hi, base)
+        keep = ~occ.cancel_blocked(at, ks, full)  # it stands there to the plan's end
+        at, ks = at[keep], ks[keep]
+        e.add(node(k, at, ks), sink, exp.scenario.weights.cancel, CANCEL, li, -1, ks, at)
+        if k + 1 == len(legs):  # arriving at the journey's end
+            ks = np.arange(max(lo[leg.dest], base), hi[leg.dest] + 1)
             e.add(node(k, leg.dest, ks), sink, 0.0, COMPLETE, li, -1, ks, leg.dest)
     first = legs[0]
     origin = exp.legs[first].origin
     lo0, hi0 = _window(exp, windows, first)
     ks = np.arange(max(int(exp.e_start[first]), lo0[origin]), min(hi0[origin], cap) + 1)
-    ks = ks[~occ.start_blocked(origin)[ks]]
+    ks = ks[~occ.start_blocked(origin, full)[ks]]
     e.add(source, node(0, origin, ks), exp.start_cost(first, ks), START, first, -1, ks, origin)
     e.add(source, sink, exp.skip_cost(first), SKIP, first, -1, 0, -1)
     if exp.steer is not None:
         e = _steered(exp, legs, e)
-    return _shortest_routes(exp, legs, e, source, sink, len(legs) * per_leg + 2)
+    return _shortest_routes(exp, legs, e, source, sink, sink + 1)
 
 
 def _steered(exp, legs: list[int], e: _Edges) -> _Edges:
@@ -297,20 +317,72 @@ def _dwell_entries(exp, occ, full, leg: int, ks, hi, base: int, cap: int):
     return ks, enter, exp.dwell_cost(leg, ks)
 
 
+def _moves(exp: Expansion, li: int, base_cost):
+    """A leg's space arcs and, per arc, its steps, from and to places and the search's
+    cost of a move on it (a tie-break added on waits away from its origin and on
+    sidings); made once per leg when it has its own costs (`base_cost` None)."""
+    key = ("moves", li)
+    if base_cost is None and key in exp._search:
+        return exp._search[key]
+    net, leg = exp.net, exp.legs[li]
+    arcs = np.flatnonzero(exp.allowed[li])
+    d = net.steps_for(leg.cls)[arcs]
+    # by where they lead, then their steps: a node's moves are then in the order of the
+    # nodes they reach, the graph's order (parallel arcs in the order of their index)
+    arcs = arcs[np.lexsort((arcs, d, net.arc_to[arcs]))]
+    d = net.steps_for(leg.cls)[arcs]
+    u, v = net.arc_from[arcs], net.arc_to[arcs]
+    cost = (exp.step_cost_of(li) if base_cost is None else base_cost)[arcs] * d
+    on_siding = _sidings(exp)[np.r_[u, v]].reshape(2, -1)
+    tie = _TIE * (((net.arc_kind[arcs] == WAIT) & (u != leg.origin)) | on_siding.any(0))
+    # (int32: what each move's edge records of its arc and place takes half the memory)
+    out = arcs.astype(np.int32), d, u.astype(np.int32), v.astype(np.int32), cost + tie * d
+    if base_cost is None:
+        exp._search[key] = out
+    return out
+
+
+def _sidings(exp: Expansion) -> np.ndarray:
+    if "sidings" not in exp._search:
+        exp._search["sidings"] = np.array([p.kind == "siding" for p in exp.net.places])
+    return exp._search["sidings"]
+
+
+def _stations(exp: Expansion) -> np.ndarray:
+    if "stations" not in exp._search:
+        exp._search["stations"] = np.array([p.kind == "station" for p in exp.net.places])
+    return exp._search["stations"]
+
+
+def _steps_at(places: np.ndarray, lo: np.ndarray, hi: np.ndarray, base: int):
+    """(place, step) pairs: each of `places` at every step from max(lo, base) to hi, in
+    order (place by place)."""
+    first = np.maximum(lo[places], base)
+    count = np.maximum(hi[places] + 1 - first, 0)
+    at = np.repeat(places, count)
+    offsets = np.repeat(first - (np.cumsum(count) - count), count)
+    return at, np.arange(len(at)) + offsets
+
+
 def _window(exp: Expansion, windows, li: int) -> tuple[np.ndarray, np.ndarray]:
     """A leg's [lo, hi] per place: the given windows (never before its earliest
     steps), or everything from its earliest steps to the plan's end."""
     if windows is None:
-        return exp.earliest[li], np.where(exp.reach[li], exp.n_steps, -1)
+        return exp.earliest[li], np.where(exp.earliest[li] < BIG, exp.n_steps, -1)
     return np.maximum(windows[0][li], exp.earliest[li]), windows[1][li]
 
 
 def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: int):
     """Dijkstra from source to sink; the edges on the path, read back into routes."""
-    eu, ev, ecost = edges.arrays()
-    pick = _cheapest_parallel(exp, eu, ev, ecost, sink, n_nodes, exp.legs[legs[0]].cls)
-    u, v = eu[pick], ev[pick]
-    g = csr_matrix((ecost[pick], (u, v)), shape=(n_nodes, n_nodes))
+    index = np.int32 if n_nodes < 2**31 else np.int64  # what the graph keeps: no copy
+    u = np.concatenate(edges.u, dtype=index, casting="same_kind")
+    v = np.concatenate(edges.v, dtype=index, casting="same_kind")
+    cost = np.concatenate(edges.cost)
+    # one edge per (u, v), the cheapest: the others cost nothing and are summed into it
+    # as the graph is built (x + 0 is x), which costs less than taking them out
+    extra = _cheapest_parallel(exp, u, v, cost, sink, n_nodes, exp.legs[legs[0]].cls)
+    cost[extra] = 0.0
+    g = csr_matrix((cost, (u, v)), shape=(n_nodes, n_nodes))
     g.sort_indices()  # the order Dijkstra meets equal paths in: by (u, v), as always
     dist, pred = dijkstra(g, directed=True, indices=source, return_predecessors=True)
     nodes, at = [sink], sink
@@ -319,17 +391,23 @@ def _shortest_routes(exp, legs, edges: _Edges, source: int, sink: int, n_nodes: 
         if at < 0:
             raise RuntimeError("prioritised planning found no path (the skip arc is missing)")
         nodes.append(at)
-    # the path's edges without sorting them all: (u, v) is on it when v is and u is
-    # v's predecessor (one edge per pair after `_cheapest_parallel`)
-    position = np.full(n_nodes, -1, dtype=np.int64)
-    position[np.array(nodes[::-1], dtype=np.int64)] = np.arange(len(nodes))
-    on_path = np.flatnonzero((position[v] > 0) & (pred[v] == u))
-    chosen = pick[on_path[np.argsort(position[v[on_path]])]]
+    # the path's edges without sorting them all: (u, v) is on it when v is on the path
+    # and u is v's predecessor
+    path = np.array(nodes[::-1], dtype=np.int64)
+    on = np.zeros(n_nodes, dtype=bool)
+    on[path[1:]] = True
+    into = np.flatnonzero(on[v])
+    into = into[pred[v[into]] == u[into]]
+    into = into[~np.isin(into, extra)]
+    position = np.empty(n_nodes, dtype=np.int64)
+    position[path] = np.arange(len(path))
+    chosen = into[np.argsort(position[v[into]])]
     return _routes(exp, legs, edges.info(chosen)), float(dist[sink])
 
 
 def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int, cls: int = 0) -> np.ndarray:
-    """Edge indices with one edge per (u, v), the cheapest (the first of equals).
+    """The edges that repeat a (u, v) pair: all but the cheapest (the first of equals)
+    of each, as edge indices.
 
     Pairs repeat only into the sink (completing, cancelling, standing at the plan's
     end) and, on a network with parallel arcs of the same length, between moves:
@@ -337,19 +415,16 @@ def _cheapest_parallel(exp, u, v, cost, sink: int, n_nodes: int, cls: int = 0) -
     shortest path itself).
     """
     net = exp.net
-    shape = np.stack([net.arc_from, net.arc_to, net.steps_for(cls)])
-    if np.unique(shape, axis=1).shape[1] < net.n_arcs:
-        maybe = np.ones(len(u), dtype=bool)
-    else:
-        maybe = v == sink
-    idx = np.flatnonzero(maybe)
-    key = u[idx] * n_nodes + v[idx]
-    order = np.lexsort((cost[idx], key))
-    ks = key[order]
-    first = np.r_[True, ks[1:] != ks[:-1]]
-    keep = ~maybe
-    keep[idx[order[first]]] = True
-    return np.flatnonzero(keep)
+    key = ("parallel", cls)
+    if key not in exp._search:
+        shape = np.stack([net.arc_from, net.arc_to, net.steps_for(cls)])
+        exp._search[key] = np.unique(shape, axis=1).shape[1] < net.n_arcs
+    idx = np.arange(len(u)) if exp._search[key] else np.flatnonzero(v == sink)
+    pair = u[idx].astype(np.int64) * n_nodes + v[idx]
+    order = np.lexsort((cost[idx], pair))
+    ks = pair[order]
+    again = np.r_[False, ks[1:] == ks[:-1]]
+    return idx[order[again]]
 
 
 def _routes(exp, legs, path: list[tuple[int, int, int, int, int]]) -> Plan:
