@@ -203,8 +203,11 @@ def _capacity_rows(rows: _Rows, ts, name, paper, keys, cols, cap_of_key) -> None
         rows.add(name, paper, [], [], [], 0, 0)
         return
     legs = ts.cand.leg[cols]
-    pair = np.unique(np.stack([keys, legs]), axis=1)
-    uk, n_legs = np.unique(pair[0], return_counts=True)
+    # distinct (key, leg) pairs as one integer each (`np.unique(axis=1)` on the stacked
+    # pair sorted rows of a structured view: most of a cycle model's build)
+    n = len(ts.legs) + 1
+    pair = np.unique(np.asarray(keys, dtype=np.int64) * n + legs)
+    uk, n_legs = np.unique(pair // n, return_counts=True)
     cap = cap_of_key(uk)
     binding = uk[n_legs > cap]
     keep = np.isin(keys, binding)

@@ -12,9 +12,42 @@ from __future__ import annotations
 from collections import defaultdict
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ...model.network import LOAD, WAIT
 from ...model.timespace import COMPLETE, HORIZON, MOVING, START, TimeSpace
 from ..state import Move
+
+
+class _Keyed:
+    """Candidate indices by (leg, place, step), looked up like a dict's `get`: sorted
+    keys and a binary search. (Dicts of every candidate, built in Python, took 0.2 s
+    of a 2-s cycle on a congested line, twice a cycle; a cycle looks up a few hundred.)"""
+
+    def __init__(self, ts: TimeSpace, pick, place, many: bool):
+        idx = np.flatnonzero(pick)
+        self._width, self._steps = ts.net.n_places + 2, ts.n_steps + 2
+        keys = self._key(ts.cand.leg[idx], place[idx], ts.cand.t0[idx])
+        order = np.argsort(keys, kind="stable")  # equal keys keep the candidates' order
+        self._keys, self._idx, self._many = keys[order], idx[order], many
+
+    def _key(self, leg, place, t0):
+        return (np.asarray(leg, dtype=np.int64) * self._width + place + 1) * self._steps + t0
+
+    def get(self, key: tuple, default=None):
+        """All candidates of `key` (a list; moves), or the last one (the others)."""
+        leg, place, t0 = key if len(key) == 3 else (key[0], -1, key[1])
+        k = int(self._key(leg, place, t0))
+        lo, hi = np.searchsorted(self._keys, [k, k + 1])
+        if lo == hi:
+            return default
+        return self._idx[lo:hi].tolist() if self._many else int(self._idx[hi - 1])
+
+    def __getitem__(self, key: tuple):
+        found = self.get(key)
+        if found is None:
+            raise KeyError(key)
+        return found
 
 
 class CandidateIndex:
@@ -23,20 +56,12 @@ class CandidateIndex:
     def __init__(self, ts: TimeSpace):
         self.ts = ts
         c = ts.cand
-        self.moves: dict[tuple[int, int, int], list[int]] = defaultdict(list)
-        self.start: dict[tuple[int, int], int] = {}
-        self.complete: dict[tuple[int, int], int] = {}
-        self.horizon: dict[tuple[int, int, int], int] = {}
-        cols = zip(c.kind.tolist(), c.leg.tolist(), c.src.tolist(), c.t0.tolist(), strict=True)
-        for i, (kind, leg, src, t0) in enumerate(cols):
-            if kind in MOVING:  # a cut move too: a committed run the plan's end cuts off
-                self.moves[(leg, src, t0)].append(i)
-            elif kind == START:
-                self.start[(leg, t0)] = i
-            elif kind == COMPLETE:
-                self.complete[(leg, t0)] = i
-            elif kind == HORIZON:
-                self.horizon[(leg, src, t0)] = i
+        none = np.full(len(c), -1, dtype=np.int64)  # start/complete: keyed by (leg, step)
+        # a cut move too: a committed run the plan's end cuts off
+        self.moves = _Keyed(ts, np.isin(c.kind, MOVING), c.src, many=True)
+        self.start = _Keyed(ts, c.kind == START, none, many=False)
+        self.complete = _Keyed(ts, c.kind == COMPLETE, none, many=False)
+        self.horizon = _Keyed(ts, c.kind == HORIZON, c.src, many=False)
         self.by_train: dict[str, list[int]] = defaultdict(list)
         for leg in ts.legs:
             self.by_train[leg.train].append(leg.index)

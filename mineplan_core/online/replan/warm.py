@@ -85,6 +85,7 @@ def repaired_warm_start(
     best, best_cost = None, np.inf
     standing: dict[str, np.ndarray] = {}
     present = [t for t, e in model.entries.items() if e.on_railway]
+    first: set[str] = set()  # the trains some pass has already laid first
     for _ in range(3 + len(present)):  # a train left without a plan goes first next time
         x, lost = _lay(form, ix, order, prefixes, standing)
         cost = float(form.cost @ x)  # dropping a train on the line costs most (adjust.py)
@@ -100,6 +101,12 @@ def repaired_warm_start(
             path = _standing(form, model, ix, t)
             if path is not None:
                 standing[t] = path
+        if not gone and set(lost) <= first:
+            # every train lost was laid first before and lost all the same (a train not
+            # yet departed with no room in the cycle): another pass would lay the same
+            # (measured: up to 18 passes, 1 s of a 2-s cycle on a congested state)
+            break
+        first |= set(lost)
         order = lost + [t for t in order if t not in lost]
     return best
 
