@@ -104,7 +104,7 @@ def repaired_warm_start(
         if not gone and set(lost) <= first:
             # every train lost was laid first before and lost all the same (a train not
             # yet departed with no room in the cycle): another pass would lay the same
-            # (measured: up to 18 passes, 1 s of a 2-s cycle on a congested state)
+            # (the loop allows 3 + trains on the line passes, each 0.1-0.25 s when busy)
             break
         first |= set(lost)
         order = lost + [t for t in order if t not in lost]
