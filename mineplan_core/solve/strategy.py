@@ -20,6 +20,12 @@ Method auto, read top to bottom:
    Without a second core, a small whole model follows the search as soon as the
    search stops finding better plans (at half the time at the latest).
 
+With a caller's plan before the first stage (online re-planning: the last plan,
+repaired; `steer.py`), a small whole model's MIP starts from it beside the search at
+once, the LP bound stage is left to it, and the search only ruins and recreates
+(a cycle's budget is a second or two); a process beside the search is never started
+then (it would read the scenario without the caller's adjustment).
+
 Everything a search does is counted in moves, not seconds, and the second core's
 result is offered only when it ends: the objective after a budget T is never
 worse than after a shorter one (same seed).
