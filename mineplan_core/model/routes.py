@@ -125,7 +125,7 @@ def plan_cost(exp: Expansion, plan: Plan) -> float:
 # ---- between routes and a model's 0/1 vector ----------------------------------------
 
 
-def _keys(ts: TimeSpace, leg, kind, where, t0) -> np.ndarray:
+def key_of(ts: TimeSpace, leg, kind, where, t0) -> np.ndarray:
     """One integer per candidate: (leg, kind, arc or place, start step)."""
     width = max(ts.net.n_arcs, ts.net.n_places) + 2
     return ((np.asarray(leg) * 8 + kind) * width + (np.asarray(where) + 1)) * (
@@ -137,14 +137,14 @@ def candidate_keys(ts: TimeSpace) -> np.ndarray:
     c = ts.cand
     where = np.where(np.isin(c.kind, (MOVE, CUT)), c.arc, np.where(c.src >= 0, c.src, c.dst))
     where = np.where(c.kind == SKIP, -1, where)
-    return _keys(ts, c.leg, c.kind, where, c.t0)
+    return key_of(ts, c.leg, c.kind, where, c.t0)
 
 
 def route_keys(ts: TimeSpace, r: Route) -> np.ndarray:
     """The keys of the candidates a route uses, in any model of the same scenario."""
     legs, kinds, where, t0 = [], [], [], []
     if r.start is None:
-        return _keys(ts, [r.leg], SKIP, [-1], [int(ts.expansion.e_start[r.leg])])
+        return key_of(ts, [r.leg], SKIP, [-1], [int(ts.expansion.e_start[r.leg])])
     origin = ts.legs[r.leg].origin
     legs.append(r.leg), kinds.append(START), where.append(origin), t0.append(r.start)
     skip = len(ts.expansion.dwell_waits(r.leg, r.start)[0])  # the start arc holds these
@@ -157,7 +157,7 @@ def route_keys(ts: TimeSpace, r: Route) -> np.ndarray:
     kinds.append(r.end)
     where.append(r.end_arc if r.end == CUT else r.end_place)
     t0.append(r.end_step)
-    return _keys(ts, legs, np.array(kinds), where, t0)
+    return key_of(ts, legs, np.array(kinds), where, t0)
 
 
 class CandidateLookup:

@@ -26,7 +26,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..model.formulation import Formulation, build_formulation
-from ..model.routes import _keys, candidate_keys, route_keys, routes_from_vector
+from ..model.routes import candidate_keys, key_of, route_keys, routes_from_vector
 from ..model.timespace import SKIP, Adjustment, TimeSpace, build_timespace, check_size
 from .model_path import feasible
 
@@ -49,7 +49,7 @@ class Steer:
     def keys(self, leg, kind, where, t0) -> np.ndarray:
         """Candidate keys of (leg, kind, arc or place, start step) (broadcast; in int64
         whatever the callers' arrays are: a key outgrows int32 on a big day)."""
-        return _keys(self.whole, *(np.asarray(x, dtype=np.int64) for x in (leg, kind, where, t0)))
+        return key_of(self.whole, *(np.asarray(x, dtype=np.int64) for x in (leg, kind, where, t0)))
 
     def look_up(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(extra cost, forbidden) per key; a key of no candidate is forbidden."""
