@@ -47,7 +47,7 @@ class Context:
     #: the search's best objective so far, for the second core to see it is proven
     best_objective: float = float("inf")
     model: tuple[TimeSpace, Formulation] | None = None  # the last model built
-    #: the whole model, when it was built before the stages (a caller's adjustment)
+    #: the whole model (exact reachability, no band), once built (`whole_model`)
     whole: tuple[TimeSpace, Formulation] | None = None
     timings: dict = field(default_factory=lambda: dict.fromkeys(
         ("heuristic_s", "lp_s", "handoff_s", "solve_s"), 0.0))  # fmt: skip
@@ -87,6 +87,14 @@ class Context:
 
     def done(self, deadline: float) -> bool:
         return self.stop.is_set() or self.left(deadline) <= 0.0
+
+    def whole_model(self) -> tuple[TimeSpace, Formulation]:
+        """The whole model and its formulation, built on first use (its LP bound and
+        the MIP beside the search read the same one)."""
+        if self.whole is None:
+            ts = build_timespace(self.exp.scenario, band_min=None, expansion=self.exp)
+            self.whole = (ts, build_formulation(ts))
+        return self.whole
 
 
 #: the least time the first plan is given, whatever the limit (README: the deadline)
@@ -301,11 +309,7 @@ class WholeModel:
 
     def __init__(self, ctx: Context):
         self.ctx = ctx
-        if ctx.whole is not None:
-            self.ts, self.form = ctx.whole
-        else:
-            self.ts = build_timespace(ctx.exp.scenario, band_min=None, expansion=ctx.exp)
-            self.form = build_formulation(self.ts)
+        self.ts, self.form = ctx.whole_model()
         self.result: SolveResult | None = None
 
     def warm(self, plan: Plan | None) -> np.ndarray | None:
@@ -399,11 +403,7 @@ class RegionModel(WholeModel):
 
 def lp_bound(ctx: Context, inc: Incumbent, deadline: float) -> None:
     """The LP relaxation of a small whole model: a global bound in milliseconds."""
-    if ctx.whole is not None:
-        form = ctx.whole[1]
-    else:
-        form = build_formulation(build_timespace(ctx.exp.scenario, band_min=None,
-                                                 expansion=ctx.exp))  # fmt: skip
+    form = ctx.whole_model()[1]
     opts = HighsOptions(time_limit_s=max(0.05, ctx.left(deadline)), threads=ctx.params.threads)
     lp = solve_lp(form, opts)
     ctx.timings["lp_s"] += lp.solve_s

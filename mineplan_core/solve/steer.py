@@ -87,8 +87,9 @@ def steered_start(
     check_size(exp.scenario, None)
     whole = build_timespace(exp.scenario, band_min=None, expansion=exp)
     if adjust is not None:
-        exp.steer = Steer(whole, adjust(whole))
-        whole = exp.steer.apply(whole)
+        adjustment = adjust(whole)
+        exp.steer = Steer(whole, adjustment)
+        whole = adjustment.apply(whole)  # every key is its own: no look-up needed
     form = build_formulation(whole)
     ctx.whole = (whole, form)
     ctx.model = ctx.whole
